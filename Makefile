@@ -1,0 +1,31 @@
+# Two commands do all the set-up: `make run` and `make test`.
+# The virtual environment is (re)built whenever pyproject.toml is newer than it.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+OUT    ?= results
+
+.PHONY: venv run test lint reproduce bench bench-frontend clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/asvtraj validate scenarios/paper.yaml
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check asvtraj tests
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache

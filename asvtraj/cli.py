@@ -1,0 +1,185 @@
+"""The ``asvtraj`` command line: a thin Typer shell over the pipeline.
+
+Each command parses its options, calls the library, and maps the two error types to exit
+statuses: :class:`~asvtraj.errors.ScenarioError` -> 2, :class:`~asvtraj.errors.PlanningFailed`
+-> 1. Messages go to stderr without a traceback unless ``--debug`` is given.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from importlib.metadata import version as _dist_version
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from asvtraj.errors import EXIT_BAD_INPUT, PlanningFailed, ScenarioError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Collision-free trajectory planning for twin-thruster autonomous surface vehicles.",
+)
+
+EXIT_INTERNAL = 3
+
+
+def _version() -> str:
+    try:
+        return _dist_version("asvtraj")
+    except Exception:  # pragma: no cover - running from a source tree without install
+        from asvtraj import __version__
+
+        return __version__
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        typer.echo(f"asvtraj {_version()}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    ctx: typer.Context,
+    version: Annotated[bool, typer.Option("--version", callback=_show_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")] = False,
+) -> None:
+    """Plan, check and compare ASV trajectories. Exit status: 0 ok, 1 no feasible
+    trajectory, 2 bad input."""
+    ctx.obj = {"debug": debug}
+
+
+def _err(text: str) -> None:
+    typer.echo(text, err=True)
+
+
+@contextmanager
+def _guard(ctx: typer.Context) -> Iterator[None]:
+    """Turn our exceptions into exit statuses; hide tracebacks unless --debug."""
+    debug = bool((ctx.obj or {}).get("debug"))
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except ScenarioError as exc:
+        if debug:
+            raise
+        _err(f"error: {exc}")
+        raise typer.Exit(exc.exit_code) from None
+    except PlanningFailed as exc:
+        if debug:
+            raise
+        _err(f"planning failed: {exc}")
+        raise typer.Exit(exc.exit_code) from None
+    except KeyboardInterrupt:
+        _err("interrupted; nothing was written")
+        raise typer.Exit(130) from None
+    except Exception as exc:
+        if debug:
+            raise
+        _err(f"internal error: {type(exc).__name__}: {exc}\n"
+             "This is a bug in asvtraj; run again with --debug for the traceback and report it.")
+        raise typer.Exit(EXIT_INTERNAL) from None
+
+
+ScenarioArg = Annotated[Path, typer.Argument(help="Scenario file (YAML).", show_default=False)]
+
+
+def _describe(path: Path) -> str:
+    from asvtraj.scenario import load_scenario
+    from asvtraj.world import build_world, check_endpoints
+
+    s = load_scenario(path)
+    check_endpoints(s, build_world(s))
+    v, lim, pl = s.vessel, s.limits, s.planner
+    lines = [
+        f"scenario {s.name!r} ({path})",
+        f"  area      x [{s.area.x_min:g}, {s.area.x_max:g}] m, y [{s.area.y_min:g}, "
+        f"{s.area.y_max:g}] m",
+        f"  vessel    {v.name}: {v.mass:g} kg, Iz {v.inertia_z:g} kg m^2, hull {v.length:g} x "
+        f"{v.width:g} m, b {v.half_beam_b:g} m, thrust [{v.thrust_min:g}, {v.thrust_max:g}] N "
+        "per thruster",
+        f"  start     ({s.start.x:g}, {s.start.y:g}) heading {math.degrees(s.start.heading):g} "
+        "deg, at rest",
+        f"  goal      ({s.goal.x:g}, {s.goal.y:g}) heading {math.degrees(s.goal.heading):g} "
+        "deg, at rest",
+        f"  obstacles {len(s.obstacles)}",
+    ]
+    shown = s.obstacles[:10]
+    lines += [f"    [{i}] {o.describe()}" for i, o in enumerate(shown)]
+    if len(s.obstacles) > len(shown):
+        lines.append(f"    ... and {len(s.obstacles) - len(shown)} more")
+    lines += [
+        f"  limits    u [{lim.surge[0]:g}, {lim.surge[1]:g}] m/s, v [{lim.sway[0]:g}, "
+        f"{lim.sway[1]:g}] m/s, r [{math.degrees(lim.yaw_rate[0]):g}, "
+        f"{math.degrees(lim.yaw_rate[1]):g}] deg/s, T {lim.segment_time_max:g} s",
+        f"  objective {s.objective}, mode {s.optimizer.mode}, model {s.optimizer.model}, "
+        f"{s.optimizer.intervals} intervals per segment",
+    ]
+    if s.waypoints is not None:
+        pts = ", ".join(f"({x:g}, {y:g})" for x, y in s.waypoints)
+        lines.append(f"  waypoints given: {pts} (the front-end is skipped)")
+    else:
+        lines.append(f"  planner   {pl.variant}, seed {pl.seed}, {pl.iterations} iterations, "
+                     f"margin {pl.margin:g} m")
+    if s.corridors is not None:
+        lines.append(f"  corridors given: {len(s.corridors)}")
+    return "\n".join(lines)
+
+
+@app.command()
+def validate(ctx: typer.Context, scenario: ScenarioArg) -> None:
+    """Check a scenario file and describe it; exit 2 with the reason if it is wrong."""
+    with _guard(ctx):
+        typer.echo(_describe(scenario))
+        typer.echo("ok")
+
+
+def _not_yet(name: str) -> Callable[[], None]:  # pragma: no cover - replaced as issues land
+    def run() -> None:
+        _err(f"`asvtraj {name}` is not available in this build yet")
+        raise typer.Exit(EXIT_BAD_INPUT)
+
+    return run
+
+
+@app.command()
+def plan(
+    ctx: typer.Context,
+    scenario: ScenarioArg,
+    objective: Annotated[str | None, typer.Option(
+        help="min_control, min_acceleration or both (default: the scenario's).")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
+    seed: Annotated[int | None, typer.Option(help="RRT* seed (default: the scenario's).")] = None,
+) -> None:
+    """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
+    map.png, states.png)."""
+    with _guard(ctx):
+        _describe(scenario)
+        _not_yet("plan")()
+
+
+@app.command()
+def compare(
+    ctx: typer.Context,
+    scenarios: Annotated[list[Path] | None, typer.Argument(
+        help="Scenario files; none: the paper's scenario and table.", show_default=False)] = None,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
+    seeds: Annotated[int, typer.Option(min=1, help="Seeds per scenario.")] = 1,
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 1,
+) -> None:
+    """Run scenarios x objectives x seeds and write comparison.csv / comparison.md."""
+    with _guard(ctx):
+        _not_yet("compare")()
+
+
+def run() -> None:  # pragma: no cover - console entry for `python -m asvtraj`
+    app(prog_name="asvtraj")
+    sys.exit(0)

@@ -1,0 +1,238 @@
+"""Plane geometry in numpy: boxes, obstacle shapes, the hull footprint, exact distances.
+
+Terms used across the package:
+
+* *obstacle*: a :class:`Cuboid` (a rectangle in plan, turned by ``yaw``) or a :class:`Cylinder`
+  (a disc in plan). Both are vertical prisms: only their footprint in the water plane matters.
+* *box*: an axis-aligned rectangle, :class:`Box`. The navigable area and every sailing corridor
+  are boxes.
+* *hull footprint*: the vessel's ``length`` x ``width`` rectangle centred on its position and
+  turned by its heading ``psi`` (anticlockwise from +x).
+* *signed distance*: positive outside a shape, negative inside (minus the penetration depth).
+
+Everything here is exact and analytic. :mod:`asvtraj.world` answers the same questions with
+FCL, and the tests hold the two to 1e-6 of each other.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TypeAlias
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array: TypeAlias = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Box:
+    """Axis-aligned rectangle ``[x_min, x_max] x [y_min, y_max]`` (m). May be degenerate."""
+
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+
+    @staticmethod
+    def around(points: ArrayLike) -> Box:
+        """The smallest box holding ``points`` ((N, 2))."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        return Box(float(p[:, 0].min()), float(p[:, 0].max()), float(p[:, 1].min()),
+                   float(p[:, 1].max()))
+
+    @property
+    def width(self) -> float:
+        return self.x_max - self.x_min
+
+    @property
+    def height(self) -> float:
+        return self.y_max - self.y_min
+
+    @property
+    def center(self) -> tuple[float, float]:
+        return (0.5 * (self.x_min + self.x_max), 0.5 * (self.y_min + self.y_max))
+
+    def contains(self, points: ArrayLike, tol: float = 1e-9) -> bool:
+        """True when every point of ``points`` ((2,) or (N, 2)) is inside, within ``tol``."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        return bool(np.all((p[:, 0] >= self.x_min - tol) & (p[:, 0] <= self.x_max + tol)
+                           & (p[:, 1] >= self.y_min - tol) & (p[:, 1] <= self.y_max + tol)))
+
+    def contains_box(self, other: Box, tol: float = 1e-9) -> bool:
+        return (other.x_min >= self.x_min - tol and other.x_max <= self.x_max + tol
+                and other.y_min >= self.y_min - tol and other.y_max <= self.y_max + tol)
+
+    def shrunk(self, margin: float) -> Box:
+        """The box moved inwards by ``margin`` on every side (may come out empty)."""
+        return Box(self.x_min + margin, self.x_max - margin, self.y_min + margin,
+                   self.y_max - margin)
+
+    @property
+    def is_empty(self) -> bool:
+        return self.x_min > self.x_max or self.y_min > self.y_max
+
+    def intersect(self, other: Box) -> Box:
+        return Box(max(self.x_min, other.x_min), min(self.x_max, other.x_max),
+                   max(self.y_min, other.y_min), min(self.y_max, other.y_max))
+
+    def as_dict(self) -> dict[str, float]:
+        return {"x_min": self.x_min, "x_max": self.x_max, "y_min": self.y_min,
+                "y_max": self.y_max}
+
+
+@dataclass(frozen=True)
+class Cuboid:
+    """A ``size = (x-extent, y-extent)`` rectangle centred on ``center``, turned by ``yaw``."""
+
+    center: tuple[float, float]
+    size: tuple[float, float]
+    yaw: float = 0.0
+
+    @property
+    def corners(self) -> Array:
+        """(4, 2) corners, anticlockwise."""
+        return rectangle_corners(self.center, self.size, self.yaw)
+
+    @property
+    def area(self) -> float:
+        return self.size[0] * self.size[1]
+
+    def describe(self) -> str:
+        yaw = f", yaw {math.degrees(self.yaw):g} deg" if self.yaw else ""
+        return (f"cuboid {self.size[0]:g} x {self.size[1]:g} m at "
+                f"({self.center[0]:g}, {self.center[1]:g}){yaw}")
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """A disc of ``radius`` centred on ``center``."""
+
+    center: tuple[float, float]
+    radius: float
+
+    @property
+    def area(self) -> float:
+        return math.pi * self.radius**2
+
+    def describe(self) -> str:
+        return f"cylinder r = {self.radius:g} m at ({self.center[0]:g}, {self.center[1]:g})"
+
+
+Obstacle: TypeAlias = Cuboid | Cylinder
+
+
+def rotation(psi: float) -> Array:
+    """2-D rotation matrix R(psi), body to earth (the paper's R(psi), upper-left block)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s], [s, c]])
+
+
+def rectangle_corners(center: ArrayLike, size: ArrayLike, yaw: float) -> Array:
+    """(4, 2) corners of a ``size`` rectangle centred on ``center`` and turned by ``yaw``."""
+    hx, hy = 0.5 * np.asarray(size, dtype=float)
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    return np.asarray(center, dtype=float) + local @ rotation(yaw).T
+
+
+def hull_corners(poses: ArrayLike, length: float, width: float) -> Array:
+    """Hull footprint corners for poses ``(N, 3)`` of ``(x, y, psi)``: ``(N, 4, 2)``."""
+    p = np.asarray(poses, dtype=float).reshape(-1, 3)
+    hx, hy = 0.5 * length, 0.5 * width
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
+    x = p[:, None, 0] + c[:, None] * local[None, :, 0] - s[:, None] * local[None, :, 1]
+    y = p[:, None, 1] + s[:, None] * local[None, :, 0] + c[:, None] * local[None, :, 1]
+    return np.stack([x, y], axis=-1)
+
+
+def wrap_angle(angle: ArrayLike) -> Array:
+    """Angles mapped to ``[-pi, pi)``."""
+    a = np.asarray(angle, dtype=float)
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def point_signed_distance(obstacle: Obstacle, points: ArrayLike) -> Array:
+    """Exact signed distance from each of ``points`` ((N, 2)) to the obstacle's boundary."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    c = np.asarray(obstacle.center, dtype=float)
+    if isinstance(obstacle, Cylinder):
+        return np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - obstacle.radius
+    local = (p - c) @ rotation(obstacle.yaw)  # earth -> obstacle frame: R^T (p - c)
+    q = np.abs(local) - 0.5 * np.asarray(obstacle.size, dtype=float)
+    outside = np.hypot(np.maximum(q[:, 0], 0.0), np.maximum(q[:, 1], 0.0))
+    inside = np.minimum(np.maximum(q[:, 0], q[:, 1]), 0.0)
+    return outside + inside
+
+
+def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> Array:
+    """Distance from each of ``points`` ((N, 2)) to the segment ``a``-``b``."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    a = np.asarray(a, dtype=float)
+    ab = np.asarray(b, dtype=float) - a
+    denom = float(ab @ ab)
+    t = np.zeros(len(p)) if denom == 0.0 else np.clip((p - a) @ ab / denom, 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
+
+
+def _polygon_edges_distance(poly_a: Array, poly_b: Array) -> float:
+    """Smallest vertex-to-edge distance between two disjoint convex polygons."""
+    best = math.inf
+    for src, dst in ((poly_a, poly_b), (poly_b, poly_a)):
+        for i in range(len(dst)):
+            d = point_segment_distance(src, dst[i], dst[(i + 1) % len(dst)])
+            best = min(best, float(d.min()))
+    return best
+
+
+def _sat_overlap(poly_a: Array, poly_b: Array) -> float:
+    """Smallest overlap over the edge normals of two convex polygons (<= 0: separated)."""
+    overlap = math.inf
+    for poly in (poly_a, poly_b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        lengths = np.linalg.norm(edges, axis=1)
+        keep = lengths > 1e-12  # a point or a segment has no normal along a zero edge
+        normals = np.stack([edges[keep, 1], -edges[keep, 0]], axis=1) / lengths[keep, None]
+        for n in normals:
+            pa, pb = poly_a @ n, poly_b @ n
+            overlap = min(overlap, min(pa.max() - pb.min(), pb.max() - pa.min()))
+    return float(overlap)
+
+
+def convex_signed_distance(poly_a: ArrayLike, poly_b: ArrayLike) -> float:
+    """Exact signed distance between two convex polygons ((K, 2) vertices, either order).
+
+    Separated: the smallest vertex-edge distance. Overlapping: minus the penetration depth, the
+    smallest overlap over all edge normals (the separating-axis theorem).
+    """
+    a, b = np.asarray(poly_a, dtype=float), np.asarray(poly_b, dtype=float)
+    overlap = _sat_overlap(a, b)
+    return _polygon_edges_distance(a, b) if overlap <= 0.0 else -overlap
+
+
+def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
+    """Exact signed distance between a convex footprint (e.g. the hull) and an obstacle."""
+    poly = np.asarray(corners, dtype=float)
+    if isinstance(obstacle, Cuboid):
+        return convex_signed_distance(poly, obstacle.corners)
+    center = np.asarray(obstacle.center, dtype=float)
+    # Signed distance from the disc centre to the polygon, minus the radius.
+    outside = _polygon_edges_distance(center[None, :], poly)
+    edges = np.roll(poly, -1, axis=0) - poly
+    cross = edges[:, 0] * (center[1] - poly[:, 1]) - edges[:, 1] * (center[0] - poly[:, 0])
+    nxt = np.roll(poly, -1, axis=0)
+    area2 = float(np.sum(poly[:, 0] * nxt[:, 1] - nxt[:, 0] * poly[:, 1]))
+    inside = abs(area2) > 1e-18 and bool(np.all(cross >= 0.0) or np.all(cross <= 0.0))
+    return (-outside if inside else outside) - obstacle.radius
+
+
+def segment_box(a: ArrayLike, b: ArrayLike) -> Box:
+    """The bounding box of the segment ``a``-``b``."""
+    return Box.around(np.vstack([np.asarray(a, dtype=float), np.asarray(b, dtype=float)]))
+
+
+def polyline_length(points: ArrayLike) -> float:
+    """Arc length of a polyline ((N, 2))."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())

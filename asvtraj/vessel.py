@@ -1,0 +1,99 @@
+"""Vessel parameters: a frozen record and named presets. Data only, no equations.
+
+The equations that use these numbers live in :mod:`asvtraj.dynamics` (Fossen 2011, ch. 6-7);
+keeping the parameters apart lets the scenario loader apply overrides without importing CasADi
+(the acados split between model parameters and the OCP).
+
+Terms: *surge* u is forward speed, *sway* v is speed to port (left), *yaw rate* r is
+anticlockwise. ``half_beam_b`` is the thruster lever arm b in tau_r = b (F1 - F2): F1 is the
+starboard (right) thruster, so a larger F1 turns the boat anticlockwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """Planner model of a twin-thruster, under-actuated surface vessel (SI units)."""
+
+    name: str
+    mass: float  # kg; M11 = M22 in the rigid-body inertia matrix
+    inertia_z: float  # kg m^2; M33
+    damping: tuple[float, float, float]  # (Xu, Yv, Nr): N s/m, N s/m, N m s/rad, linear
+    half_beam_b: float  # m; thruster lever arm b
+    length: float  # m; hull footprint length (bow to stern)
+    width: float  # m; hull footprint width (beam)
+    thrust_min: float  # N per thruster (negative: reverse)
+    thrust_max: float  # N per thruster
+
+    @property
+    def circumscribed_radius(self) -> float:
+        """Radius of the smallest disc that holds the hull footprint at every heading (m)."""
+        return math.hypot(self.length / 2.0, self.width / 2.0)
+
+    @property
+    def steady_surge_max(self) -> float:
+        """Top speed the thrusters can hold against linear drag, 2 F_max / Xu (m/s)."""
+        return 2.0 * self.thrust_max / self.damping[0]
+
+    @property
+    def steady_yaw_rate_max(self) -> float:
+        """Largest steady yaw rate, b (F_max - F_min) / Nr (rad/s)."""
+        return self.half_beam_b * (self.thrust_max - self.thrust_min) / self.damping[2]
+
+    def as_dict(self) -> dict[str, object]:
+        """The contract's ``summary.json`` ``vessel`` block (plus the preset name)."""
+        return {
+            "name": self.name,
+            "mass": self.mass,
+            "inertia_z": self.inertia_z,
+            "damping": list(self.damping),
+            "half_beam_b": self.half_beam_b,
+            "length": self.length,
+            "width": self.width,
+            "thrust_min": self.thrust_min,
+            "thrust_max": self.thrust_max,
+        }
+
+
+# Clearpath Kingfisher M200 (the paper's boat).
+# * mass 29 kg, inertia_z 2.8 kg m^2, damping Xu = Yv = Nr = 20: the paper, Sec. V-A
+#   (M = diag(29, 29, 2.8), D = diag(20, 20, 20)). 29 kg also in heron/heron
+#   kingfisher_description/urdf/base.urdf.xacro; D matches bsb808/usv_gazebo_plugins
+#   urdf/usv_gazebo_dynamics_plugin.xacro (xU = yV = nR = 20).
+# * hull 1.35 m x 0.98 m: collision box of bsb808/kingfisher_gazebo urdf/kingfisher_urdf.xacro.
+# * b = 0.381 m: BOAT_WIDTH, the moment arm of Clearpath's own thrust allocation
+#   (heron/heron_controller include/heron_controller/heron_constants.h, force_compensator.cpp:
+#   tau_z = (R - L) * 0.381). Chosen over the paper's "half of the width" (0.49 m) because it is
+#   where the thrusters are: the Heron URDF puts them at y = +-0.3777 m, an independent
+#   manufacturer source within 1 %. (bsb808's report gives 0.88 m between thrusters, b = 0.44 m;
+#   it disagrees with both manufacturer files, so we do not use it.)
+# * thrust +20 N forward / -12 N reverse per thruster: bollard measurements on a real
+#   Kingfisher (bsb808/pub_usv_modeling usv_modeling.tex). Measured beats the controller's
+#   clamps (35 / 20 N, written for the newer Heron thrusters). The report's thrust-curve table
+#   reads -6.1 N at full reverse; we take the text's -12 N and say so here.
+# Implied envelope (derived): steady surge 2 * 20 / 20 = 2.0 m/s (rated 1.7 m/s), steady yaw
+# rate 0.381 * 32 / 20 = 0.61 rad/s (the paper's limit is 0.52 rad/s).
+KINGFISHER = Vessel(
+    name="kingfisher",
+    mass=29.0,
+    inertia_z=2.8,
+    damping=(20.0, 20.0, 20.0),
+    half_beam_b=0.381,
+    length=1.35,
+    width=0.98,
+    thrust_min=-12.0,
+    thrust_max=20.0,
+)
+
+PRESETS: dict[str, Vessel] = {KINGFISHER.name: KINGFISHER}
+
+OVERRIDABLE = tuple(f.name for f in fields(Vessel) if f.name != "name")
+
+
+def vessel_from(preset: str, **overrides: object) -> Vessel:
+    """A preset with some fields replaced (``dataclasses.replace``); names checked upstream."""
+    return replace(PRESETS[preset], **overrides)

@@ -1,0 +1,323 @@
+"""The collision world: every FCL object lives here, and only plain floats and bools leave.
+
+Obstacles are vertical prisms, so the world is modelled in 3-D with every query shape (a
+point, the hull, a capsule, a box) lying in the water plane z = 0. Cuboids are FCL boxes of
+height :data:`PRISM_HEIGHT` standing on that plane, tall so that FCL's penetration depth is
+always found sideways, never through the top; cylinders are spheres on the plane (see
+:func:`_disc`).
+
+Queries (all exact up to FCL's tolerances; the tests hold them to 1e-6 of
+:mod:`asvtraj.geometry`):
+
+* :meth:`World.clearance` -- signed distance from a point to the nearest obstacle surface;
+* :meth:`World.hull_clearance` -- the same for the hull footprint at a pose;
+* :meth:`World.disc_free`, :meth:`World.capsule_free`, :meth:`World.box_free` -- whether a disc
+  of a given radius, placed at a point / swept along a segment / swept over a box, is clear.
+
+:class:`DiscSpace` and :class:`BoxSpace` wrap a world and a radius into the small
+``FreeSpace`` interface the RRT* planner asks its questions through.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+from numpy.typing import ArrayLike
+
+from asvtraj.geometry import (
+    Box,
+    Cylinder,
+    Obstacle,
+    footprint_signed_distance,
+    hull_corners,
+    point_signed_distance,
+    segment_box,
+)
+from asvtraj.scenario import Scenario
+
+PRISM_HEIGHT = 1000.0  # m
+_POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one (radius added back)
+_MIN_EXTENT = 1e-9  # m; FCL boxes may not be flat
+
+
+def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
+    c, s = math.cos(yaw), math.sin(yaw)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return fcl.Transform(rot, np.array([x, y, 0.0]))
+
+
+def _shapes(obstacle: Obstacle, inflation: float) -> list[tuple[fcl.CollisionGeometry,
+                                                                fcl.Transform]]:
+    """FCL shapes whose union is ``obstacle`` grown by ``inflation`` (its Minkowski sum with
+    a disc). A grown rectangle is exactly two crossed boxes plus a disc at each corner."""
+    cx, cy = obstacle.center
+    if isinstance(obstacle, Cylinder):
+        return [(_disc(obstacle.radius + inflation), _transform(cx, cy))]
+    sx, sy = obstacle.size
+    yaw = obstacle.yaw
+    if inflation <= 0.0:
+        return [(fcl.Box(sx, sy, PRISM_HEIGHT), _transform(cx, cy, yaw))]
+    parts = [
+        (fcl.Box(sx + 2 * inflation, sy, PRISM_HEIGHT), _transform(cx, cy, yaw)),
+        (fcl.Box(sx, sy + 2 * inflation, PRISM_HEIGHT), _transform(cx, cy, yaw)),
+    ]
+    for x, y in obstacle.corners:
+        parts.append((_disc(inflation), _transform(float(x), float(y))))
+    return parts
+
+
+def _disc(radius: float) -> fcl.CollisionGeometry:
+    """A disc in the water plane, as FCL's sphere on the same centre.
+
+    Every query shape lies in the plane z = 0, where the sphere's cross-section is the disc,
+    so distances and contacts are the disc's. FCL's sphere-box and sphere-sphere routines are
+    closed-form, where its cylinder goes through GJK (errors of a few 1e-6 m)."""
+    return fcl.Sphere(radius)
+
+
+class _Layer:
+    """One broad-phase manager over a set of FCL objects, each tagged with its obstacle."""
+
+    def __init__(self, obstacles: Sequence[Obstacle], inflation: float):
+        self.objects: list[fcl.CollisionObject] = []
+        self.owner: dict[int, int] = {}  # id(geometry) -> obstacle index (FCL hands back
+        # the very Python geometry object in its results)
+        self._geometries: list[fcl.CollisionGeometry] = []  # keeps the ids above alive
+        for index, obstacle in enumerate(obstacles):
+            for geom, tf in _shapes(obstacle, inflation):
+                self.owner[id(geom)] = index
+                self._geometries.append(geom)
+                self.objects.append(fcl.CollisionObject(geom, tf))
+        self.manager = fcl.DynamicAABBTreeCollisionManager()
+        if self.objects:
+            self.manager.registerObjects(self.objects)
+        self.manager.setup()
+
+    def collides(self, query: fcl.CollisionObject) -> bool:
+        if not self.objects:
+            return False
+        data = fcl.CollisionData()
+        self.manager.collide(query, data, fcl.defaultCollisionCallback)
+        return bool(data.result.is_collision)
+
+    def hits(self, query: fcl.CollisionObject) -> list[int]:
+        """Indices of the obstacles ``query`` overlaps, sorted."""
+        if not self.objects:
+            return []
+        data = fcl.CollisionData(request=fcl.CollisionRequest(num_max_contacts=100_000))
+        self.manager.collide(query, data, fcl.defaultCollisionCallback)
+        found = set()
+        for contact in data.result.contacts:
+            for geom in (contact.o1, contact.o2):
+                if id(geom) in self.owner:
+                    found.add(self.owner[id(geom)])
+        return sorted(found)
+
+    def distance(self, query: fcl.CollisionObject) -> tuple[float, int]:
+        """Unsigned distance to the nearest object (<= 0 when overlapping) and its obstacle."""
+        data = fcl.DistanceData()
+        self.manager.distance(query, data, fcl.defaultDistanceCallback)
+        result = data.result
+        index = self.owner.get(id(result.o1), self.owner.get(id(result.o2), -1))
+        return float(result.min_distance), index
+
+
+class World:
+    """FCL collision world for a set of obstacles inside an area.
+
+    The area is not an obstacle: queries about it are plain box arithmetic (:attr:`area`).
+    """
+
+    def __init__(self, obstacles: Sequence[Obstacle], area: Box):
+        self.obstacles: tuple[Obstacle, ...] = tuple(obstacles)
+        self.area = area
+        self._exact = _Layer(self.obstacles, 0.0)
+        self._grown: dict[float, _Layer] = {}
+
+    def _layer(self, inflation: float) -> _Layer:
+        if inflation <= 0.0:
+            return self._exact
+        if inflation not in self._grown:
+            self._grown[inflation] = _Layer(self.obstacles, inflation)
+        return self._grown[inflation]
+
+    # -- signed distances ---------------------------------------------------------------------
+    # FCL finds the nearest obstacle and the distance when apart. When the query overlaps an
+    # obstacle, the depth comes from the exact formulas in `geometry`: FCL's EPA answers
+    # sphere-in-box with the sphere's radius instead of the depth, and can fail to return for
+    # concentric spheres.
+
+    def _signed(self, query: fcl.CollisionObject,
+                depth: Callable[[Obstacle], float]) -> tuple[int, float]:
+        if not self.obstacles:
+            return -1, math.inf
+        distance, index = self._exact.distance(query)
+        if distance > 0.0:
+            return index, distance
+        best, best_index = 0.0, index
+        for hit in self._exact.hits(query):
+            d = depth(self.obstacles[hit])
+            if d < best:
+                best, best_index = d, hit
+        return best_index, best
+
+    def clearance(self, point: ArrayLike) -> float:
+        """Signed distance (m) from ``point`` to the nearest obstacle surface; inf if none."""
+        return self.nearest(point)[1]
+
+    def nearest(self, point: ArrayLike) -> tuple[int, float]:
+        """``(obstacle index, signed distance)`` of the obstacle nearest ``point``."""
+        x, y = (float(v) for v in np.asarray(point, dtype=float)[:2])
+        query = fcl.CollisionObject(fcl.Sphere(_POINT_RADIUS), _transform(x, y))
+        index, distance = self._signed(
+            query, lambda o: float(point_signed_distance(o, [(x, y)])[0]))
+        return index, distance + (_POINT_RADIUS if distance > 0.0 else 0.0)
+
+    def clearances(self, points: ArrayLike) -> np.ndarray:
+        """:meth:`clearance` of each of ``points`` ((N, 2)): shape (N,)."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        return np.array([self.clearance(q) for q in p])
+
+    def hull_clearance(self, pose: ArrayLike, length: float, width: float) -> float:
+        """Signed distance (m) from the hull footprint at ``pose`` (x, y, psi) to the obstacles."""
+        return self.hull_nearest(pose, length, width)[1]
+
+    def hull_nearest(self, pose: ArrayLike, length: float, width: float) -> tuple[int, float]:
+        """``(obstacle index, signed distance)`` of the obstacle nearest the hull at ``pose``."""
+        x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
+        query = fcl.CollisionObject(fcl.Box(length, width, _MIN_EXTENT), _transform(x, y, psi))
+        corners = hull_corners([(x, y, psi)], length, width)[0]
+        return self._signed(query, lambda o: footprint_signed_distance(o, corners))
+
+    def hull_clearances(self, poses: ArrayLike, length: float, width: float) -> np.ndarray:
+        """:meth:`hull_clearance` of each of ``poses`` ((N, 3)): shape (N,)."""
+        p = np.asarray(poses, dtype=float).reshape(-1, 3)
+        return np.array([self.hull_clearance(q, length, width) for q in p])
+
+    def hull_in_area(self, pose: ArrayLike, length: float, width: float) -> float:
+        """Signed margin (m) by which the hull at ``pose`` stays inside the area."""
+        corners = hull_corners(np.asarray(pose, dtype=float)[:3], length, width)[0]
+        a = self.area
+        return float(min((corners[:, 0] - a.x_min).min(), (a.x_max - corners[:, 0]).min(),
+                         (corners[:, 1] - a.y_min).min(), (a.y_max - corners[:, 1]).min()))
+
+    # -- swept discs ---------------------------------------------------------------------------
+
+    def disc_free(self, point: ArrayLike, radius: float) -> bool:
+        """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is free)."""
+        x, y = np.asarray(point, dtype=float)[:2]
+        query = fcl.CollisionObject(fcl.Sphere(max(radius, _POINT_RADIUS)),
+                                    _transform(float(x), float(y)))
+        return not self._exact.collides(query)
+
+    def capsule_free(self, a: ArrayLike, b: ArrayLike, radius: float) -> bool:
+        """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing.
+
+        The swept disc is an FCL capsule lying in the water plane: its axis, FCL's local z, is
+        turned onto the segment by the rotation with columns (-dy, dx, 0), (0, 0, 1), (dx, dy, 0).
+        """
+        a = np.asarray(a, dtype=float)[:2]
+        b = np.asarray(b, dtype=float)[:2]
+        d = b - a
+        length = float(math.hypot(d[0], d[1]))
+        if length < 1e-12:
+            return self.disc_free(a, radius)
+        dx, dy = d / length
+        rot = np.array([[-dy, 0.0, dx], [dx, 0.0, dy], [0.0, 1.0, 0.0]])
+        mid = 0.5 * (a + b)
+        query = fcl.CollisionObject(fcl.Capsule(max(radius, _POINT_RADIUS), length),
+                                    fcl.Transform(rot, np.array([mid[0], mid[1], 0.0])))
+        return not self._exact.collides(query)
+
+    def box_free(self, box: Box, radius: float) -> bool:
+        """True when a disc of ``radius`` anywhere in ``box`` meets no obstacle.
+
+        Checked as the box against the obstacles grown by ``radius`` (exact Minkowski sums).
+        """
+        return not self._layer(radius).collides(self._box_object(box))
+
+    def box_hits(self, box: Box, radius: float) -> list[int]:
+        """Obstacles (indices) that a disc of ``radius`` somewhere in ``box`` would meet."""
+        return self._layer(radius).hits(self._box_object(box))
+
+    @staticmethod
+    def _box_object(box: Box) -> fcl.CollisionObject:
+        cx, cy = box.center
+        geom = fcl.Box(max(box.width, _MIN_EXTENT), max(box.height, _MIN_EXTENT), _MIN_EXTENT)
+        return fcl.CollisionObject(geom, _transform(cx, cy))
+
+    def hull_hits(self, pose: ArrayLike, length: float, width: float) -> list[int]:
+        """Obstacles (indices) the hull footprint at ``pose`` overlaps or touches."""
+        x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
+        query = fcl.CollisionObject(fcl.Box(length, width, _MIN_EXTENT), _transform(x, y, psi))
+        return self._exact.hits(query)
+
+    def free_area(self, radius: float) -> float:
+        """An upper estimate of the area (m^2) a disc of ``radius`` can occupy: the area
+        shrunk by the radius less the obstacles' own areas (overlaps counted twice)."""
+        inner = self.area.shrunk(radius)
+        if inner.is_empty:
+            return 0.0
+        return max(inner.width * inner.height - sum(o.area for o in self.obstacles), 0.0)
+
+
+@dataclass(frozen=True)
+class DiscSpace:
+    """Free space for a disc of ``radius`` whose straight moves sweep a capsule."""
+
+    world: World
+    radius: float
+
+    @property
+    def bounds(self) -> Box:
+        return self.world.area.shrunk(self.radius)
+
+    @property
+    def free_area(self) -> float:
+        return self.world.free_area(self.radius)
+
+    def is_free(self, point: ArrayLike) -> bool:
+        return self.bounds.contains(point) and self.world.disc_free(point, self.radius)
+
+    def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
+        bounds = self.bounds
+        return (bounds.contains(a) and bounds.contains(b)
+                and self.world.capsule_free(a, b, self.radius))
+
+
+@dataclass(frozen=True)
+class BoxSpace(DiscSpace):
+    """Free space where a move is valid only if the disc is clear anywhere in the move's
+    bounding box: exactly the condition for a sailing corridor to hold the move."""
+
+    def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
+        box = segment_box(a, b)
+        return self.bounds.contains_box(box) and self.world.box_free(box, self.radius)
+
+
+def build_world(scenario: Scenario) -> World:
+    """The collision world of a scenario."""
+    return World(scenario.obstacles, scenario.area)
+
+
+def check_endpoints(scenario: Scenario, world: World) -> None:
+    """Refuse a start or goal whose hull footprint leaves the area or touches an obstacle."""
+    v = scenario.vessel
+    for key, pose in (("start", scenario.start), ("goal", scenario.goal)):
+        p = (pose.x, pose.y, pose.heading)
+        inside = world.hull_in_area(p, v.length, v.width)
+        if inside < 0.0:
+            raise scenario.error(key, f"the hull ({v.length:g} x {v.width:g} m at heading "
+                                 f"{math.degrees(pose.heading):g} deg) reaches {-inside:.3g} m "
+                                 "outside the area; move it inwards")
+        hits = world.hull_hits(p, v.length, v.width)
+        if hits or (world.obstacles and world.hull_clearance(p, v.length, v.width) <= 0.0):
+            index = hits[0] if hits else world.hull_nearest(p, v.length, v.width)[0]
+            depth = -world.hull_clearance(p, v.length, v.width)
+            raise scenario.error(key, f"the hull touches obstacles[{index}] "
+                                 f"({scenario.obstacles[index].describe()}), overlapping by "
+                                 f"{max(depth, 0.0):.3g} m; move it clear")

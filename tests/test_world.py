@@ -1,0 +1,130 @@
+"""FCL answers against exact analytic geometry (to 1e-6), and the endpoint checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from asvtraj.geometry import (
+    Box,
+    Cuboid,
+    Cylinder,
+    convex_signed_distance,
+    footprint_signed_distance,
+    hull_corners,
+    point_signed_distance,
+    rectangle_corners,
+)
+from asvtraj.world import BoxSpace, DiscSpace, World
+
+TOL = 1e-6
+AREA = Box(-20, 20, -20, 20)
+ROTATED = Cuboid((1.0, -2.0), (5.0, 4.0), math.radians(30))
+CIRCLE = Cylinder((3.0, 4.0), 2.0)
+coord = st.floats(-12, 12, allow_nan=False)
+angle = st.floats(-math.pi, math.pi, allow_nan=False)
+
+
+def _world(*obstacles) -> World:
+    return World(obstacles, AREA)
+
+
+def test_point_distances_hand_computed() -> None:
+    w = _world(Cuboid((4.7, 8), (5, 4)))
+    assert w.clearance((10, 8)) == pytest.approx(2.8, abs=TOL)
+    assert w.clearance((8, 11)) == pytest.approx(math.hypot(0.8, 1.0), abs=TOL)
+    assert w.clearance((5, 8.5)) == pytest.approx(-1.5, abs=TOL)  # 1.5 m below the top face
+    assert _world().clearance((0, 0)) == math.inf
+    # Hull centred in a disc: it must move r + half-beam sideways to get out.
+    assert _world(CIRCLE).hull_clearance((3, 4, 0), 1.35, 0.98) == pytest.approx(-2.49, abs=TOL)
+    assert _world(CIRCLE).clearance((3, 4)) == pytest.approx(-2.0, abs=TOL)
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=coord, y=coord)
+def test_point_clearance_matches_analytic_for_rotated_box_and_circle(x: float, y: float) -> None:
+    for obstacle in (ROTATED, CIRCLE):
+        exact = float(point_signed_distance(obstacle, [(x, y)])[0])
+        assert _world(obstacle).clearance((x, y)) == pytest.approx(exact, abs=TOL)
+
+
+@settings(max_examples=150, deadline=None)
+@given(x=coord, y=coord, psi=angle)
+def test_hull_clearance_matches_analytic(x: float, y: float, psi: float) -> None:
+    corners = hull_corners([(x, y, psi)], 1.35, 0.98)[0]
+    for obstacle in (ROTATED, CIRCLE):
+        exact = footprint_signed_distance(obstacle, corners)
+        got = _world(obstacle).hull_clearance((x, y, psi), 1.35, 0.98)
+        assert got == pytest.approx(exact, abs=TOL)
+
+
+def test_nearest_of_several_is_the_minimum() -> None:
+    w = _world(ROTATED, CIRCLE)
+    for p in [(0.0, 9.0), (8.0, 0.0), (-6.0, -6.0), (3.0, 4.0)]:
+        exact = min(point_signed_distance(o, [p])[0] for o in (ROTATED, CIRCLE))
+        assert w.clearance(p) == pytest.approx(exact, abs=TOL)
+    index, _ = w.nearest((3.0, 7.0))
+    assert index == 1
+
+
+@settings(max_examples=150, deadline=None)
+@given(ax=coord, ay=coord, bx=coord, by=coord, r=st.floats(0.05, 2.0))
+def test_capsule_free_matches_segment_distance(ax, ay, bx, by, r) -> None:
+    segment = np.array([[ax, ay], [bx, by]])
+    for obstacle in (ROTATED, CIRCLE):
+        if isinstance(obstacle, Cuboid):
+            exact = convex_signed_distance(segment, obstacle.corners)
+        else:
+            exact = footprint_signed_distance(obstacle, segment)
+        if abs(exact - r) < 1e-6:
+            continue  # on the boundary either answer is right
+        assert _world(obstacle).capsule_free(segment[0], segment[1], r) == (exact > r)
+
+
+@settings(max_examples=150, deadline=None)
+@given(x=coord, y=coord, w=st.floats(0.0, 6.0), h=st.floats(0.0, 6.0), r=st.floats(0.0, 2.0))
+def test_box_free_matches_box_distance(x, y, w, h, r) -> None:
+    box = Box(x, x + w, y, y + h)
+    poly = rectangle_corners(box.center, (max(w, 1e-9), max(h, 1e-9)), 0.0)
+    for obstacle in (ROTATED, CIRCLE):
+        exact = footprint_signed_distance(obstacle, poly)
+        if abs(exact - r) < 1e-6:
+            continue
+        assert _world(obstacle).box_free(box, r) == (exact > r)
+
+
+def test_box_hits_names_the_obstacles() -> None:
+    w = _world(ROTATED, CIRCLE)
+    assert w.box_hits(Box(-1, 6, -1, 5), 0.0) == [0, 1]
+    assert w.box_hits(Box(10, 11, 10, 11), 0.5) == []
+
+
+def test_free_spaces_respect_bounds_and_radius() -> None:
+    w = World([Cylinder((5.0, 5.0), 1.0)], Box(0, 10, 0, 10))
+    disc, box = DiscSpace(w, 0.5), BoxSpace(w, 0.5)
+    assert disc.bounds == Box(0.5, 9.5, 0.5, 9.5)
+    assert not disc.is_free((0.2, 5.0))  # disc would leave the area
+    assert not disc.is_free((6.4, 5.0)) and disc.is_free((6.6, 5.0))
+    # A diagonal move past the cylinder: the capsule clears it, its bounding box does not.
+    a, b = (4.0, 8.5), (8.5, 4.0)
+    assert disc.segment_free(a, b)
+    assert not box.segment_free(a, b)
+    assert box.segment_free((1.0, 8.0), (9.0, 8.0))
+
+
+def test_hull_in_area() -> None:
+    w = _world()
+    assert w.hull_in_area((0, 0, 0), 1.35, 0.98) == pytest.approx(20 - 0.675)
+    assert w.hull_in_area((19.5, 0, 0), 1.35, 0.98) == pytest.approx(-0.175)
+
+
+def test_many_obstacles_build_and_answer_fast() -> None:
+    rng = np.random.default_rng(0)
+    obstacles = [Cylinder((float(x), float(y)), 0.2) for x, y in rng.uniform(-19, 19, (5000, 2))]
+    w = World(obstacles, AREA)
+    exact = min(np.hypot(x - 0.1, y - 0.2) - 0.2 for x, y in (o.center for o in obstacles))
+    assert w.clearance((0.1, 0.2)) == pytest.approx(exact, abs=TOL)
