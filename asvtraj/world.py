@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import fcl
 import numpy as np
@@ -38,6 +39,7 @@ from asvtraj.geometry import (
     segment_box,
 )
 from asvtraj.scenario import Scenario
+from asvtraj.vessel import Vessel
 
 PRISM_HEIGHT = 1000.0  # m
 _POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one (radius added back)
@@ -208,10 +210,9 @@ class World:
     # -- swept discs ---------------------------------------------------------------------------
 
     def disc_free(self, point: ArrayLike, radius: float) -> bool:
-        """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is free)."""
-        x, y = np.asarray(point, dtype=float)[:2]
+        """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is not)."""
         query = fcl.CollisionObject(fcl.Sphere(max(radius, _POINT_RADIUS)),
-                                    _transform(float(x), float(y)))
+                                    _transform(float(point[0]), float(point[1])))
         return not self._exact.collides(query)
 
     def capsule_free(self, a: ArrayLike, b: ArrayLike, radius: float) -> bool:
@@ -256,36 +257,51 @@ class World:
         query = fcl.CollisionObject(fcl.Box(length, width, _MIN_EXTENT), _transform(x, y, psi))
         return self._exact.hits(query)
 
-    def free_area(self, radius: float) -> float:
-        """An upper estimate of the area (m^2) a disc of ``radius`` can occupy: the area
-        shrunk by the radius less the obstacles' own areas (overlaps counted twice)."""
-        inner = self.area.shrunk(radius)
-        if inner.is_empty:
-            return 0.0
-        return max(inner.width * inner.height - sum(o.area for o in self.obstacles), 0.0)
+
+# The centre's excursion between collocation knots, where only the knots are held to the
+# corridor: at most |f_k+1 - f_k| h / 8 for the trapezoid's quadratic states (a few mm at the
+# default 40 intervals). Corridors and the planner keep this much more clearance.
+DISCRETISATION_ALLOWANCE = 0.01  # m
+
+
+def safety_radius(vessel: Vessel, margin: float) -> float:
+    """Clearance (m) the planner and the corridors keep between the centre and any obstacle:
+    the hull's circumscribed radius (so the hull is clear at every heading), the user's
+    ``margin`` and :data:`DISCRETISATION_ALLOWANCE`."""
+    return vessel.circumscribed_radius + margin + DISCRETISATION_ALLOWANCE
+
+
+def edge_radius(vessel: Vessel, margin: float) -> float:
+    """Distance (m) the centre keeps from the area's edge: half the beam plus ``margin``.
+
+    The least any heading needs; the back-end holds the whole hull inside the area exactly.
+    """
+    return 0.5 * vessel.width + margin
 
 
 @dataclass(frozen=True)
 class DiscSpace:
-    """Free space for a disc of ``radius`` whose straight moves sweep a capsule."""
+    """Free space for a disc of ``radius`` whose straight moves sweep a capsule; the centre
+    keeps ``edge`` (default: ``radius``) from the area's edge."""
 
     world: World
     radius: float
+    edge: float | None = None
 
-    @property
+    @cached_property
     def bounds(self) -> Box:
-        return self.world.area.shrunk(self.radius)
+        return self.world.area.shrunk(self.radius if self.edge is None else self.edge)
 
-    @property
-    def free_area(self) -> float:
-        return self.world.free_area(self.radius)
+    def _inside(self, point: ArrayLike) -> bool:
+        b = self.bounds
+        x, y = float(point[0]), float(point[1])
+        return b.x_min <= x <= b.x_max and b.y_min <= y <= b.y_max
 
     def is_free(self, point: ArrayLike) -> bool:
-        return self.bounds.contains(point) and self.world.disc_free(point, self.radius)
+        return self._inside(point) and self.world.disc_free(point, self.radius)
 
     def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
-        bounds = self.bounds
-        return (bounds.contains(a) and bounds.contains(b)
+        return (self._inside(a) and self._inside(b)
                 and self.world.capsule_free(a, b, self.radius))
 
 
@@ -295,8 +311,9 @@ class BoxSpace(DiscSpace):
     bounding box: exactly the condition for a sailing corridor to hold the move."""
 
     def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
-        box = segment_box(a, b)
-        return self.bounds.contains_box(box) and self.world.box_free(box, self.radius)
+        if not (self._inside(a) and self._inside(b)):
+            return False
+        return self.world.box_free(segment_box(a, b), self.radius)
 
 
 def build_world(scenario: Scenario) -> World:

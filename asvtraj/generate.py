@@ -1,0 +1,87 @@
+"""Seeded random scenarios, for tests and benchmarks.
+
+:func:`random_scenario_data` returns the plain mapping a scenario file holds (contract keys
+only), so it can be written as YAML and fed to the CLI, or validated with
+:func:`asvtraj.scenario.parse_scenario`. Obstacles are cuboids (turned by a random yaw) and
+cylinders scattered over the area; the start and the goal are drawn where the planner can
+begin, a disc of :func:`~asvtraj.world.safety_radius` clear of every obstacle, and at least
+a third of the area's side apart. Nothing guarantees that a path exists between them: some
+draws wall the goal in, which the planner must then report.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from asvtraj.geometry import Box, Cuboid, Cylinder, Obstacle
+from asvtraj.vessel import KINGFISHER
+from asvtraj.world import World, edge_radius, safety_radius
+
+
+def _obstacle(rng: np.random.Generator, side: float, x0: float, y0: float) -> dict[str, Any]:
+    cx, cy = x0 + rng.uniform(0, side), y0 + rng.uniform(0, side)
+    if rng.random() < 0.5:
+        sx, sy = rng.uniform(0.04, 0.18, 2) * side + 0.3
+        return {"type": "cuboid", "center": [round(cx, 3), round(cy, 3)],
+                "size": [round(sx, 3), round(sy, 3)],
+                "yaw_deg": round(float(rng.uniform(0, 180)), 2)}
+    return {"type": "cylinder", "center": [round(cx, 3), round(cy, 3)],
+            "radius": round(float(rng.uniform(0.02, 0.09) * side + 0.2), 3)}
+
+
+def _as_obstacle(spec: dict[str, Any]) -> Obstacle:
+    if spec["type"] == "cuboid":
+        return Cuboid(tuple(spec["center"]), tuple(spec["size"]), math.radians(spec["yaw_deg"]))
+    return Cylinder(tuple(spec["center"]), spec["radius"])
+
+
+def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
+                         obstacles: int | None = None, name: str = "random",
+                         iterations: int = 600) -> dict[str, Any]:
+    """A valid random scenario as plain data: a ``side`` x ``side`` m area (10 to 100 m when
+    None) holding ``obstacles`` obstacles (about one per 100 m^2, at most 25, when None)."""
+    if side is None:
+        side = float(rng.uniform(10.0, 100.0))
+    side = round(side, 3)
+    if obstacles is None:
+        obstacles = int(rng.integers(0, min(25, int(side * side / 100.0)) + 1))
+    x0, y0 = round(float(rng.uniform(-50, 50)), 3), round(float(rng.uniform(-50, 50)), 3)
+    area = Box(x0, x0 + side, y0, y0 + side)
+    specs = [_obstacle(rng, side, x0, y0) for _ in range(obstacles)]
+    world = World([_as_obstacle(o) for o in specs], area)
+    radius = safety_radius(KINGFISHER, 0.0) + 0.05
+    inner = area.shrunk(max(radius, edge_radius(KINGFISHER, 0.0)) + 0.05)
+
+    def free_point() -> tuple[float, float] | None:
+        for _ in range(200):
+            p = (round(float(rng.uniform(inner.x_min, inner.x_max)), 3),
+                 round(float(rng.uniform(inner.y_min, inner.y_max)), 3))
+            if world.disc_free(p, radius):
+                return p
+        return None
+
+    start = free_point()
+    goal = None
+    for _ in range(50):
+        goal = free_point()
+        if start is not None and goal is not None \
+                and math.dist(start, goal) >= side / 3.0:
+            break
+    if start is None or goal is None or math.dist(start, goal) < side / 3.0:
+        # A cluttered draw: clear the obstacles and keep the map (still a valid scenario).
+        specs = []
+        start = (x0 + 0.2 * side, y0 + 0.2 * side)
+        goal = (x0 + 0.8 * side, y0 + 0.8 * side)
+    return {
+        "name": name,
+        "area": {"x": [x0, round(x0 + side, 3)], "y": [y0, round(y0 + side, 3)]},
+        "start": {"x": start[0], "y": start[1],
+                  "heading_deg": round(float(rng.uniform(-180, 180)), 1)},
+        "goal": {"x": goal[0], "y": goal[1],
+                 "heading_deg": round(float(rng.uniform(-180, 180)), 1)},
+        "obstacles": specs,
+        "planner": {"seed": int(rng.integers(0, 2**31)), "iterations": iterations},
+    }

@@ -1,0 +1,369 @@
+"""RRT*, written out (Karaman & Frazzoli 2011, "Sampling-based algorithms for optimal motion
+planning", Alg. 6; the paper's Algorithm 1), with the informed variant of Gammell et al. 2014.
+
+The planner knows nothing of obstacles: it asks a :class:`FreeSpace` whether a point or a
+straight move is free, as OMPL's planners ask their state-validity checker and motion
+validator. :class:`asvtraj.world.DiscSpace` and :class:`asvtraj.world.BoxSpace` are the
+production spaces; the tests pass small fakes.
+
+Terms: a *node* is a tree vertex (a point); an *edge* joins a node to its parent; the *cost*
+of a node is the length of its tree path from the start; an *iteration* is one sample.
+
+Neighbour queries go through :class:`_NeighbourIndex`: a scipy ``cKDTree`` over most nodes,
+rebuilt whenever the nodes added since the last build (kept in a small brute-force buffer)
+exceed a sixteenth of the tree, so a query costs O(log n) plus a short vectorised scan, and
+rebuilds cost O(log n) per node amortised.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+from asvtraj.geometry import Box
+from asvtraj.scenario import PlannerSettings
+
+REWIRE_FACTOR = 1.1  # OMPL's default: 10 % above the theoretical lower bound on gamma
+GOAL_TOLERANCE = 1e-9  # m; a node this close to the goal is the goal
+
+
+class FreeSpace(Protocol):
+    """What RRT* needs to know about the world (OMPL: StateValidityChecker + MotionValidator)."""
+
+    @property
+    def bounds(self) -> Box: ...
+
+    def is_free(self, point: ArrayLike) -> bool: ...
+
+    def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool: ...
+
+
+@dataclass(frozen=True)
+class RrtResult:
+    """Outcome of one RRT* run.
+
+    ``status``: ``ok`` (a path was found), ``no_path`` (none within the budget),
+    ``invalid_start`` or ``invalid_goal`` (the point itself is not free).
+    ``path``: (N, 2) start -> goal, empty when there is none. ``nodes`` (n, 2) and
+    ``parents`` (n,) (-1 for the root) describe the final tree. ``best_costs[i]`` is the best
+    path cost after iteration ``i + 1`` (inf before the first solution) and
+    ``iteration_s[i]`` the seconds elapsed by then (for time-to-quality benchmarks).
+    """
+
+    status: str
+    path: NDArray[np.float64]
+    cost: float
+    nodes: NDArray[np.float64]
+    parents: NDArray[np.int64]
+    iterations: int
+    best_costs: NDArray[np.float64]
+    first_solution_iteration: int | None
+    elapsed_s: float
+    gamma: float
+    edge_checks: int = 0
+    iteration_s: NDArray[np.float64] = field(default_factory=lambda: np.empty(0))
+
+    @property
+    def edges(self) -> NDArray[np.float64]:
+        """(n - 1, 2, 2) tree edges as (parent point, child point), for plotting."""
+        child = np.nonzero(self.parents >= 0)[0]
+        return np.stack([self.nodes[self.parents[child]], self.nodes[child]], axis=1)
+
+
+def rewire_gamma(free_area: float, rewire_factor: float = REWIRE_FACTOR) -> float:
+    """gamma for the near radius r(n) = gamma * (log n / n)^(1/d), d = 2.
+
+    Karaman & Frazzoli (2011, Thm. 38): gamma > (2 (1 + 1/d) mu(X_free) / zeta_d)^(1/d), with
+    zeta_d the volume of the unit d-ball. In the plane zeta_2 = pi, so
+    gamma* = sqrt(3 mu(X_free) / pi); we use ``rewire_factor`` times that, as OMPL does.
+    """
+    return rewire_factor * math.sqrt(2.0 * (1.0 + 1.0 / 2.0) * free_area / math.pi)
+
+
+def estimate_free_area(space: FreeSpace, resolution: int = 20) -> float:
+    """mu(X_free) from a fixed ``resolution`` x ``resolution`` grid of ``is_free`` probes.
+
+    Deterministic (no random numbers) and uses only the FreeSpace interface.
+    """
+    b = space.bounds
+    if b.is_empty or b.width * b.height == 0.0:
+        return 0.0
+    xs = b.x_min + (np.arange(resolution) + 0.5) * b.width / resolution
+    ys = b.y_min + (np.arange(resolution) + 0.5) * b.height / resolution
+    free = sum(space.is_free((x, y)) for x in xs for y in ys)
+    return b.width * b.height * free / resolution**2
+
+
+def default_step(bounds: Box) -> float:
+    """Longest edge when the scenario gives none: a tenth of the area's diagonal."""
+    return 0.1 * math.hypot(bounds.width, bounds.height)
+
+
+class _NeighbourIndex:
+    """Nearest and radius queries over a growing point set (see the module docstring)."""
+
+    def __init__(self, points: NDArray[np.float64]):
+        self._points = points  # the planner's node array (grows in place; we read a prefix)
+        self._tree: cKDTree | None = None
+        self._built = 0  # nodes [0, built) are in the tree, [built, n) in the buffer
+
+    def _maybe_rebuild(self, n: int) -> None:
+        if n - self._built > max(64, self._built // 16):
+            self._tree = cKDTree(self._points[:n])
+            self._built = n
+
+    def nearest(self, x: NDArray[np.float64], n: int) -> int:
+        self._maybe_rebuild(n)
+        best, best_d = -1, math.inf
+        if self._tree is not None:
+            best_d, best = self._tree.query(x)
+        if n > self._built:
+            buf = self._points[self._built:n]
+            d2 = np.einsum("ij,ij->i", buf - x, buf - x)
+            j = int(np.argmin(d2))
+            if d2[j] < best_d * best_d:
+                best = self._built + j
+        return int(best)
+
+    def within(self, x: NDArray[np.float64], radius: float, n: int) -> NDArray[np.int64]:
+        self._maybe_rebuild(n)
+        found = []
+        if self._tree is not None:
+            found.append(np.asarray(self._tree.query_ball_point(x, radius), dtype=np.int64))
+        if n > self._built:
+            buf = self._points[self._built:n]
+            d2 = np.einsum("ij,ij->i", buf - x, buf - x)
+            found.append(np.nonzero(d2 <= radius * radius)[0].astype(np.int64) + self._built)
+        return np.concatenate(found) if found else np.empty(0, dtype=np.int64)
+
+
+@dataclass
+class _Tree:
+    """Mutable planner state; lives only inside :func:`plan_path`."""
+
+    capacity: int
+    points: NDArray[np.float64] = field(init=False)
+    parent: NDArray[np.int64] = field(init=False)
+    cost: NDArray[np.float64] = field(init=False)
+    children: list[list[int]] = field(default_factory=list)
+    n: int = 0
+
+    def __post_init__(self) -> None:
+        self.points = np.empty((self.capacity, 2))
+        self.parent = np.full(self.capacity, -1, dtype=np.int64)
+        self.cost = np.full(self.capacity, math.inf)
+
+    def add(self, point: NDArray[np.float64], parent: int, cost: float) -> int:
+        i = self.n
+        self.points[i] = point
+        self.parent[i] = parent
+        self.cost[i] = cost
+        self.children.append([])
+        if parent >= 0:
+            self.children[parent].append(i)
+        self.n += 1
+        return i
+
+    def reparent(self, node: int, new_parent: int, new_cost: float) -> None:
+        """Move ``node`` under ``new_parent`` and lower its subtree's costs to match."""
+        self.children[int(self.parent[node])].remove(node)
+        self.children[new_parent].append(node)
+        self.parent[node] = new_parent
+        delta = self.cost[node] - new_cost
+        stack = [node]
+        while stack:
+            k = stack.pop()
+            self.cost[k] -= delta
+            stack.extend(self.children[k])
+
+    def path_to(self, node: int) -> NDArray[np.float64]:
+        out = []
+        while node >= 0:
+            out.append(self.points[node])
+            node = int(self.parent[node])
+        return np.array(out[::-1])
+
+
+class _Sampler:
+    """Uniform samples of the bounds, or of the informed ellipse once a path is known.
+
+    Random numbers are drawn from the generator in fixed blocks, so a run is a pure function
+    of the seed, whatever the timing.
+    """
+
+    BLOCK = 1024
+
+    def __init__(self, bounds: Box, start: NDArray[np.float64], goal: NDArray[np.float64],
+                 rng: np.random.Generator):
+        self.bounds = bounds
+        self.start, self.goal = start, goal
+        self.rng = rng
+        self._u = np.empty((0, 3))
+        self._k = 0
+        self.c_min = float(np.linalg.norm(goal - start))
+        self.centre = 0.5 * (start + goal)
+        d = (goal - start) / max(self.c_min, 1e-12)
+        self.rot = np.array([[d[0], -d[1]], [d[1], d[0]]])  # ellipse x-axis along start->goal
+
+    def _next(self) -> NDArray[np.float64]:
+        if self._k >= len(self._u):
+            self._u = self.rng.random((self.BLOCK, 3))
+            self._k = 0
+        u = self._u[self._k]
+        self._k += 1
+        return u
+
+    def uniform(self) -> tuple[float, NDArray[np.float64]]:
+        """(a number in [0, 1) for the goal-bias draw, a point of the bounds)."""
+        u = self._next()
+        b = self.bounds
+        return float(u[0]), np.array([b.x_min + u[1] * b.width, b.y_min + u[2] * b.height])
+
+    def informed(self, c_best: float) -> NDArray[np.float64]:
+        """A uniform sample of {x : |x - start| + |x - goal| <= c_best} within the bounds."""
+        r1 = 0.5 * c_best
+        r2 = 0.5 * math.sqrt(max(c_best * c_best - self.c_min * self.c_min, 0.0))
+        b = self.bounds
+        if math.pi * r1 * r2 >= b.width * b.height:  # ellipse no smaller than the bounds
+            return self.uniform()[1]
+        for _ in range(100):
+            u = self._next()
+            radius, theta = math.sqrt(u[1]), 2.0 * math.pi * u[2]
+            local = np.array([r1 * radius * math.cos(theta), r2 * radius * math.sin(theta)])
+            x = self.centre + self.rot @ local
+            if b.contains(x):
+                return x
+        return self.uniform()[1]
+
+
+@dataclass
+class _Search:
+    """One RRT* search in progress: the tree, its index, and the goal node once reached."""
+
+    space: FreeSpace
+    goal: NDArray[np.float64]
+    settings: PlannerSettings
+    sampler: _Sampler
+    step: float
+    gamma: float
+    tree: _Tree
+    index: _NeighbourIndex
+    goal_node: int = -1
+    first_solution: int | None = None
+    checks: int = 0
+
+    @property
+    def best_cost(self) -> float:
+        return float(self.tree.cost[self.goal_node]) if self.goal_node >= 0 else math.inf
+
+    def free(self, a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
+        self.checks += 1
+        return self.space.segment_free(a, b)
+
+    def iterate(self, iteration: int) -> None:
+        """One sample: steer, choose the parent, insert, rewire (Karaman & Frazzoli, Alg. 6)."""
+        tree, g = self.tree, self.goal
+        # Sample: the goal (goal bias, until a path exists), the informed set, or uniform.
+        bias, x_rand = self.sampler.uniform()
+        if self.goal_node < 0 and bias < self.settings.goal_bias:
+            x_rand = g
+        elif self.goal_node >= 0 and self.settings.variant == "informed":
+            x_rand = self.sampler.informed(self.best_cost)
+        # Steer from the nearest node by at most `step`.
+        n = tree.n
+        nearest = self.index.nearest(x_rand, n)
+        x_near = tree.points[nearest]
+        d = float(np.linalg.norm(x_rand - x_near))
+        if d < 1e-12:
+            return
+        x_new = x_rand if d <= self.step else x_near + (self.step / d) * (x_rand - x_near)
+        is_goal = float(np.linalg.norm(x_new - g)) <= GOAL_TOLERANCE
+        if is_goal:
+            if self.goal_node >= 0:
+                return  # the goal is in the tree already; rewiring improves it
+            x_new = g
+        if not self.free(x_near, x_new):
+            return
+        # Choose the parent: the cheapest near node with a free edge, checked lazily in order
+        # of cost so that most candidates need no collision check.
+        radius = min(self.gamma * math.sqrt(math.log(n + 1) / (n + 1)), self.step)
+        near = self.index.within(x_new, radius, n)
+        dist = np.linalg.norm(tree.points[near] - x_new, axis=1)
+        through = tree.cost[near] + dist
+        parent, parent_cost = nearest, float(tree.cost[nearest]) + min(d, self.step)
+        for k in np.argsort(through):
+            if through[k] >= parent_cost:
+                break
+            j = int(near[k])
+            if j != nearest and self.free(tree.points[j], x_new):
+                parent, parent_cost = j, float(through[k])
+                break
+        new = tree.add(x_new, parent, parent_cost)
+        if is_goal:
+            self.goal_node, self.first_solution = new, iteration
+        # Rewire: near nodes that get cheaper through the new node move under it.
+        for k in range(near.size):
+            j = int(near[k])
+            c = parent_cost + float(dist[k])
+            if j != parent and c < tree.cost[j] - 1e-12 and self.free(x_new, tree.points[j]):
+                tree.reparent(j, new, c)
+
+
+def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: PlannerSettings,
+              rng: np.random.Generator, stop_at_cost: float | None = None) -> RrtResult:
+    """Run RRT* from ``start`` to ``goal`` for ``settings.iterations`` samples (or until
+    ``settings.time_budget_s``, or until a path costs at most ``stop_at_cost``, as OMPL's
+    cost threshold). Deterministic for a given ``rng`` state when no time budget is set."""
+    started = time.perf_counter()
+    s = np.asarray(start, dtype=float)[:2].copy()
+    g = np.asarray(goal, dtype=float)[:2].copy()
+    bounds = space.bounds
+    gamma = rewire_gamma(estimate_free_area(space))
+
+    def failed(status: str) -> RrtResult:
+        return RrtResult(status=status, path=np.empty((0, 2)), cost=math.inf,
+                         nodes=np.empty((0, 2)), parents=np.empty(0, np.int64), iterations=0,
+                         best_costs=np.empty(0), first_solution_iteration=None,
+                         elapsed_s=time.perf_counter() - started, gamma=gamma)
+
+    if not space.is_free(s):
+        return failed("invalid_start")
+    if not space.is_free(g):
+        return failed("invalid_goal")
+
+    tree = _Tree(capacity=settings.iterations + 2)
+    tree.add(s, -1, 0.0)
+    search = _Search(space=space, goal=g, settings=settings,
+                     sampler=_Sampler(bounds, s, g, rng),
+                     step=settings.step if settings.step is not None else default_step(bounds),
+                     gamma=gamma, tree=tree, index=_NeighbourIndex(tree.points))
+    best_costs = np.full(settings.iterations, math.inf)
+    stamps = np.zeros(settings.iterations)
+    deadline = None if settings.time_budget_s is None else started + settings.time_budget_s
+    done = 0
+    for i in range(settings.iterations):
+        if deadline is not None and i % 32 == 0 and time.perf_counter() > deadline:
+            break
+        search.iterate(i + 1)
+        best_costs[i] = search.best_cost
+        stamps[i] = time.perf_counter() - started
+        done = i + 1
+        if stop_at_cost is not None and best_costs[i] <= stop_at_cost:
+            break
+
+    n = tree.n
+    reached = search.goal_node >= 0
+    return RrtResult(
+        status="ok" if reached else "no_path",
+        path=tree.path_to(search.goal_node) if reached else np.empty((0, 2)),
+        cost=search.best_cost, nodes=tree.points[:n].copy(), parents=tree.parent[:n].copy(),
+        iterations=done, best_costs=best_costs[:done],
+        first_solution_iteration=search.first_solution,
+        elapsed_s=time.perf_counter() - started, gamma=gamma, edge_checks=search.checks,
+        iteration_s=stamps[:done])
