@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/asvtraj validate scenarios/paper.yaml
+	$(BIN)/asvtraj plan scenarios/paper.yaml --objective both --out $(OUT)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -17,7 +17,7 @@ from typing import Annotated
 
 import typer
 
-from asvtraj.errors import EXIT_BAD_INPUT, PlanningFailed, ScenarioError
+from asvtraj.errors import EXIT_BAD_INPUT, EXIT_PLANNING_FAILED, PlanningFailed, ScenarioError
 
 app = typer.Typer(
     add_completion=False,
@@ -150,6 +150,37 @@ def _not_yet(name: str) -> Callable[[], None]:  # pragma: no cover - replaced as
     return run
 
 
+OBJECTIVE_CHOICES = ("min_control", "min_acceleration", "both")
+MODE_CHOICES = ("sequential", "joint")
+
+
+def _choice(value: str | None, choices: tuple[str, ...], option: str) -> str | None:
+    if value is not None and value not in choices:
+        raise typer.BadParameter(f"{value!r} is not one of: {', '.join(choices)}",
+                                 param_hint=option)
+    return value
+
+
+def _fmt(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def headline_table(results) -> str:
+    """The short table `plan` prints at the end."""
+    rows = [("objective", "status", "total s", "avg m/s", "min obst m", "min hull m",
+             "avg ctrl N", "segments", "solve s")]
+    for r in results:
+        v = r.verification
+        rows.append((r.objective, r.status, _fmt(v and v.total_time, 2),
+                     _fmt(v and v.avg_speed, 4), _fmt(v and v.min_obstacle_distance),
+                     _fmt(v and v.min_hull_clearance), _fmt(v and v.avg_control_input, 2),
+                     "-" if r.back is None else str(len(r.back.trajectory.segments)),
+                     _fmt(r.timings.get("solve_s"))))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
+                     for row in rows)
+
+
 @app.command()
 def plan(
     ctx: typer.Context,
@@ -157,13 +188,37 @@ def plan(
     objective: Annotated[str | None, typer.Option(
         help="min_control, min_acceleration or both (default: the scenario's).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
-    seed: Annotated[int | None, typer.Option(help="RRT* seed (default: the scenario's).")] = None,
+    seed: Annotated[int | None, typer.Option(min=0, help="RRT* seed (default: the "
+                                                     "scenario's).")] = None,
+    mode: Annotated[str | None, typer.Option(
+        help="sequential (the paper's) or joint (default: the scenario's).")] = None,
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
     map.png, states.png)."""
+    _choice(objective, OBJECTIVE_CHOICES, "--objective")
+    _choice(mode, MODE_CHOICES, "--mode")
     with _guard(ctx):
-        _describe(scenario)
-        _not_yet("plan")()
+        from asvtraj.pipeline import plan as run_plan
+        from asvtraj.report import write_run
+        from asvtraj.scenario import load_scenario
+
+        s = load_scenario(scenario)
+        objectives = ("min_control", "min_acceleration") if objective == "both" else \
+            ((objective,) if objective else None)
+        results = run_plan(s, objectives, seed=seed, mode=mode)
+        for r in results:
+            folder = write_run(r, out)
+            typer.echo(f"wrote {folder}")
+        typer.echo(headline_table(results))
+        failed = [r for r in results if not r.ok]
+        for r in failed:
+            where = f" (segment {r.failed_segment})" if r.failed_segment else ""
+            _err(f"planning failed for {r.objective}{where}: {r.status}: {r.reason}")
+        for r in results:
+            if r.back is not None and r.back.fallback:
+                _err(f"note: {r.objective}: {r.back.fallback}")
+        if failed:
+            raise typer.Exit(EXIT_PLANNING_FAILED)
 
 
 @app.command()

@@ -1,7 +1,8 @@
 """The one place that knows the order of the stages.
 
 scenario -> world -> RRT* -> waypoints -> corridors -> collocation -> verification. Each stage
-is timed; nothing here reads or writes files or prints.
+is timed; nothing here reads or writes files or prints. ``compare`` and the tests call
+:func:`plan`, the very code path of ``asvtraj plan``.
 """
 
 from __future__ import annotations
@@ -11,13 +12,15 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from asvtraj.collocation import BackEnd, RouteSpec, SolveFailed, solve_joint, solve_sequential
 from asvtraj.corridors import corridors_for
 from asvtraj.errors import PlanningFailed
 from asvtraj.geometry import Box
 from asvtraj.rrtstar import RrtResult, default_step, plan_path
 from asvtraj.scenario import Scenario
+from asvtraj.verify import Verification, verify
 from asvtraj.waypoints import Route, extract_route, min_leg_time
-from asvtraj.world import BoxSpace, World, edge_radius, safety_radius
+from asvtraj.world import BoxSpace, World, build_world, check_endpoints, edge_radius, safety_radius
 
 # A leg is split when the boat could not sail it from rest within this share of T: the rest
 # is left for turning and for arriving at the next waypoint in a useful state.
@@ -112,3 +115,114 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
     return FrontEnd(route=route, corridors=corridors, rrt=rrt, route_info=info,
                     safety_radius=radius, corridor_limits=limits,
                     elapsed_s=time.perf_counter() - started)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """One objective's run. ``status`` is "ok" or the failure word (then ``reason`` says why
+    and later stages may be None)."""
+
+    scenario: Scenario
+    objective: str
+    mode: str  # the mode that produced the answer (joint after a sequential fallback)
+    model: str
+    seed: int
+    status: str
+    reason: str | None
+    failed_segment: int | None
+    front: FrontEnd | None
+    back: BackEnd | None
+    verification: Verification | None
+    timings: dict[str, float]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def route_spec(scenario: Scenario, front: FrontEnd, objective: str) -> RouteSpec:
+    """The back-end's problem for a scenario and its front-end answer."""
+    o = scenario.optimizer
+    weight = o.lambda_control if objective == "min_control" else o.lambda_acceleration
+    return RouteSpec(points=front.route, corridors=front.corridors, area=scenario.area,
+                     start_heading=scenario.start.heading, goal_heading=scenario.goal.heading,
+                     limits=scenario.limits, vessel=scenario.vessel, model=o.model,
+                     objective=objective, time_weight=weight, intervals=o.intervals)
+
+
+def back_end(spec: RouteSpec, mode: str) -> BackEnd:
+    """Sequential (the paper's Algorithm 2) or joint (warm-started from sequential).
+
+    Sequential is greedy: a segment may end in a state from which the next one cannot be
+    sailed (arriving fast and sideways at a short leg). Then the whole route is solved
+    jointly from straight-line guesses, and the answer says so in ``fallback``. If that
+    fails too, the sequential failure is raised, with the joint one added to its reason.
+    """
+    try:
+        sequential = solve_sequential(spec)
+    except SolveFailed as exc:
+        try:
+            joint = solve_joint(spec)
+        except SolveFailed as joint_exc:
+            raise SolveFailed(exc.status, exc.segment, f"{exc.reason}; solving all segments "
+                              f"jointly failed too: {joint_exc.reason}") from None
+        note = f"sequential failed at segment {exc.segment} ({exc.reason}); solved jointly"
+        return replace(joint, fallback=note)
+    if mode == "sequential":
+        return sequential
+    joint = solve_joint(spec, warm=sequential)
+    return replace(joint, build_s=joint.build_s + sequential.build_s,
+                   solve_s=joint.solve_s + sequential.solve_s)
+
+
+def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
+         mode: str | None = None, world: World | None = None) -> list[PlanResult]:
+    """Plan ``scenario`` for each objective (default: the scenario's own).
+
+    The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
+    that finds no feasible trajectory comes back with its status word instead of "ok".
+    """
+    started = time.perf_counter()
+    objectives = objectives or (scenario.objective,)
+    mode = mode or scenario.optimizer.mode
+    seed = scenario.planner.seed if seed is None else seed
+    world = world or build_world(scenario)
+    check_endpoints(scenario, world)
+
+    def failed(objective: str, exc: PlanningFailed, front: FrontEnd | None,
+               timings: dict[str, float]) -> PlanResult:
+        return PlanResult(scenario, objective, mode, scenario.optimizer.model, seed, exc.status,
+                          exc.reason, exc.segment, front, None, None, timings)
+
+    try:
+        front = front_end(scenario, world, seed)
+    except PlanningFailed as exc:
+        t = {"frontend_s": time.perf_counter() - started, "backend_s": 0.0, "verify_s": 0.0,
+             "total_s": time.perf_counter() - started}
+        return [failed(objective, exc, None, t) for objective in objectives]
+    results = []
+    for objective in objectives:
+        t0 = time.perf_counter()
+        timings = {"frontend_s": front.elapsed_s}
+        try:
+            try:
+                back = back_end(route_spec(scenario, front, objective), mode)
+            except SolveFailed as exc:
+                raise PlanningFailed(exc.status, exc.reason, exc.segment) from None
+            timings["backend_s"] = time.perf_counter() - t0
+            timings["build_s"], timings["solve_s"] = back.build_s, back.solve_s
+            t1 = time.perf_counter()
+            check = verify(back.trajectory, world, scenario.vessel, scenario.limits,
+                           front.corridors, scenario.goal, scenario.optimizer.model)
+            timings["verify_s"] = time.perf_counter() - t1
+            timings["total_s"] = front.elapsed_s + time.perf_counter() - t0
+            status, reason = ("ok", None) if check.passed else \
+                ("verification_failed", "; ".join(check.problems))
+            results.append(PlanResult(scenario, objective, back.mode, scenario.optimizer.model,
+                                      seed, status, reason, None, front, back, check, timings))
+        except PlanningFailed as exc:
+            timings.setdefault("backend_s", time.perf_counter() - t0)
+            timings.setdefault("verify_s", 0.0)
+            timings["total_s"] = front.elapsed_s + time.perf_counter() - t0
+            results.append(failed(objective, exc, front, timings))
+    return results

@@ -1,0 +1,202 @@
+"""The figures, in the spirit of the paper's Figs. 3, 6 and 8: ``map.png`` and ``states.png``.
+
+Matplotlib with the Agg backend (no screen needed); the figures only read results.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.patches import Circle, FancyBboxPatch, Polygon, Rectangle  # noqa: E402
+
+from asvtraj.geometry import Cuboid  # noqa: E402
+from asvtraj.pipeline import FrontEnd, PlanResult  # noqa: E402
+from asvtraj.scenario import Scenario  # noqa: E402
+from asvtraj.trajectory import Trajectory  # noqa: E402
+
+SEGMENT_COLOURS = plt.get_cmap("tab10").colors
+PLANNED = "#1a9850"  # green: the expected trajectory, as in the paper
+SAILED = "#2166ac"  # blue: the sailed (simulated) one
+
+
+def boat_outline(x: float, y: float, psi: float, length: float, width: float) -> np.ndarray:
+    """(5, 2) outline of a boat with a pointed bow, for drawing."""
+    hx, hy = length / 2.0, width / 2.0
+    local = np.array([[hx, 0.0], [0.45 * hx, hy], [-hx, hy], [-hx, -hy], [0.45 * hx, -hy]])
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
+
+
+def _draw_obstacles(ax: plt.Axes, scenario: Scenario, grown: float | None) -> None:
+    for o in scenario.obstacles:
+        if isinstance(o, Cuboid):
+            ax.add_patch(Polygon(o.corners, closed=True, facecolor="#8c8c8c",
+                                 edgecolor="#404040", zorder=3))
+            if grown:
+                # The grown rectangle: a rounded box, drawn in the obstacle's own frame.
+                sx, sy = o.size
+                patch = FancyBboxPatch((-sx / 2, -sy / 2), sx, sy,
+                                       boxstyle=f"round,pad={grown}", fill=False,
+                                       edgecolor="#808080", linestyle=":", linewidth=0.8,
+                                       zorder=2)
+                t = matplotlib.transforms.Affine2D().rotate(o.yaw).translate(*o.center)
+                patch.set_transform(t + ax.transData)
+                ax.add_patch(patch)
+        else:
+            ax.add_patch(Circle(o.center, o.radius, facecolor="#8c8c8c", edgecolor="#404040",
+                                zorder=3))
+            if grown:
+                ax.add_patch(Circle(o.center, o.radius + grown, fill=False,
+                                    edgecolor="#808080", linestyle=":", linewidth=0.8,
+                                    zorder=2))
+
+
+def _draw_front(ax: plt.Axes, front: FrontEnd) -> None:
+    if front.rrt is not None and len(front.rrt.nodes) > 1:
+        ax.add_collection(LineCollection(front.rrt.edges, colors="#b0b0b0", linewidths=0.3,
+                                         alpha=0.6, zorder=1, label="RRT* tree"))
+        ax.plot(*front.rrt.path.T, color="#7f3b08", linewidth=1.0, linestyle="--", zorder=4,
+                label="RRT* path")
+    for i, box in enumerate(front.corridors):
+        colour = SEGMENT_COLOURS[i % len(SEGMENT_COLOURS)]
+        ax.add_patch(Rectangle((box.x_min, box.y_min), box.width, box.height,
+                               facecolor=colour, alpha=0.10, edgecolor=colour, linewidth=0.8,
+                               zorder=1, label="sailing corridors" if i == 0 else None))
+    if len(front.waypoints):
+        ax.plot(*front.waypoints.T, "o", color="#e7298a", markersize=6, zorder=6,
+                label="waypoints")
+
+
+def _draw_boat(ax: plt.Axes, pose, length: float, width: float, colour: str,
+               fill: bool = False, **kw) -> None:
+    ax.add_patch(Polygon(boat_outline(*pose, length, width), closed=True, fill=fill,
+                         facecolor=colour if fill else "none", edgecolor=colour, **kw))
+
+
+def _draw_trajectory(ax: plt.Axes, trajectory: Trajectory, length: float, width: float,
+                     colour: str, label: str, every_s: float) -> None:
+    ts, x, _, _ = trajectory.dense(8)
+    ax.plot(x[:, 0], x[:, 1], color=colour, linewidth=1.6, zorder=5, label=label)
+    marks = np.arange(trajectory.t_start, trajectory.t_end, every_s)
+    poses, _, _ = trajectory.sample(marks)
+    for p in poses:
+        _draw_boat(ax, p[:3], length, width, colour, linewidth=0.9, zorder=5, alpha=0.9)
+
+
+def map_figure(result: PlanResult, sailed: Trajectory | None = None,
+               sailed_label: str = "sailed (simulation)") -> plt.Figure:
+    """The map: obstacles (grown outline dotted), corridors, RRT* tree and path, waypoints,
+    start (red) and goal (black) boats, and the trajectory with a boat outline every few
+    seconds. ``sailed`` adds a simulated run in blue, as the paper's Figs. 6 and 8."""
+    s = result.scenario
+    v = s.vessel
+    aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
+    fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
+    front = result.front
+    _draw_obstacles(ax, s, front.safety_radius if front else None)
+    if front is not None:
+        _draw_front(ax, front)
+    if result.back is not None:
+        traj = result.back.trajectory
+        every = max(traj.duration / 25.0, 0.5)
+        _draw_trajectory(ax, traj, v.length, v.width, PLANNED, "planned trajectory", every)
+    if sailed is not None:
+        every = max(sailed.duration / 25.0, 0.5)
+        _draw_trajectory(ax, sailed, v.length, v.width, SAILED, sailed_label, every)
+    _draw_boat(ax, (s.start.x, s.start.y, s.start.heading), v.length, v.width, "#d7191c",
+               fill=True, zorder=7, label="start")
+    _draw_boat(ax, (s.goal.x, s.goal.y, s.goal.heading), v.length, v.width, "black",
+               fill=True, zorder=7, label="goal")
+    ax.add_patch(Rectangle((s.area.x_min, s.area.y_min), s.area.width, s.area.height,
+                           fill=False, edgecolor="black", linewidth=1.2))
+    pad = 0.02 * max(s.area.width, s.area.height)
+    ax.set_xlim(s.area.x_min - pad, s.area.x_max + pad)
+    ax.set_ylim(s.area.y_min - pad, s.area.y_max + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east), m")
+    ax.set_ylabel("y (north), m")
+    mode = result.mode
+    if result.back is not None and result.back.fallback:
+        mode = f"{result.back.mode}, after sequential failed"
+    title = f"{s.name} - {result.objective} ({mode}, {result.model})"
+    if result.verification is not None:
+        ver = result.verification
+        title += f"\ntotal {ver.total_time:.2f} s, {ver.avg_speed:.3f} m/s"
+        if ver.min_hull_clearance is not None:
+            title += f", hull clearance >= {ver.min_hull_clearance:.2f} m"
+    elif result.status != "ok":
+        title += f"\n{result.status}"
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, framealpha=0.9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    fig.tight_layout()
+    return fig
+
+
+def states_figure(result: PlanResult) -> plt.Figure:
+    """psi; u, v, r; accelerations; tau_u, tau_r; F1, F2 against time, with segment boundaries
+    (dotted) and bounds (dashed)."""
+    s = result.scenario
+    traj = result.back.trajectory
+    lim, v = s.limits, s.vessel
+    t, x, F, tau = traj.dense(8)  # noqa: N806
+    seg, tk, xk, Fk, xdot, tauk = traj.knots()  # noqa: N806
+    fig, axes = plt.subplots(5, 1, figsize=(8.5, 11.0), sharex=True)
+    ax = axes[0]
+    ax.plot(t, np.degrees(x[:, 2]), color="#762a83")
+    ax.set_ylabel("heading psi, deg")
+    ax = axes[1]
+    ax.plot(t, x[:, 3], label="u (surge)")
+    ax.plot(t, x[:, 4], label="v (sway)")
+    for bound in (*lim.surge, *lim.sway):
+        ax.axhline(bound, color="grey", linestyle="--", linewidth=0.7)
+    ax.set_ylabel("velocity, m/s")
+    twin = ax.twinx()
+    twin.plot(t, np.degrees(x[:, 5]), color="#d95f02", label="r (yaw rate)")
+    twin.set_ylabel("r, deg/s", color="#d95f02")
+    for bound in lim.yaw_rate:
+        twin.axhline(math.degrees(bound), color="#d95f02", linestyle="--", linewidth=0.6,
+                     alpha=0.6)
+    lines = ax.get_lines()[:2] + twin.get_lines()[:1]
+    ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper right")
+    ax = axes[2]
+    ax.plot(tk, xdot[:, 3], label="u_dot, m/s^2")
+    ax.plot(tk, xdot[:, 4], label="v_dot, m/s^2")
+    ax.plot(tk, np.degrees(xdot[:, 5]) / 10.0, label="r_dot / 10, deg/s^2")
+    ax.set_ylabel("acceleration")
+    ax.legend(fontsize=7, loc="upper right")
+    ax = axes[3]
+    ax.plot(t, tau[:, 0], label="tau_u, N")
+    ax.plot(t, tau[:, 1], label="tau_r, N m")
+    ax.set_ylabel("control input")
+    ax.legend(fontsize=7, loc="upper right")
+    ax = axes[4]
+    ax.plot(t, F[:, 0], label="F1 (starboard)")
+    ax.plot(t, F[:, 1], label="F2 (port)")
+    for bound in (v.thrust_min, v.thrust_max):
+        ax.axhline(bound, color="grey", linestyle="--", linewidth=0.7)
+    ax.set_ylabel("thrust, N")
+    ax.set_xlabel("time, s")
+    ax.legend(fontsize=7, loc="upper right")
+    boundaries = [sg.t[0] for sg in traj.segments[1:]]
+    for a in axes:
+        for b in boundaries:
+            a.axvline(b, color="black", linestyle=":", linewidth=0.8)
+        a.grid(True, linewidth=0.3, alpha=0.5)
+    axes[0].set_title(f"{s.name} - {result.objective}: states and inputs "
+                      f"({len(traj.segments)} segments, dotted lines)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def save(fig: plt.Figure, path: Path, dpi: int = 130) -> None:
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+

@@ -1,0 +1,155 @@
+"""The files a run writes (``CONTRACT.md``): ``trajectory.csv``, ``summary.json``, ``map.png``,
+``states.png`` in ``DIR/<scenario>/<objective>/``.
+
+A run is written into a hidden temporary folder beside its final place and renamed into place
+only when every file is complete, so an interrupted or failed write never leaves a
+half-written folder. A failed objective gets a folder with only ``summary.json`` (its status
+word and reason) and, when the front-end got that far, ``map.png``: it never looks like a
+success, because it has no ``trajectory.csv``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import platform
+import shutil
+import uuid
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as dist_version
+from pathlib import Path
+
+import casadi
+import numpy as np
+
+from asvtraj import __version__
+from asvtraj.pipeline import PlanResult
+from asvtraj.plots import map_figure, save, states_figure
+from asvtraj.world import DISCRETISATION_ALLOWANCE
+
+CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
+              "tau_u", "tau_r", "F1", "F2")
+
+
+def _num(value: float | None) -> float | None:
+    """JSON has no inf or NaN: those become null."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def write_csv(result: PlanResult, path: Path) -> None:
+    """One row per collocation point, in time order; junction knots appear in both segments."""
+    seg, t, x, F, xdot, tau = result.back.trajectory.knots()  # noqa: N806
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(CSV_HEADER)
+        for i in range(len(t)):
+            row = [t[i], *x[i], *xdot[i, 3:6], *tau[i], *F[i]]
+            writer.writerow([int(seg[i]), *(f"{v:.10g}" for v in row)])
+
+
+def _versions() -> dict[str, str]:
+    out = {"asvtraj": __version__, "casadi": casadi.__version__,
+           "python": platform.python_version(), "numpy": np.__version__}
+    for name in ("python-fcl", "scipy"):
+        try:
+            out[name] = dist_version(name)
+        except PackageNotFoundError:  # pragma: no cover
+            out[name] = "unknown"
+    return out
+
+
+def summary(result: PlanResult) -> dict[str, object]:
+    """The ``summary.json`` mapping: the contract's keys, then ours."""
+    s = result.scenario
+    front, back, ver = result.front, result.back, result.verification
+    out: dict[str, object] = {
+        "scenario": s.name,
+        "objective": result.objective,
+        "status": result.status,
+        "model": result.model,
+        "vessel": s.vessel.as_dict(),
+        "waypoints": [] if front is None else [[float(a), float(b)] for a, b in front.waypoints],
+        "corridors": [] if front is None else [c.as_dict() for c in front.corridors],
+        "segment_times": [] if back is None else [_num(t) for t in back.trajectory.segment_times],
+        "total_time": None if ver is None else _num(ver.total_time),
+        "path_length": None if ver is None else _num(ver.path_length),
+        "avg_speed": None if ver is None else _num(ver.avg_speed),
+        "min_obstacle_distance": None if ver is None else _num(ver.min_obstacle_distance),
+        "min_hull_clearance": None if ver is None else _num(ver.min_hull_clearance),
+        "avg_control_input": None if ver is None else _num(ver.avg_control_input),
+        "timings": {k: round(float(v), 6) for k, v in result.timings.items()},
+        # Ours, beyond the contract:
+        "reason": result.reason,
+        "failed_segment": result.failed_segment,
+        "mode": result.mode,
+        "seed": result.seed,
+        "version": __version__,
+        "versions": _versions(),
+        "source": s.source,
+        "limits": {"surge": list(s.limits.surge), "sway": list(s.limits.sway),
+                   "yaw_rate_deg": [math.degrees(r) for r in s.limits.yaw_rate],
+                   "segment_time_max": s.limits.segment_time_max},
+    }
+    if front is not None:
+        out["frontend"] = {
+            "given_waypoints": s.waypoints is not None,
+            "given_corridors": s.corridors is not None,
+            "safety_radius": front.safety_radius,
+            "margin": s.planner.margin,
+            "discretisation_allowance": DISCRETISATION_ALLOWANCE,
+            "route_length": float(np.linalg.norm(np.diff(front.route, axis=0), axis=1).sum()),
+        }
+        if front.rrt is not None:
+            r = front.rrt
+            out["frontend"].update({
+                "planner": s.planner.variant, "iterations": r.iterations,
+                "rrt_cost": _num(r.cost), "first_solution_iteration": r.first_solution_iteration,
+                "tree_nodes": int(len(r.nodes)), "edge_checks": r.edge_checks,
+                "gamma": r.gamma})
+    if back is not None:
+        out["backend"] = {
+            "mode": back.mode, "fallback": back.fallback, "time_weight": back.time_weight,
+            "intervals": back.intervals, "cost": _num(back.cost),
+            "solves": [{"segment": sv.index, "status": sv.status,
+                        "solver_status": sv.solver_status, "iterations": sv.iterations,
+                        "attempts": sv.attempts, "solve_s": round(sv.solve_s, 6),
+                        "cost": _num(sv.cost)} for sv in back.solves],
+        }
+    if ver is not None:
+        v = ver.as_dict()
+        v["max_excess"] = {k: _num(x) for k, x in ver.max_excess.items()}
+        out["verification"] = {k: (_num(x) if isinstance(x, float) else x) for k, x in v.items()}
+    return out
+
+
+def write_run(result: PlanResult, out: Path) -> Path:
+    """Write one objective's folder atomically; return its final path."""
+    folder = Path(out) / result.scenario.name
+    final = folder / result.objective
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{result.objective}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir()
+    try:
+        if result.back is not None:
+            write_csv(result, tmp / "trajectory.csv")
+            save(states_figure(result), tmp / "states.png")
+        if result.front is not None:
+            save(map_figure(result), tmp / "map.png")
+        text = json.dumps(summary(result), indent=2, allow_nan=False)
+        (tmp / "summary.json").write_text(text + "\n", encoding="utf-8")
+        old = None
+        if final.exists():
+            old = folder / f".{result.objective}.old-{uuid.uuid4().hex[:8]}"
+            os.replace(final, old)
+        os.replace(tmp, final)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return final

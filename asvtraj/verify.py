@@ -1,0 +1,184 @@
+"""Independent checks of a planned trajectory, and the contract's metrics.
+
+Nothing here trusts the optimiser:
+
+* **Forward simulation.** Each segment is integrated from its first knot under the thrust
+  spline (linear between knots, as the transcription implies) with scipy's ``solve_ivp``
+  (RK45, tight tolerances) -- the same equations (:func:`asvtraj.dynamics.dynamics_function`),
+  a different discretisation. The largest position gap to the planned knots is the *drift*;
+  trapezoidal collocation is second order, so halving the step quarters it.
+* **Dense sampling.** The trajectory is sampled ``per_interval`` times per interval (not only
+  at knots, with the interpolation of :mod:`asvtraj.trajectory`) for the centre's distance to
+  every obstacle and for the hull footprint's clearance (both FCL), the speed and thrust
+  bounds, the corridors and the area.
+* **Metrics** (``CONTRACT.md``): path length (arc length of the centre), average speed,
+  minimum obstacle distance (centre), minimum hull clearance, average control input (time
+  average of sqrt(tau_u^2 + tau_r^2)).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from asvtraj.dynamics import Hydro, state_derivative
+from asvtraj.geometry import Box, hull_corners, wrap_angle
+from asvtraj.scenario import Limits, Pose
+from asvtraj.trajectory import SegmentTrajectory, Trajectory
+from asvtraj.vessel import Vessel
+from asvtraj.world import World
+
+DRIFT_LIMIT = 0.10  # m; a plan whose forward simulation strays further is not trusted
+BOUND_TOL = 1e-3  # m/s, rad/s, N: what interpolation between knots may add to a bound
+CORRIDOR_TOL = 0.01  # m; the corridors' discretisation allowance (world.DISCRETISATION_...)
+GOAL_TOL = 1e-3
+
+
+@dataclass(frozen=True)
+class Verification:
+    """What the checks found. ``passed`` is False when any of ``problems`` is set."""
+
+    passed: bool
+    problems: tuple[str, ...]
+    drift_m: tuple[float, ...]  # per segment, forward simulation vs the knots
+    samples: int
+    total_time: float
+    path_length: float
+    avg_speed: float
+    min_obstacle_distance: float | None  # None: no obstacles
+    min_hull_clearance: float | None
+    nearest_obstacle: int | None
+    min_hull_clearance_t: float | None
+    avg_control_input: float
+    max_excess: dict[str, float]  # bound name -> largest excess found (<= 0: none)
+    goal_position_error: float
+    goal_heading_error: float
+
+    @property
+    def max_drift_m(self) -> float:
+        return max(self.drift_m) if self.drift_m else 0.0
+
+    def as_dict(self) -> dict[str, object]:
+        out = asdict(self)
+        out["drift_m"] = list(self.drift_m)
+        out["problems"] = list(self.problems)
+        out["max_drift_m"] = self.max_drift_m
+        return out
+
+
+def forward_drift(segment: SegmentTrajectory, hydro: Hydro, model: str,
+                  rtol: float = 1e-9, atol: float = 1e-10) -> tuple[float, np.ndarray]:
+    """Integrate the segment from its first knot under its thrust spline; return the largest
+    position gap at the knots (m) and the simulated states there ((n, 6)).
+
+    The thrust is linear within an interval and kinks at knots, so each interval is
+    integrated on its own (the state carried across): RK45 then takes long steps instead of
+    stumbling over the kinks. The tolerances keep the integrator's own error near 1e-8 m, far
+    below any drift worth reporting (millimetres). The right-hand side is
+    :func:`~asvtraj.dynamics.state_derivative` on floats, the very expressions the optimiser
+    differentiates."""
+    t, F = segment.t, segment.F  # noqa: N806
+    sim = np.empty_like(segment.x)
+    sim[0] = segment.x[0]
+    for k in range(len(t) - 1):
+        t0, f0, slope = t[k], F[k], (F[k + 1] - F[k]) / (t[k + 1] - t[k])
+
+        def rhs(time: float, x: np.ndarray, t0=t0, f0=f0, slope=slope) -> list[float]:
+            thrust = f0 + slope * (time - t0)
+            return list(state_derivative(hydro, model, x.tolist(), thrust.tolist()))
+
+        sol = solve_ivp(rhs, (t[k], t[k + 1]), sim[k], method="RK45", rtol=rtol, atol=atol)
+        if not sol.success:
+            return math.inf, sim[:k + 1]
+        sim[k + 1] = sol.y[:, -1]
+    return float(np.max(np.hypot(*(sim[:, :2] - segment.x[:, :2]).T))), sim
+
+
+def metrics_from_samples(t: np.ndarray, x: np.ndarray, tau: np.ndarray) -> dict[str, float]:
+    """path_length, avg_speed, avg_control_input and total_time from dense samples."""
+    total = float(t[-1] - t[0])
+    length = float(np.hypot(*np.diff(x[:, :2], axis=0).T).sum())
+    effort = np.hypot(tau[:, 0], tau[:, 1])
+    avg_control = float(np.trapezoid(effort, t) / total) if total > 0 else 0.0
+    return {"total_time": total, "path_length": length,
+            "avg_speed": length / total if total > 0 else 0.0,
+            "avg_control_input": avg_control}
+
+
+def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
+           corridors: Sequence[Box], goal: Pose, model: str = "fossen",
+           per_interval: int = 10) -> Verification:
+    """Run every check on ``trajectory`` (see the module docstring)."""
+    hydro = Hydro.of(vessel)
+    problems: list[str] = []
+    drifts = []
+    for i, seg in enumerate(trajectory.segments, start=1):
+        drift, _ = forward_drift(seg, hydro, model)
+        drifts.append(drift)
+        if not drift <= DRIFT_LIMIT:
+            problems.append(f"segment {i}: forward simulation drifts {drift:.3f} m from the "
+                            f"plan (limit {DRIFT_LIMIT} m); use more optimizer.intervals")
+
+    excess = {"surge": -math.inf, "sway": -math.inf, "yaw_rate": -math.inf, "thrust": -math.inf,
+              "corridor": -math.inf, "area": -math.inf}
+    times, states, taus = [], [], []
+    for i, seg in enumerate(trajectory.segments):
+        ts = seg.dense_times(per_interval)
+        x, F, tau = seg.sample(ts)  # noqa: N806
+        times.append(ts)
+        states.append(x)
+        taus.append(tau)
+        for name, col, (lo, hi) in (("surge", 3, limits.surge), ("sway", 4, limits.sway),
+                                     ("yaw_rate", 5, limits.yaw_rate)):
+            excess[name] = max(excess[name], float(np.max(np.maximum(lo - x[:, col],
+                                                                      x[:, col] - hi))))
+        excess["thrust"] = max(excess["thrust"], float(np.max(np.maximum(
+            vessel.thrust_min - seg.F, seg.F - vessel.thrust_max))))
+        if i < len(corridors):
+            box = corridors[i]
+            excess["corridor"] = max(excess["corridor"], float(np.max(np.maximum.reduce([
+                box.x_min - x[:, 0], x[:, 0] - box.x_max, box.y_min - x[:, 1],
+                x[:, 1] - box.y_max]))))
+        corners = hull_corners(x[:, :3], vessel.length, vessel.width).reshape(-1, 2)
+        a = world.area
+        excess["area"] = max(excess["area"], float(np.max(np.maximum.reduce([
+            a.x_min - corners[:, 0], corners[:, 0] - a.x_max, a.y_min - corners[:, 1],
+            corners[:, 1] - a.y_max]))))
+    t = np.concatenate(times)
+    x = np.concatenate(states)
+    tau = np.concatenate(taus)
+    for name, tol in (("surge", BOUND_TOL), ("sway", BOUND_TOL), ("yaw_rate", BOUND_TOL),
+                      ("thrust", BOUND_TOL), ("corridor", CORRIDOR_TOL), ("area", BOUND_TOL)):
+        if excess[name] > tol:
+            problems.append(f"{name} bound exceeded by {excess[name]:.4g}")
+
+    centre = hull = nearest = hull_t = None
+    if world.obstacles:
+        clear = world.clearances(x[:, :2])
+        centre = float(clear.min())
+        hull_clear = world.hull_clearances(x[:, :3], vessel.length, vessel.width)
+        k = int(np.argmin(hull_clear))
+        hull, hull_t = float(hull_clear[k]), float(t[k])
+        nearest = world.hull_nearest(x[k, :3], vessel.length, vessel.width)[0]
+        if hull < 0.0:
+            problems.append(f"the hull meets obstacles[{nearest}] at t = {hull_t:.2f} s "
+                            f"(overlap {-hull:.3f} m)")
+
+    end = trajectory.segments[-1].x[-1]
+    goal_err = float(math.hypot(end[0] - goal.x, end[1] - goal.y))
+    heading_err = float(abs(wrap_angle(end[2] - goal.heading)))
+    if goal_err > GOAL_TOL or heading_err > GOAL_TOL:
+        problems.append(f"ends {goal_err:.3g} m and {math.degrees(heading_err):.3g} deg from "
+                        "the goal")
+    m = metrics_from_samples(t, x, tau)
+    return Verification(
+        passed=not problems, problems=tuple(problems), drift_m=tuple(drifts), samples=len(t),
+        total_time=m["total_time"], path_length=m["path_length"], avg_speed=m["avg_speed"],
+        min_obstacle_distance=centre, min_hull_clearance=hull, nearest_obstacle=nearest,
+        min_hull_clearance_t=hull_t, avg_control_input=m["avg_control_input"],
+        max_excess={k: float(v) for k, v in excess.items()},
+        goal_position_error=goal_err, goal_heading_error=heading_err)

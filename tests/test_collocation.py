@@ -1,0 +1,162 @@
+"""The back-end on hand-built points and on the paper's own waypoints and corridors."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from asvtraj.calibration import PAPER_TOTALS, route_spec
+from asvtraj.collocation import (
+    DEFAULT_TIME_WEIGHT,
+    RouteSpec,
+    SolveFailed,
+    _build,
+    _nlp_for,
+    objective_value,
+    solve_joint,
+    solve_sequential,
+)
+from asvtraj.dynamics import Hydro, state_derivative
+from asvtraj.geometry import Box
+from asvtraj.scenario import Limits, load_scenario
+from asvtraj.verify import verify
+from asvtraj.vessel import KINGFISHER
+from asvtraj.world import build_world
+
+from .conftest import PAPER_FIXED
+
+
+@pytest.fixture(scope="module")
+def paper():
+    s = load_scenario(PAPER_FIXED)
+    runs = {}
+    for objective in ("min_control", "min_acceleration"):
+        spec = route_spec(s, objective)
+        seq = solve_sequential(spec)
+        runs[objective] = (spec, seq, solve_joint(spec, warm=seq))
+    return s, build_world(s), runs
+
+
+def _open_water(length: float = 30.0, time_max: float = 60.0) -> RouteSpec:
+    area = Box(-5, length + 5, -10, 10)
+    return RouteSpec(points=np.array([[0.0, 0.0], [length, 0.0]]), corridors=(area,),
+                     area=area, start_heading=0.0, goal_heading=0.0,
+                     limits=Limits(segment_time_max=time_max), vessel=KINGFISHER)
+
+
+def test_trapezoidal_defect_at_a_hand_built_point() -> None:
+    spec = replace(_open_water(), intervals=4)
+    nlp, _ = _nlp_for(spec, 1)
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(5, 6))  # noqa: N806
+    F = rng.normal(size=(5, 2)) * 5  # noqa: N806
+    T = np.array([2.0])  # noqa: N806
+    g = np.asarray(nlp.functions(nlp.pack(X, F, T), 0.0)[1]).ravel()
+    h = Hydro.of(KINGFISHER)
+    f = [np.array(state_derivative(h, "fossen", X[k].tolist(), F[k].tolist())) for k in range(5)]
+    for k in range(4):
+        by_hand = X[k + 1] - X[k] - 0.5 * (2.0 / 4) * (f[k] + f[k + 1])
+        assert g[6 * k:6 * k + 6] * nlp.x_scale == pytest.approx(by_hand, abs=1e-12)
+
+
+def test_straight_run_settles_at_steady_surge() -> None:
+    be = solve_sequential(_open_water())
+    seg = be.trajectory.segments[0]
+    steady = np.abs(seg.nu_dot[:, 0]) < 1e-3
+    assert steady.sum() > 5
+    # u = tau_u / Xu wherever the boat cruises (surge equation with v = r = 0).
+    assert seg.x[steady, 3] == pytest.approx(seg.tau[steady, 0] / 20.0, rel=1e-3)
+    assert np.abs(seg.x[:, 4]).max() < 1e-6 and np.abs(seg.x[:, 5]).max() < 1e-6
+
+
+@pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
+def test_paper_waypoints_solve_with_continuous_junctions(paper, objective) -> None:
+    s, world, runs = paper
+    spec, seq, joint = runs[objective]
+    for be in (seq, joint):
+        assert all(sv.status == "ok" for sv in be.solves)
+        segs = be.trajectory.segments
+        assert len(segs) == 4
+        for a, b in zip(segs[:-1], segs[1:], strict=True):
+            assert a.t[-1] == pytest.approx(b.t[0])
+            assert a.x[-1] == pytest.approx(b.x[0], abs=1e-9)  # state
+            assert a.F[-1] == pytest.approx(b.F[0], abs=1e-9)  # thrust
+            assert a.nu_dot[-1] == pytest.approx(b.nu_dot[0], abs=1e-9)  # acceleration
+        # Waypoints are passed, the goal is reached at rest, heading east.
+        for seg, wp in zip(segs[:-1], s.waypoints, strict=True):
+            assert seg.x[-1, :2] == pytest.approx(wp, abs=1e-6)
+        end = segs[-1]
+        assert end.x[-1, :2] == pytest.approx(s.goal.xy, abs=1e-6)
+        assert math.cos(end.x[-1, 2]) == pytest.approx(1.0, abs=1e-9)
+        assert end.x[-1, 3:] == pytest.approx(0.0, abs=1e-9)
+        assert end.F[-1] == pytest.approx(0.0, abs=1e-9)
+        # Bounds and corridors at every knot.
+        for seg, box in zip(segs, s.corridors, strict=True):
+            assert box.contains(seg.x[:, :2], 1e-6)
+            assert np.all(seg.x[:, 3] >= -0.1 - 1e-6) and np.all(seg.x[:, 3] <= 1.7 + 1e-6)
+            assert np.all(np.abs(seg.x[:, 5]) <= math.pi / 6 + 1e-6)
+            assert np.all(seg.F >= -12 - 1e-6) and np.all(seg.F <= 20 + 1e-6)
+            assert seg.duration <= 35 + 1e-9
+        assert be.cost == pytest.approx(objective_value(be.trajectory, objective,
+                                                        be.time_weight), rel=1e-9)
+
+
+@pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
+def test_joint_is_no_worse_than_sequential(paper, objective) -> None:
+    _, _, runs = paper
+    _, seq, joint = runs[objective]
+    assert joint.cost <= seq.cost + 1e-9
+
+
+@pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
+def test_calibrated_weights_give_the_papers_totals(paper, objective) -> None:
+    _, _, runs = paper
+    _, seq, _ = runs[objective]
+    assert seq.time_weight == DEFAULT_TIME_WEIGHT[objective]
+    assert seq.trajectory.duration == pytest.approx(PAPER_TOTALS[objective], rel=0.02)
+
+
+def test_forward_simulation_drift_is_small_and_second_order(paper) -> None:
+    s, world, runs = paper
+    spec, seq, _ = runs["min_control"]
+    check = verify(seq.trajectory, world, s.vessel, s.limits, s.corridors, s.goal)
+    assert max(check.drift_m) < 0.05
+    coarse = solve_sequential(replace(spec, intervals=20))
+    fine = solve_sequential(replace(spec, intervals=40))
+    d_coarse = verify(coarse.trajectory, world, s.vessel, s.limits, s.corridors, s.goal).drift_m
+    d_fine = verify(fine.trajectory, world, s.vessel, s.limits, s.corridors, s.goal).drift_m
+    ratios = np.array(d_coarse) / np.array(d_fine)
+    assert np.all((ratios > 2.5) & (ratios < 6.0)), ratios  # trapezoid: h^2, so about 4
+
+
+def test_each_shape_is_built_once(paper) -> None:
+    s, _, _ = paper
+    spec = route_spec(s, "min_control")
+    solve_sequential(spec)
+    hits = _build.cache_info().hits
+    again = solve_sequential(spec)
+    assert again.build_s == 0.0 and _build.cache_info().hits > hits
+
+
+def test_impossible_time_limit_fails_fast_naming_the_segment() -> None:
+    spec = _open_water(length=20.0, time_max=3.0)
+    started = time.perf_counter()
+    with pytest.raises(SolveFailed) as info:
+        solve_sequential(spec)
+    assert time.perf_counter() - started < 1.0
+    assert info.value.status == "time_limit" and info.value.segment == 1
+    assert "segment_time_max = 3 s" in info.value.reason
+
+
+def test_infeasible_dynamics_report_the_worst_constraint_group() -> None:
+    # 20 m from rest to rest in 11 s passes the speed-limit bound (10.2 s) but not the
+    # dynamics (reaching 1.7 m/s alone takes 2.8 s at full thrust): Ipopt must give up.
+    spec = _open_water(length=20.0, time_max=11.0)
+    with pytest.raises(SolveFailed) as info:
+        solve_sequential(spec)
+    assert info.value.status == "infeasible" and info.value.segment == 1
+    assert "most violated constraint group is" in info.value.reason
