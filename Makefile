@@ -33,3 +33,7 @@ clean:
 bench-frontend: $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python bench/frontend.py
+
+reproduce: $(STAMP)
+	rm -rf results/paper
+	$(BIN)/asvtraj compare --out results/paper

@@ -8,8 +8,7 @@ statuses: :class:`~asvtraj.errors.ScenarioError` -> 2, :class:`~asvtraj.errors.P
 from __future__ import annotations
 
 import math
-import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from importlib.metadata import version as _dist_version
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import Annotated
 
 import typer
 
-from asvtraj.errors import EXIT_BAD_INPUT, EXIT_PLANNING_FAILED, PlanningFailed, ScenarioError
+from asvtraj.errors import EXIT_PLANNING_FAILED, PlanningFailed, ScenarioError
 
 app = typer.Typer(
     add_completion=False,
@@ -142,14 +141,6 @@ def validate(ctx: typer.Context, scenario: ScenarioArg) -> None:
         typer.echo("ok")
 
 
-def _not_yet(name: str) -> Callable[[], None]:  # pragma: no cover - replaced as issues land
-    def run() -> None:
-        _err(f"`asvtraj {name}` is not available in this build yet")
-        raise typer.Exit(EXIT_BAD_INPUT)
-
-    return run
-
-
 OBJECTIVE_CHOICES = ("min_control", "min_acceleration", "both")
 MODE_CHOICES = ("sequential", "joint")
 
@@ -227,14 +218,35 @@ def compare(
     scenarios: Annotated[list[Path] | None, typer.Argument(
         help="Scenario files; none: the paper's scenario and table.", show_default=False)] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
-    seeds: Annotated[int, typer.Option(min=1, help="Seeds per scenario.")] = 1,
+    seeds: Annotated[int, typer.Option(min=1, help="Seeds per scenario (the scenario's seed, "
+                                               "+1, +2, ...).")] = 1,
     workers: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 1,
+    mode: Annotated[str | None, typer.Option(
+        help="sequential or joint for every run (default: each scenario's).")] = None,
+    strict: Annotated[bool, typer.Option(help="Exit 1 if any run failed.")] = False,
 ) -> None:
-    """Run scenarios x objectives x seeds and write comparison.csv / comparison.md."""
+    """Run scenarios x objectives x seeds and write comparison.csv / .md / .png; with no
+    scenario, the paper's Table I beside ours."""
+    _choice(mode, MODE_CHOICES, "--mode")
     with _guard(ctx):
-        _not_yet("compare")()
+        from rich.progress import Progress
 
+        from asvtraj.compare import PAPER_ROWS, batch_jobs, paper_jobs, run_batch, write_table
 
-def run() -> None:  # pragma: no cover - console entry for `python -m asvtraj`
-    app(prog_name="asvtraj")
-    sys.exit(0)
+        if scenarios:
+            jobs, quoted, title = batch_jobs(scenarios, seeds, mode=mode), (), \
+                f"asvtraj comparison: {len(scenarios)} scenarios x {seeds} seeds"
+        else:
+            jobs, quoted, title = paper_jobs(), PAPER_ROWS, \
+                "The paper's Table I (quoted) beside asvtraj"
+        with Progress(transient=True) as bar:
+            task = bar.add_task(f"{len(jobs)} runs", total=len(jobs))
+            rows = run_batch(jobs, out, workers,
+                             progress=lambda done, total: bar.update(task, completed=done))
+        write_table(rows, out, quoted, title)
+        typer.echo((out / "comparison.md").read_text())
+        failed = [r for r in rows if r.get("status") != "ok"]
+        typer.echo(f"{len(rows) - len(failed)} of {len(rows)} runs ok; wrote "
+                   f"{out / 'comparison.csv'}, {out / 'comparison.md'}, {out / 'comparison.png'}")
+        if failed and strict:
+            raise typer.Exit(EXIT_PLANNING_FAILED)

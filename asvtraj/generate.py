@@ -21,15 +21,19 @@ from asvtraj.vessel import KINGFISHER
 from asvtraj.world import World, edge_radius, safety_radius
 
 
+def _r(value: float) -> float:
+    """A plain float rounded to mm (YAML-friendly, and short in files)."""
+    return round(float(value), 3)
+
+
 def _obstacle(rng: np.random.Generator, side: float, x0: float, y0: float) -> dict[str, Any]:
-    cx, cy = x0 + rng.uniform(0, side), y0 + rng.uniform(0, side)
+    cx, cy = _r(x0 + rng.uniform(0, side)), _r(y0 + rng.uniform(0, side))
     if rng.random() < 0.5:
         sx, sy = rng.uniform(0.04, 0.18, 2) * side + 0.3
-        return {"type": "cuboid", "center": [round(cx, 3), round(cy, 3)],
-                "size": [round(sx, 3), round(sy, 3)],
+        return {"type": "cuboid", "center": [cx, cy], "size": [_r(sx), _r(sy)],
                 "yaw_deg": round(float(rng.uniform(0, 180)), 2)}
-    return {"type": "cylinder", "center": [round(cx, 3), round(cy, 3)],
-            "radius": round(float(rng.uniform(0.02, 0.09) * side + 0.2), 3)}
+    return {"type": "cylinder", "center": [cx, cy],
+            "radius": _r(rng.uniform(0.02, 0.09) * side + 0.2)}
 
 
 def _as_obstacle(spec: dict[str, Any]) -> Obstacle:
@@ -45,10 +49,10 @@ def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
     None) holding ``obstacles`` obstacles (about one per 100 m^2, at most 25, when None)."""
     if side is None:
         side = float(rng.uniform(10.0, 100.0))
-    side = round(side, 3)
+    side = _r(side)
     if obstacles is None:
         obstacles = int(rng.integers(0, min(25, int(side * side / 100.0)) + 1))
-    x0, y0 = round(float(rng.uniform(-50, 50)), 3), round(float(rng.uniform(-50, 50)), 3)
+    x0, y0 = _r(rng.uniform(-50, 50)), _r(rng.uniform(-50, 50))
     area = Box(x0, x0 + side, y0, y0 + side)
     specs = [_obstacle(rng, side, x0, y0) for _ in range(obstacles)]
     world = World([_as_obstacle(o) for o in specs], area)
@@ -57,8 +61,8 @@ def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
 
     def free_point() -> tuple[float, float] | None:
         for _ in range(200):
-            p = (round(float(rng.uniform(inner.x_min, inner.x_max)), 3),
-                 round(float(rng.uniform(inner.y_min, inner.y_max)), 3))
+            p = (_r(rng.uniform(inner.x_min, inner.x_max)),
+                 _r(rng.uniform(inner.y_min, inner.y_max)))
             if world.disc_free(p, radius):
                 return p
         return None
@@ -73,11 +77,11 @@ def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
     if start is None or goal is None or math.dist(start, goal) < side / 3.0:
         # A cluttered draw: clear the obstacles and keep the map (still a valid scenario).
         specs = []
-        start = (x0 + 0.2 * side, y0 + 0.2 * side)
-        goal = (x0 + 0.8 * side, y0 + 0.8 * side)
+        start = (_r(x0 + 0.2 * side), _r(y0 + 0.2 * side))
+        goal = (_r(x0 + 0.8 * side), _r(y0 + 0.8 * side))
     return {
         "name": name,
-        "area": {"x": [x0, round(x0 + side, 3)], "y": [y0, round(y0 + side, 3)]},
+        "area": {"x": [x0, _r(x0 + side)], "y": [y0, _r(y0 + side)]},
         "start": {"x": start[0], "y": start[1],
                   "heading_deg": round(float(rng.uniform(-180, 180)), 1)},
         "goal": {"x": goal[0], "y": goal[1],

@@ -200,3 +200,36 @@ def save(fig: plt.Figure, path: Path, dpi: int = 130) -> None:
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
 
+
+def bar_chart(entries: list[dict], title: str) -> plt.Figure:
+    """The comparison chart: one bar per run for each headline metric; quoted rows hatched."""
+    metrics = (("avg_speed", "average speed, m/s"),
+               ("min_obstacle_distance", "min obstacle distance, m"),
+               ("avg_control_input", "average control input"), ("total_time", "total time, s"))
+    labels = [e["label"] for e in entries]
+    fig, axes = plt.subplots(1, len(metrics), figsize=(15.0, 0.45 * len(entries) + 2.2),
+                             sharey=True)
+    y = np.arange(len(entries))
+    for ax, (key, name) in zip(axes, metrics, strict=True):
+        values = [e.get(key) for e in entries]
+        for i, (value, entry) in enumerate(zip(values, entries, strict=True)):
+            if value is None:
+                continue
+            colour = "#bdbdbd" if entry.get("quoted") else \
+                ("#1a9850" if entry.get("objective") == "min_control" else "#2166ac")
+            ax.barh(i, float(value), color=colour, hatch="//" if entry.get("quoted") else None,
+                    edgecolor="black", linewidth=0.4)
+            ax.text(float(value), i, f" {float(value):.3g}", va="center", fontsize=7)
+        ax.set_title(name, fontsize=9)
+        ax.grid(True, axis="x", linewidth=0.3, alpha=0.5)
+        ax.margins(x=0.25)
+    axes[0].set_yticks(y, labels, fontsize=7)
+    axes[0].invert_yaxis()
+    handles = [Rectangle((0, 0), 1, 1, facecolor="#bdbdbd", hatch="//", edgecolor="black"),
+               Rectangle((0, 0), 1, 1, facecolor="#1a9850"),
+               Rectangle((0, 0), 1, 1, facecolor="#2166ac")]
+    axes[-1].legend(handles, ["quoted", "min_control", "min_acceleration"], fontsize=7,
+                    loc="lower right")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig

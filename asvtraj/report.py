@@ -127,9 +127,10 @@ def summary(result: PlanResult) -> dict[str, object]:
     return out
 
 
-def write_run(result: PlanResult, out: Path) -> Path:
-    """Write one objective's folder atomically; return its final path."""
-    folder = Path(out) / result.scenario.name
+def write_run(result: PlanResult, out: Path, folder: str | None = None) -> Path:
+    """Write one objective's folder, ``out/<folder or scenario name>/<objective>``,
+    atomically; return its final path."""
+    folder = Path(out) / (folder or result.scenario.name)
     final = folder / result.objective
     folder.mkdir(parents=True, exist_ok=True)
     tmp = folder / f".{result.objective}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"

@@ -1,0 +1,229 @@
+"""Batches: scenarios x objectives x seeds, run in parallel, tabulated.
+
+Each run is one :func:`asvtraj.pipeline.plan` call in a worker process, writing its own folder
+``DIR/runs/<name>/<mode>-seed<k>/<objective>/`` (names made unique within the batch, so no
+two workers ever write into the same folder). A run that fails -- bad input, no path,
+infeasible -- is a row with its status word and reason, never the end of the batch. The
+table goes to ``DIR/comparison.csv`` and ``DIR/comparison.md``, a chart to
+``DIR/comparison.png``.
+
+With no scenario, :func:`paper_jobs` reproduces the paper's Table I: the paper's own rows
+(quoted) beside ours for ``paper_fixed.yaml`` (the paper's waypoints and corridors) in
+sequential and joint mode and ``paper.yaml`` through our own front-end.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import multiprocessing
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from asvtraj.errors import ScenarioError
+from asvtraj.pipeline import plan
+from asvtraj.report import write_run
+from asvtraj.scenario import OBJECTIVES, load_scenario
+
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
+PAPER_SCENARIOS = PACKAGE_ROOT / "scenarios"
+
+# The paper's Table I and Sec. V-B (Wang et al. 2018 gives no segment times).
+PAPER_ROWS = (
+    {"label": "Wang et al. 2018 (quoted)", "avg_speed": 0.269, "min_obstacle_distance": 0.0,
+     "avg_control_input": 3.0},
+    {"label": "paper: minimum control input (quoted)", "objective": "min_control",
+     "avg_speed": 0.4512, "min_obstacle_distance": 1.22, "avg_control_input": 8.3,
+     "total_time": 49.21, "segment_times": [14.76, 10.01, 10.36, 14.07]},
+    {"label": "paper: minimum acceleration (quoted)", "objective": "min_acceleration",
+     "avg_speed": 0.503, "min_obstacle_distance": 0.53, "avg_control_input": 10.21,
+     "total_time": 48.12, "segment_times": [13.75, 6.88, 13.70, 13.79]},
+)
+
+COLUMNS = ("label", "scenario", "objective", "mode", "seed", "status", "avg_speed",
+           "min_obstacle_distance", "min_hull_clearance", "avg_control_input", "total_time",
+           "segment_times", "path_length", "waypoints", "max_drift_m", "fallback", "solve_s",
+           "total_s", "folder", "reason")
+TIMING_COLUMNS = ("solve_s", "total_s")
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: a scenario file, an objective, a seed, a mode (None: the scenario's)."""
+
+    path: str
+    objective: str
+    seed: int | None
+    mode: str | None
+    label: str
+    folder: str  # relative to the batch's output folder
+
+
+def run_job(job: Job, out: str) -> dict[str, object]:
+    """Run one job and return its table row (never raises for a planning or input error)."""
+    row: dict[str, object] = {"label": job.label, "scenario": Path(job.path).stem,
+                              "objective": job.objective, "mode": job.mode or "",
+                              "seed": job.seed, "folder": job.folder}
+    try:
+        s = load_scenario(job.path)
+        row["scenario"] = s.name
+        [result] = plan(s, (job.objective,), seed=job.seed, mode=job.mode)
+        write_run(result, Path(out), folder=job.folder)
+    except ScenarioError as exc:
+        return {**row, "status": "bad_input", "reason": str(exc)}
+    except Exception as exc:  # noqa: BLE001 - a broken run is a row, not a crashed batch
+        return {**row, "status": "error", "reason": f"{type(exc).__name__}: {exc}"}
+    v = result.verification
+    row.update({
+        "mode": result.mode, "seed": result.seed, "status": result.status,
+        "reason": result.reason or "",
+        "avg_speed": v and v.avg_speed, "min_obstacle_distance": v and v.min_obstacle_distance,
+        "min_hull_clearance": v and v.min_hull_clearance,
+        "avg_control_input": v and v.avg_control_input, "total_time": v and v.total_time,
+        "path_length": v and v.path_length, "max_drift_m": v and v.max_drift_m,
+        "segment_times": result.back.trajectory.segment_times if result.back else None,
+        "waypoints": None if result.front is None else len(result.front.waypoints),
+        "solve_s": result.timings.get("solve_s"), "total_s": result.timings.get("total_s"),
+        "fallback": "" if result.back is None or not result.back.fallback else "joint",
+    })
+    return row
+
+
+def _unique_folders(jobs: list[Job]) -> list[Job]:
+    """Give every job its own folder (``folder/objective``), whatever the scenarios are
+    called: a second scenario file with the same name gets ``-2``, and so on."""
+    seen: dict[tuple[str, str], int] = {}
+    out = []
+    for job in jobs:
+        key = (job.folder, job.objective)
+        seen[key] = seen.get(key, 0) + 1
+        folder = job.folder if seen[key] == 1 else f"{job.folder}-{seen[key]}"
+        out.append(replace(job, folder=folder))
+    return out
+
+
+def _name_of(path: str) -> str:
+    try:
+        return load_scenario(path).name
+    except ScenarioError:
+        return Path(path).stem.lower().replace(" ", "-") or "scenario"
+
+
+def batch_jobs(paths: Sequence[str | Path], seeds: int, objectives: Sequence[str] = OBJECTIVES,
+               mode: str | None = None) -> list[Job]:
+    """scenarios x objectives x seeds; seed k of a scenario is its planner seed + k."""
+    jobs = []
+    for path in paths:
+        name = _name_of(str(path))
+        try:
+            base = load_scenario(path).planner.seed
+        except ScenarioError:
+            base = 0
+        for k in range(seeds):
+            for objective in objectives:
+                jobs.append(Job(str(path), objective, base + k, mode, f"{name} seed {base + k}",
+                                f"runs/{name}-seed{base + k}"))
+    return _unique_folders(jobs)
+
+
+def paper_jobs() -> list[Job]:
+    """Our rows of the paper's table."""
+    fixed, own = str(PAPER_SCENARIOS / "paper_fixed.yaml"), str(PAPER_SCENARIOS / "paper.yaml")
+    jobs = []
+    for path, mode, label in ((fixed, "sequential", "asvtraj: paper's waypoints, sequential"),
+                              (fixed, "joint", "asvtraj: paper's waypoints, joint"),
+                              (own, "sequential", "asvtraj: own front-end, sequential")):
+        for objective in OBJECTIVES:
+            jobs.append(Job(path, objective, None, mode, label,
+                            f"runs/{Path(path).stem}-{mode}"))
+    return _unique_folders(jobs)
+
+
+def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
+              progress: Callable[[int, int], None] | None = None) -> list[dict[str, object]]:
+    """Run ``jobs`` on ``workers`` processes; rows come back in job order."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows: list[dict[str, object] | None] = [None] * len(jobs)
+    if workers <= 1:
+        for i, job in enumerate(jobs):
+            rows[i] = run_job(job, str(out))
+            if progress:
+                progress(i + 1, len(jobs))
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(run_job, job, str(out)): i for i, job in enumerate(jobs)}
+            for done, future in enumerate(as_completed(futures), start=1):
+                rows[futures[future]] = future.result()
+                if progress:
+                    progress(done, len(jobs))
+    return [r for r in rows if r is not None]
+
+
+def _cell(value: object, decimals: int = 4) -> str:
+    if value is None or value == "":
+        return ""
+    if isinstance(value, float):
+        return f"{value:.{decimals}f}" if math.isfinite(value) else ""
+    if isinstance(value, (list, tuple)):
+        return " ".join(f"{v:.2f}" for v in value)
+    return str(value)
+
+
+def write_table(rows: Sequence[dict[str, object]], out: Path, quoted: Sequence[dict] = (),
+                title: str = "asvtraj comparison") -> None:
+    """``comparison.csv`` (every column, ours only), ``comparison.md`` (quoted rows first)
+    and ``comparison.png``."""
+    with (out / "comparison.csv").open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(COLUMNS)
+        for row in rows:
+            writer.writerow([_csv_value(row.get(c)) for c in COLUMNS])
+    head = ("run", "status", "avg speed m/s", "min obstacle dist m", "min hull clearance m",
+            "avg control input", "total time s", "segment times s", "solve s")
+    lines = [f"# {title}", "", "| " + " | ".join(head) + " |",
+             "|" + "---|" * len(head)]
+    for row in [*quoted, *rows]:
+        lines.append("| " + " | ".join([
+            str(row.get("label", "")) + (f" ({row['objective']})" if row.get("objective")
+                                         and row.get("status") else ""),
+            str(row.get("status", "quoted"))
+            + (" (solved jointly after sequential failed)" if row.get("fallback") else ""),
+            _cell(row.get("avg_speed")), _cell(row.get("min_obstacle_distance"), 2),
+            _cell(row.get("min_hull_clearance"), 2), _cell(row.get("avg_control_input"), 2),
+            _cell(row.get("total_time"), 2), _cell(row.get("segment_times")),
+            _cell(row.get("solve_s"), 3)]) + " |")
+    failures = [r for r in rows if r.get("status") not in ("ok", None)]
+    if failures:
+        lines += ["", "Failed runs:", ""]
+        lines += [f"- {r['label']} ({r['objective']}): {r['status']}: {r.get('reason', '')}"
+                  for r in failures]
+    (out / "comparison.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    _chart(rows, quoted, out / "comparison.png", title)
+
+
+def _csv_value(value: object) -> object:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "" if not math.isfinite(value) else f"{value:.10g}"
+    if isinstance(value, (list, tuple)):
+        return " ".join(f"{v:.10g}" for v in value)
+    return value
+
+
+def _chart(rows, quoted, path: Path, title: str) -> None:
+    from asvtraj.plots import bar_chart, save
+
+    entries = [{**q, "quoted": True} for q in quoted] + [
+        {**r, "label": f"{r['label']} ({r['objective']})"} for r in rows
+        if r.get("status") == "ok"]
+    save(bar_chart(entries, title), path)
+
+
+def read_table(path: Path) -> list[dict[str, str]]:
+    """The rows of a ``comparison.csv``."""
+    with path.open(newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))

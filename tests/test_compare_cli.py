@@ -1,0 +1,53 @@
+"""`asvtraj compare`: the paper table, batches with seeds and workers, failures as rows."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import yaml
+
+from asvtraj.generate import random_scenario_data
+
+from .conftest import PAPER_FIXED
+
+
+def _rows(path):
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_batch_with_seeds_and_workers_gives_one_row_per_run(tmp_path, cli) -> None:
+    import numpy as np
+
+    small = tmp_path / "small.yaml"
+    data = random_scenario_data(np.random.default_rng(5), side=20.0, obstacles=2, name="small",
+                                iterations=300)
+    small.write_text(yaml.safe_dump(data))
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: broken\narea: {x: [0, 1]}\n")
+    out = tmp_path / "out"
+    result = cli("compare", PAPER_FIXED, small, broken, "--seeds", "2", "--workers", "2",
+                 "--out", out)
+    assert result.exit_code == 0, result.output
+    rows = _rows(out / "comparison.csv")
+    assert len(rows) == 3 * 2 * 2  # scenarios x seeds x objectives
+    assert {r["status"] for r in rows if r["scenario"] == "broken"} == {"bad_input"}
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert len(ok) >= 4
+    folders = [(r["folder"], r["objective"]) for r in rows]
+    assert len(set(folders)) == len(folders)  # no two runs share a folder
+    for r in ok:
+        summary = json.loads((out / r["folder"] / r["objective"] / "summary.json").read_text())
+        assert summary["seed"] == int(r["seed"]) and summary["status"] == "ok"
+    seeds = {r["seed"] for r in rows if r["scenario"] == "small"}
+    assert seeds == {str(data["planner"]["seed"]), str(data["planner"]["seed"] + 1)}
+    assert (out / "comparison.md").read_text().count("\n|") >= 12
+    assert (out / "comparison.png").stat().st_size > 0
+
+
+def test_strict_batch_exits_1_on_a_failed_run(tmp_path, cli) -> None:
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: broken\n")
+    result = cli("compare", broken, "--strict", "--out", tmp_path / "out")
+    assert result.exit_code == 1
