@@ -183,6 +183,8 @@ def plan(
                                                      "scenario's).")] = None,
     mode: Annotated[str | None, typer.Option(
         help="sequential (the paper's) or joint (default: the scenario's).")] = None,
+    figures: Annotated[bool, typer.Option("--figures/--no-figures",
+                                          help="Write map.png and states.png.")] = True,
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
     map.png, states.png)."""
@@ -198,7 +200,7 @@ def plan(
             ((objective,) if objective else None)
         results = run_plan(s, objectives, seed=seed, mode=mode)
         for r in results:
-            folder = write_run(r, out)
+            folder = write_run(r, out, figures=figures)
             typer.echo(f"wrote {folder}")
         typer.echo(headline_table(results))
         failed = [r for r in results if not r.ok]
@@ -224,6 +226,8 @@ def compare(
     mode: Annotated[str | None, typer.Option(
         help="sequential or joint for every run (default: each scenario's).")] = None,
     strict: Annotated[bool, typer.Option(help="Exit 1 if any run failed.")] = False,
+    figures: Annotated[bool, typer.Option("--figures/--no-figures",
+                                          help="Write each run's PNGs.")] = True,
 ) -> None:
     """Run scenarios x objectives x seeds and write comparison.csv / .md / .png; with no
     scenario, the paper's Table I beside ours."""
@@ -241,7 +245,7 @@ def compare(
                 "The paper's Table I (quoted) beside asvtraj"
         with Progress(transient=True) as bar:
             task = bar.add_task(f"{len(jobs)} runs", total=len(jobs))
-            rows = run_batch(jobs, out, workers,
+            rows = run_batch(jobs, out, workers, figures=figures,
                              progress=lambda done, total: bar.update(task, completed=done))
         write_table(rows, out, quoted, title)
         typer.echo((out / "comparison.md").read_text())

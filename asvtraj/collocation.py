@@ -58,6 +58,7 @@ DEFAULT_INTERVALS = 40
 # `python -m asvtraj.calibration`; see asvtraj/calibration.py.
 DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
 MIN_SEGMENT_TIME = 0.05  # s
+HULL_AREA_ALLOWANCE = 0.02  # m; the hull is held this far inside the area at the knots
 CRUISE_SHARE = 0.3  # initial guess: sail at this share of the surge limit
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -227,16 +228,32 @@ def _build(shape: _Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...]
             d = X[k + 1, :].T - X[k, :].T - 0.5 * dt * (xdot[k] + xdot[k + 1])
             defects.append(d / ca.DM(xs))
     group("dynamics defect", defects, 6)
+    # Between knots the states follow the trapezoid's quadratic (asvtraj.trajectory). A
+    # quadratic on an interval lies in the convex hull of its three Bezier control points:
+    # the two knot values and P1 = x_k + (h / 2) f_k (= x_{k+1} - (h / 2) f_{k+1} once the
+    # defect holds). Holding P1 to the corridor and the speed limits, as the knots are held,
+    # keeps the whole interpolated trajectory inside them, not just its knots.
+    between = []
+    for s in range(S):
+        dt = T[s] / N
+        for j in range(N):
+            k = s * N + j
+            p1 = X[k, :].T + 0.5 * dt * xdot[k]
+            between.append(ca.vertcat(p1[0], p1[1], p1[3], p1[4], p1[5]))
+    group("bound between knots", between, 5)
     length, width = shape.hull
     corners = [(sx * length / 2, sy * width / 2) for sx in (1, -1) for sy in (1, -1)]
-    hull_rows = []
-    for k in range(K):
-        c, s_ = ca.cos(X[k, 2]), ca.sin(X[k, 2])
-        rows = []
-        for cx, cy in corners:
-            rows += [X[k, 0] + c * cx - s_ * cy, X[k, 1] + s_ * cx + c * cy]
-        hull_rows.append(ca.vertcat(*rows))
-    group("hull inside the area", hull_rows, 8)
+
+    def hull_rows(x, y, psi) -> ca.SX:
+        c, s_ = ca.cos(psi), ca.sin(psi)
+        return ca.vertcat(*[v for cx, cy in corners
+                            for v in (x + c * cx - s_ * cy, y + s_ * cx + c * cy)])
+
+    # The hull's corners are not polynomial in time, so no control-point argument bounds them
+    # between knots; they are held at the knots against an area shrunk by
+    # HULL_AREA_ALLOWANCE, which covers their bulge between knots in practice, and the
+    # verification samples them densely (a plan that still pokes out is not a success).
+    group("hull inside the area", [hull_rows(X[k, 0], X[k, 1], X[k, 2]) for k in range(K)], 8)
     if shape.accel_bounds:
         group("acceleration bound", nu_dot, 3)
 
@@ -323,9 +340,16 @@ def _bounds(nlp: _Nlp, spec: RouteSpec, e: _Ends) -> tuple[Array, ...]:
     hi_t = np.full(S, lim.segment_time_max)
     lbx = nlp.pack(lo_x, lo_f, lo_t)
     ubx = nlp.pack(hi_x, hi_f, hi_t)
-    # Constraint rows: defects (= 0), hull corners (inside the area), accelerations.
+    # Constraint rows: defects (= 0), bounds between knots, hull corners (inside the area),
+    # accelerations.
     a = spec.area
     lbg, ubg = [np.zeros(6 * S * N)], [np.zeros(6 * S * N)]
+    for box in e.corridors:
+        lo = [box.x_min, box.y_min, lim.surge[0], lim.sway[0], lim.yaw_rate[0]]
+        hi = [box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]]
+        lbg.append(np.tile(lo, N))
+        ubg.append(np.tile(hi, N))
+    a = a.shrunk(HULL_AREA_ALLOWANCE)
     lbg.append(np.tile([a.x_min, a.y_min], 4 * K))
     ubg.append(np.tile([a.x_max, a.y_max], 4 * K))
     if nlp.shape.accel_bounds:

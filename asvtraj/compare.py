@@ -61,7 +61,7 @@ class Job:
     folder: str  # relative to the batch's output folder
 
 
-def run_job(job: Job, out: str) -> dict[str, object]:
+def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
     """Run one job and return its table row (never raises for a planning or input error)."""
     row: dict[str, object] = {"label": job.label, "scenario": Path(job.path).stem,
                               "objective": job.objective, "mode": job.mode or "",
@@ -70,7 +70,7 @@ def run_job(job: Job, out: str) -> dict[str, object]:
         s = load_scenario(job.path)
         row["scenario"] = s.name
         [result] = plan(s, (job.objective,), seed=job.seed, mode=job.mode)
-        write_run(result, Path(out), folder=job.folder)
+        write_run(result, Path(out), folder=job.folder, figures=figures)
     except ScenarioError as exc:
         return {**row, "status": "bad_input", "reason": str(exc)}
     except Exception as exc:  # noqa: BLE001 - a broken run is a row, not a crashed batch
@@ -142,19 +142,21 @@ def paper_jobs() -> list[Job]:
 
 
 def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
-              progress: Callable[[int, int], None] | None = None) -> list[dict[str, object]]:
+              progress: Callable[[int, int], None] | None = None,
+              figures: bool = True) -> list[dict[str, object]]:
     """Run ``jobs`` on ``workers`` processes; rows come back in job order."""
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, object] | None] = [None] * len(jobs)
     if workers <= 1:
         for i, job in enumerate(jobs):
-            rows[i] = run_job(job, str(out))
+            rows[i] = run_job(job, str(out), figures)
             if progress:
                 progress(i + 1, len(jobs))
     else:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(run_job, job, str(out)): i for i, job in enumerate(jobs)}
+            futures = {pool.submit(run_job, job, str(out), figures): i
+                       for i, job in enumerate(jobs)}
             for done, future in enumerate(as_completed(futures), start=1):
                 rows[futures[future]] = future.result()
                 if progress:

@@ -3,9 +3,10 @@
 
 A run is written into a hidden temporary folder beside its final place and renamed into place
 only when every file is complete, so an interrupted or failed write never leaves a
-half-written folder. A failed objective gets a folder with only ``summary.json`` (its status
-word and reason) and, when the front-end got that far, ``map.png``: it never looks like a
-success, because it has no ``trajectory.csv``.
+half-written folder. A failed objective gets a folder with ``summary.json`` (its status word
+and reason), ``map.png`` when the front-end got that far, and, when a trajectory was found but
+failed verification, ``rejected_trajectory.csv``: it never looks like a success, because it
+has no ``trajectory.csv``.
 """
 
 from __future__ import annotations
@@ -127,9 +128,11 @@ def summary(result: PlanResult) -> dict[str, object]:
     return out
 
 
-def write_run(result: PlanResult, out: Path, folder: str | None = None) -> Path:
+def write_run(result: PlanResult, out: Path, folder: str | None = None,
+              figures: bool = True) -> Path:
     """Write one objective's folder, ``out/<folder or scenario name>/<objective>``,
-    atomically; return its final path."""
+    atomically; return its final path. ``figures=False`` skips the PNGs (the slowest part,
+    for large batches)."""
     folder = Path(out) / (folder or result.scenario.name)
     final = folder / result.objective
     folder.mkdir(parents=True, exist_ok=True)
@@ -137,9 +140,13 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None) -> Path:
     tmp.mkdir()
     try:
         if result.back is not None:
-            write_csv(result, tmp / "trajectory.csv")
-            save(states_figure(result), tmp / "states.png")
-        if result.front is not None:
+            # A trajectory that failed its checks is kept for inspection, under a name that
+            # no reader takes for a result.
+            name = "trajectory.csv" if result.ok else "rejected_trajectory.csv"
+            write_csv(result, tmp / name)
+            if figures:
+                save(states_figure(result), tmp / "states.png")
+        if result.front is not None and figures:
             save(map_figure(result), tmp / "map.png")
         text = json.dumps(summary(result), indent=2, allow_nan=False)
         (tmp / "summary.json").write_text(text + "\n", encoding="utf-8")

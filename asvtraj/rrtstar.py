@@ -30,6 +30,7 @@ from asvtraj.geometry import Box
 from asvtraj.scenario import PlannerSettings
 
 REWIRE_FACTOR = 1.1  # OMPL's default: 10 % above the theoretical lower bound on gamma
+STEP_BACKOFF = 4  # a blocked move is halved up to three times before it is given up
 GOAL_TOLERANCE = 1e-9  # m; a node this close to the goal is the goal
 
 
@@ -288,7 +289,18 @@ class _Search:
             if self.goal_node >= 0:
                 return  # the goal is in the tree already; rewiring improves it
             x_new = g
-        if not self.free(x_near, x_new):
+        # A blocked move is shortened (halved, at most STEP_BACKOFF times) before it is given
+        # up: in clutter, and with moves whose whole bounding box must be clear, full-length
+        # steps would rarely succeed and the tree would stall.
+        for _ in range(STEP_BACKOFF):
+            if self.free(x_near, x_new):
+                break
+            x_new = 0.5 * (x_near + x_new)
+            is_goal = False
+            d = float(np.linalg.norm(x_new - x_near))
+        else:
+            return
+        if d < 1e-9:
             return
         # Choose the parent: the cheapest near node with a free edge, checked lazily in order
         # of cost so that most candidates need no collision check.

@@ -12,7 +12,10 @@ its planners):
 2. **Tighten.** Pattern search on every interior vertex: try moves in eight directions, keep a
    move when both legs it touches stay free and the route gets shorter, halve the step when
    nothing helps, stop at ``tighten_tol``. Every few rounds a vertex is dropped if the leg
-   that replaces it is free. This pulls the route taut against the obstacles.
+   that replaces it is free. This pulls the route taut against the obstacles. Then two
+   neighbouring waypoints are merged where that lengthens the route by less than
+   :data:`WAYPOINT_GAIN`, and corner steps are added where they shorten it by more (up to
+   :data:`MAX_WAYPOINTS`), each followed by tightening again.
 3. **Drop short legs.** A leg shorter than ``min_leg`` (default: half the hull length) does not
    matter to a boat of that size; one of its ends is removed if the merged leg is free.
 4. **Split slow legs.** A leg that the boat cannot sail within ``segment_time_max`` at full
@@ -34,6 +37,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.geometry import polyline_length
 from asvtraj.rrtstar import FreeSpace
+
+# A waypoint must earn its place: one is added only if the route gets this much shorter, and
+# two are merged into one if the route gets less than this much longer (m).
+WAYPOINT_GAIN = 0.02
+MAX_WAYPOINTS = 5  # corner steps are added only up to this many waypoints
 
 _DIRECTIONS = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
                        dtype=float) / np.array([1, 1, 1, 1, math.sqrt(2), math.sqrt(2),
@@ -203,6 +211,31 @@ def insert_vertices(points: ArrayLike, space: FreeSpace, step: float, tol: float
     return best
 
 
+def merge_vertices(points: ArrayLike, space: FreeSpace, step: float, tol: float,
+                   cost: float) -> NDArray[np.float64]:
+    """Step 2c: replace two neighbouring waypoints by one where that costs less than ``cost``
+    of route length. Candidates for the one are either point, their midpoint and the two
+    corners of their bounding box; each is tightened again. The cheapest merge is kept and
+    the search repeats."""
+    best = np.asarray(points, dtype=float).reshape(-1, 2)
+    while len(best) > 3:
+        length = polyline_length(best)
+        found, found_len = None, length + cost
+        for i in range(1, len(best) - 2):
+            a, b = best[i], best[i + 1]
+            for v in (a, b, 0.5 * (a + b), np.array([a[0], b[1]]), np.array([b[0], a[1]])):
+                trial = np.vstack([best[:i], v, best[i + 2:]])
+                if not route_free(trial, space):
+                    continue
+                trial = tighten(trial, space, step, tol)
+                if polyline_length(trial) < found_len:
+                    found, found_len = trial, polyline_length(trial)
+        if found is None:
+            break
+        best = found
+    return best
+
+
 def split_slow_legs(points: ArrayLike, leg_time: callable, time_max: float,
                     space: FreeSpace) -> tuple[NDArray[np.float64], int]:
     """Step 4: cut each leg into the fewest equal pieces sailable within ``time_max``."""
@@ -229,7 +262,9 @@ def extract_route(path: ArrayLike, space: FreeSpace, *, tighten_step: float,
     rrt_length = polyline_length(p)
     route = shortcut(p, space)
     route = tighten(route, space, tighten_step, tighten_tol)
-    route = insert_vertices(route, space, tighten_step, tighten_tol, gain=0.02, max_vertices=7)
+    route = merge_vertices(route, space, tighten_step, tighten_tol, cost=WAYPOINT_GAIN)
+    route = insert_vertices(route, space, tighten_step, tighten_tol, gain=WAYPOINT_GAIN,
+                            max_vertices=max(len(route), MAX_WAYPOINTS + 2))
     pts = [np.array(q) for q in route]
     _drop_vertices(pts, space, min_leg=min_leg)
     route, added = split_slow_legs(np.array(pts), leg_time, time_max, space)

@@ -4,6 +4,7 @@ file, the key and (where YAML knows it) the line."""
 from __future__ import annotations
 
 import time
+import tracemalloc
 
 import pytest
 
@@ -46,6 +47,15 @@ CASES: list[tuple[str, str, str, int | None]] = [
      "start: the hull touches obstacles[0]", 3),
     ("goal_outside_area", BASE.replace("x: 18, y: 1", "x: 25, y: 1"),
      "goal: (25, 1) is outside the area", 4),
+    ("start_outside_area", BASE.replace("x: 2, y: 15", "x: 2, y: -3"),
+     "start: (2, -3) is outside the area", 3),
+    ("goal_touching_obstacle", BASE.replace("x: 18, y: 1", "x: 7.8, y: 8") + OBST,
+     "goal: the hull touches obstacles[0]", 4),
+    ("negative_size", BASE + "obstacles:\n  - {type: cuboid, center: [5, 5], size: [-1, 2]}\n",
+     "obstacles[0].size[0]: must be > 0", 6),
+    ("string_for_list", BASE.replace("x: [0, 20]", "x: '0, 20'"), "area.x: expected a list", 2),
+    ("corridor_inverted", BASE + "waypoints: [[10, 8]]\ncorridors: [{x_min: 5, x_max: 1}, {}]\n",
+     "corridors[0]: min must be less than max", 6),
     ("goal_hull_leaves_area", BASE.replace("x: 18, y: 1", "x: 18, y: 0.2"),
      "goal: the hull", 4),
     ("start_equals_goal", BASE.replace("x: 18, y: 1", "x: 2, y: 15"),
@@ -74,11 +84,15 @@ def _write_case(tmp_path, text: str):
     return path
 
 
+@pytest.mark.parametrize("command", ["validate", "plan"])
 @pytest.mark.parametrize("text, needle, line", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_file_exits_2_with_a_precise_message(tmp_path, cli, text, needle, line) -> None:
+def test_bad_file_exits_2_with_a_precise_message(tmp_path, cli, command, text, needle,
+                                                 line) -> None:
     path = _write_case(tmp_path, text)
-    result = cli("validate", path)
+    out = tmp_path / "out"
+    result = cli(command, path, *(("--out", out) if command == "plan" else ()))
     assert result.exit_code == 2, result.output
+    assert not out.exists() or not any(out.rglob("*"))  # bad input writes nothing
     err = result.stderr
     assert "Traceback" not in result.output and "Traceback" not in err
     assert str(path) in err, err
@@ -96,15 +110,19 @@ def test_missing_file_is_bad_input(tmp_path, cli) -> None:
     assert result.exit_code == 2 and "cannot read the file" in result.stderr
 
 
-def test_alias_bomb_is_refused_quickly(tmp_path, cli) -> None:
+def test_alias_bomb_is_refused_quickly_and_lightly(tmp_path, cli) -> None:
     lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
     for prev, name in zip("abcdefgh", "bcdefghi", strict=True):
         lines.append(f"{name}: &{name} [" + ",".join([f"*{prev}"] * 9) + "]")
     path = tmp_path / "bomb.yaml"
-    path.write_text("\n".join(lines) + "\n")
+    path.write_text("\n".join(lines) + "\n")  # 9^9 = 387 million values once expanded
+    tracemalloc.start()
     started = time.perf_counter()
     result = cli("validate", path)
-    assert time.perf_counter() - started < 2.0
+    elapsed = time.perf_counter() - started
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert elapsed < 2.0 and peak < 20_000_000
     assert result.exit_code == 2 and "alias bomb" in result.stderr
 
 

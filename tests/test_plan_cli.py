@@ -3,10 +3,8 @@ failures, atomic output."""
 
 from __future__ import annotations
 
-import csv
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +16,7 @@ from asvtraj.geometry import point_signed_distance
 from asvtraj.scenario import load_scenario
 
 from .conftest import BASE, PAPER_FIXED
+from .helpers import dense_from_csv, read_csv
 
 HEADER = "segment,t,x,y,psi,u,v,r,u_dot,v_dot,r_dot,tau_u,tau_r,F1,F2"
 CONTRACT_KEYS = {"scenario", "objective", "status", "model", "vessel", "waypoints", "corridors",
@@ -33,35 +32,6 @@ def planned(tmp_path_factory):
     result = CliRunner().invoke(app, ["plan", str(PAPER_FIXED), "--objective", "both",
                                       "--out", str(out)], catch_exceptions=False)
     return result, out / "paper_fixed"
-
-
-def _rows(path: Path) -> tuple[list[str], np.ndarray]:
-    with path.open() as fh:
-        reader = csv.reader(fh)
-        header = next(reader)
-        return header, np.array([[float(v) for v in row] for row in reader])
-
-
-def _dense_from_csv(data: np.ndarray, per: int = 10):
-    """Re-sample the trajectory from the CSV alone, with the trapezoid's quadratic states."""
-    ts, xs, taus = [], [], []
-    for seg in np.unique(data[:, 0]):
-        d = data[data[:, 0] == seg]
-        t, x, tau = d[:, 1], d[:, 2:8], d[:, 11:13]
-        psi, u, v = x[:, 2], x[:, 3], x[:, 4]
-        f = np.column_stack([np.cos(psi) * u - np.sin(psi) * v, np.sin(psi) * u + np.cos(psi) * v,
-                             x[:, 5], d[:, 8], d[:, 9], d[:, 10]])
-        for k in range(len(t) - 1):
-            h = t[k + 1] - t[k]
-            s = np.linspace(0, h, per + 1)[:-1]
-            ts.append(t[k] + s)
-            xs.append(x[k] + np.outer(s, f[k]) + np.outer(s * s / (2 * h), f[k + 1] - f[k]))
-            w = (s / h)[:, None]
-            taus.append((1 - w) * tau[k] + w * tau[k + 1])
-        ts.append(t[-1:])
-        xs.append(x[-1:])
-        taus.append(tau[-1:])
-    return np.concatenate(ts), np.concatenate(xs), np.concatenate(taus)
 
 
 def test_plan_both_objectives_writes_the_contract_files(planned) -> None:
@@ -90,14 +60,14 @@ def test_plan_both_objectives_writes_the_contract_files(planned) -> None:
 @pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
 def test_csv_reloads_to_the_summary_metrics(planned, objective) -> None:
     _, folder = planned
-    header, data = _rows(folder / objective / "trajectory.csv")
+    header, data = read_csv(folder / objective / "trajectory.csv")
     summary = json.loads((folder / objective / "summary.json").read_text())
     seg, t = data[:, 0], data[:, 1]
     assert np.all(np.diff(t) >= -1e-12)  # time order
     for i in range(1, 4):  # the last row of segment i is the first of segment i + 1
         last, first = data[seg == i][-1], data[seg == i + 1][0]
         assert last[1:] == pytest.approx(first[1:], abs=1e-8)
-    ts, xs, taus = _dense_from_csv(data)
+    ts, xs, taus = dense_from_csv(data)
     total = ts[-1] - ts[0]
     length = np.hypot(*np.diff(xs[:, :2], axis=0).T).sum()
     assert summary["total_time"] == pytest.approx(total, rel=1e-6)
