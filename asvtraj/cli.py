@@ -185,9 +185,37 @@ def plan(
         help="sequential (the paper's) or joint (default: the scenario's).")] = None,
     figures: Annotated[bool, typer.Option("--figures/--no-figures",
                                           help="Write map.png and states.png.")] = True,
+    simulate: Annotated[bool, typer.Option(
+        "--simulate", help="Also sail the plan on the simulated boat (see `simulate`).")] = False,
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
     map.png, states.png)."""
+    _run_plan(ctx, scenario, objective, out, seed, mode, figures, simulate)
+
+
+@app.command(name="simulate")
+def simulate_command(
+    ctx: typer.Context,
+    scenario: ScenarioArg,
+    objective: Annotated[str | None, typer.Option(
+        help="min_control, min_acceleration or both (default: the scenario's).")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
+    seed: Annotated[int | None, typer.Option(min=0, help="RRT* seed (default: the "
+                                                     "scenario's).")] = None,
+    mode: Annotated[str | None, typer.Option(
+        help="sequential (the paper's) or joint (default: the scenario's).")] = None,
+    figures: Annotated[bool, typer.Option("--figures/--no-figures",
+                                          help="Write the PNGs.")] = True,
+) -> None:
+    """Plan, then sail the plan on a richer simulated boat (added mass, thruster lag, the
+    scenario's `environment:` current and wind) with a tracking controller, and replay its
+    thrusts open loop. Adds experiment.csv, open_loop.csv, tracking.png and an `experiment`
+    block in summary.json to the plan's files."""
+    _run_plan(ctx, scenario, objective, out, seed, mode, figures, True)
+
+
+def _run_plan(ctx: typer.Context, scenario: Path, objective: str | None, out: Path,
+              seed: int | None, mode: str | None, figures: bool, simulate: bool) -> None:
     _choice(objective, OBJECTIVE_CHOICES, "--objective")
     _choice(mode, MODE_CHOICES, "--mode")
     with _guard(ctx):
@@ -198,11 +226,19 @@ def plan(
         s = load_scenario(scenario)
         objectives = ("min_control", "min_acceleration") if objective == "both" else \
             ((objective,) if objective else None)
-        results = run_plan(s, objectives, seed=seed, mode=mode)
+        results = run_plan(s, objectives, seed=seed, mode=mode, simulate=simulate)
         for r in results:
             folder = write_run(r, out, figures=figures)
             typer.echo(f"wrote {folder}")
         typer.echo(headline_table(results))
+        for r in results:
+            if r.experiment is not None:
+                c, o = r.experiment.closed.metrics, r.experiment.open.metrics
+                typer.echo(f"{r.objective}: sailed on the {r.experiment.boat.name} model: "
+                           f"closed loop max cross-track {c['max_cross_track']:.3f} m, final "
+                           f"error {c['final_position_error']:.3f} m, "
+                           f"{'COLLIDED' if c['collided'] else 'hull clear'}; open-loop replay "
+                           f"max cross-track {o['max_cross_track']:.3f} m")
         failed = [r for r in results if not r.ok]
         for r in failed:
             where = f" (segment {r.failed_segment})" if r.failed_segment else ""

@@ -96,15 +96,17 @@ def _abs(x):
     return ca.fabs(x) if _symbolic(x) else abs(x)
 
 
-def body_acceleration(h: Hydro, model: str, nu, tau_u, tau_r):
+def body_acceleration(h: Hydro, model: str, nu, tau_u, tau_r, tau_v=0.0):
     """nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu) as three expressions (u_dot, v_dot, r_dot).
 
-    In a current, pass the velocity relative to the water (Fossen 2011, Sec. 10.3).
+    The thrusters give no sway force (the paper's tau_v = 0); ``tau_v`` is for outside forces
+    such as wind. In a current, pass the velocity relative to the water (Fossen 2011,
+    Sec. 10.3).
     """
     u, v, r = nu[0], nu[1], nu[2]
     cu, cv, cr = MODELS[model](h, u, v, r)
     du = tau_u - cu - h.d11 * u - h.d11_quad * _abs(u) * u
-    dv = -cv - h.d22 * v - h.d22_quad * _abs(v) * v
+    dv = tau_v - cv - h.d22 * v - h.d22_quad * _abs(v) * v
     dr = tau_r - cr - h.d33 * r - h.d33_quad * _abs(r) * r
     return du / h.m11, dv / h.m22, dr / h.m33
 

@@ -18,6 +18,7 @@ from asvtraj.errors import PlanningFailed
 from asvtraj.geometry import Box
 from asvtraj.rrtstar import RrtResult, default_step, plan_path
 from asvtraj.scenario import Scenario
+from asvtraj.simulate import Experiment, run_experiment
 from asvtraj.verify import Verification, verify
 from asvtraj.waypoints import Route, extract_route, min_leg_time
 from asvtraj.world import BoxSpace, World, build_world, check_endpoints, edge_radius, safety_radius
@@ -134,6 +135,7 @@ class PlanResult:
     back: BackEnd | None
     verification: Verification | None
     timings: dict[str, float]
+    experiment: Experiment | None = None
 
     @property
     def ok(self) -> bool:
@@ -176,11 +178,14 @@ def back_end(spec: RouteSpec, mode: str) -> BackEnd:
 
 
 def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
-         mode: str | None = None, world: World | None = None) -> list[PlanResult]:
+         mode: str | None = None, world: World | None = None,
+         simulate: bool = False) -> list[PlanResult]:
     """Plan ``scenario`` for each objective (default: the scenario's own).
 
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
-    that finds no feasible trajectory comes back with its status word instead of "ok".
+    that finds no feasible trajectory comes back with its status word instead of "ok". With
+    ``simulate``, every verified plan is also sailed on the scenario's simulated boat
+    (:mod:`asvtraj.simulate`).
     """
     started = time.perf_counter()
     objectives = objectives or (scenario.objective,)
@@ -215,11 +220,17 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             check = verify(back.trajectory, world, scenario.vessel, scenario.limits,
                            front.corridors, scenario.goal, scenario.optimizer.model)
             timings["verify_s"] = time.perf_counter() - t1
-            timings["total_s"] = front.elapsed_s + time.perf_counter() - t0
             status, reason = ("ok", None) if check.passed else \
                 ("verification_failed", "; ".join(check.problems))
+            experiment = None
+            if simulate and check.passed:
+                t2 = time.perf_counter()
+                experiment = run_experiment(back.trajectory, scenario, world)
+                timings["simulate_s"] = time.perf_counter() - t2
+            timings["total_s"] = front.elapsed_s + time.perf_counter() - t0
             results.append(PlanResult(scenario, objective, back.mode, scenario.optimizer.model,
-                                      seed, status, reason, None, front, back, check, timings))
+                                      seed, status, reason, None, front, back, check, timings,
+                                      experiment))
         except PlanningFailed as exc:
             timings.setdefault("backend_s", time.perf_counter() - t0)
             timings.setdefault("verify_s", 0.0)

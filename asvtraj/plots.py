@@ -90,11 +90,23 @@ def _draw_trajectory(ax: plt.Axes, trajectory: Trajectory, length: float, width:
         _draw_boat(ax, p[:3], length, width, colour, linewidth=0.9, zorder=5, alpha=0.9)
 
 
-def map_figure(result: PlanResult, sailed: Trajectory | None = None,
-               sailed_label: str = "sailed (simulation)") -> plt.Figure:
+def _draw_run(ax: plt.Axes, t: np.ndarray, states: np.ndarray, length: float, width: float,
+              colour: str, label: str, every_s: float, outlines: bool = True,
+              style: str = "-") -> None:
+    ax.plot(states[:, 0], states[:, 1], color=colour, linewidth=1.3, linestyle=style,
+            zorder=5, label=label)
+    if outlines:
+        for time_s in np.arange(t[0], t[-1], every_s):
+            k = int(np.searchsorted(t, time_s))
+            _draw_boat(ax, states[k, :3], length, width, colour, linewidth=0.8, zorder=5,
+                       alpha=0.8)
+
+
+def map_figure(result: PlanResult) -> plt.Figure:
     """The map: obstacles (grown outline dotted), corridors, RRT* tree and path, waypoints,
     start (red) and goal (black) boats, and the trajectory with a boat outline every few
-    seconds. ``sailed`` adds a simulated run in blue, as the paper's Figs. 6 and 8."""
+    seconds. With an experiment, the sailed run (blue, closed loop) and the open-loop replay
+    (grey, dashed) are drawn beside the planned one (green), as in the paper's Figs. 6 and 8."""
     s = result.scenario
     v = s.vessel
     aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
@@ -107,9 +119,13 @@ def map_figure(result: PlanResult, sailed: Trajectory | None = None,
         traj = result.back.trajectory
         every = max(traj.duration / 25.0, 0.5)
         _draw_trajectory(ax, traj, v.length, v.width, PLANNED, "planned trajectory", every)
-    if sailed is not None:
-        every = max(sailed.duration / 25.0, 0.5)
-        _draw_trajectory(ax, sailed, v.length, v.width, SAILED, sailed_label, every)
+    if result.experiment is not None:
+        e = result.experiment
+        every = max((e.closed.t[-1] - e.closed.t[0]) / 25.0, 0.5)
+        _draw_run(ax, e.open.t, e.open.state, v.length, v.width, "#737373",
+                  "open-loop replay (simulated)", every, outlines=False, style="--")
+        _draw_run(ax, e.closed.t, e.closed.state, v.length, v.width, SAILED,
+                  f"sailed, closed loop ({e.boat.name} model)", every)
     _draw_boat(ax, (s.start.x, s.start.y, s.start.heading), v.length, v.width, "#d7191c",
                fill=True, zorder=7, label="start")
     _draw_boat(ax, (s.goal.x, s.goal.y, s.goal.heading), v.length, v.width, "black",
@@ -231,5 +247,44 @@ def bar_chart(entries: list[dict], title: str) -> plt.Figure:
     axes[-1].legend(handles, ["quoted", "min_control", "min_acceleration"], fontsize=7,
                     loc="lower right")
     fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def tracking_figure(result: PlanResult) -> plt.Figure:
+    """Errors of the simulated runs against time: distance to the planned path (cross-track),
+    to the plan's position at the same time, heading error, and the thrusts commanded."""
+    e = result.experiment
+    fig, axes = plt.subplots(4, 1, figsize=(8.5, 9.5), sharex=True)
+    for run, colour, label in ((e.closed, SAILED, "closed loop"),
+                               (e.open, "#737373", "open-loop replay")):
+        axes[0].plot(run.t, run.cross_track, color=colour, label=label)
+        axes[1].plot(run.t, run.tracking_error, color=colour, label=label)
+        axes[2].plot(run.t, np.degrees(run.heading_error), color=colour, label=label)
+    axes[3].plot(e.closed.t, e.closed.thrust[:, 0], color=SAILED, label="F1 sailed")
+    axes[3].plot(e.closed.t, e.closed.thrust[:, 1], color="#67a9cf", label="F2 sailed")
+    _, planned_f, _ = result.back.trajectory.sample(np.clip(e.closed.t,
+                                                            result.back.trajectory.t_start,
+                                                            result.back.trajectory.t_end))
+    axes[3].plot(e.closed.t, planned_f[:, 0], color=PLANNED, linestyle="--", linewidth=0.8,
+                 label="F1 planned")
+    axes[3].plot(e.closed.t, planned_f[:, 1], color="#a6d96a", linestyle="--", linewidth=0.8,
+                 label="F2 planned")
+    names = ("cross-track error, m", "error to the planned position, m",
+             "heading error, deg", "thrust, N")
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(name, fontsize=8)
+        ax.grid(True, linewidth=0.3, alpha=0.5)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_yscale("symlog", linthresh=0.01)
+    axes[1].set_yscale("symlog", linthresh=0.01)
+    axes[-1].set_xlabel("time, s")
+    m = e.closed.metrics
+    env = e.boat.current
+    axes[0].set_title(f"{result.scenario.name} - {result.objective}: tracking on the "
+                      f"{e.boat.name} model, current ({env[0]:.2f}, {env[1]:.2f}) m/s\n"
+                      f"closed loop: max cross-track {m['max_cross_track']:.3f} m, final "
+                      f"error {m['final_position_error']:.3f} m; open loop: max "
+                      f"{e.open.metrics['max_cross_track']:.2f} m", fontsize=9)
     fig.tight_layout()
     return fig

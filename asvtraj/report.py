@@ -27,7 +27,7 @@ import numpy as np
 
 from asvtraj import __version__
 from asvtraj.pipeline import PlanResult
-from asvtraj.plots import map_figure, save, states_figure
+from asvtraj.plots import map_figure, save, states_figure, tracking_figure
 from asvtraj.world import DISCRETISATION_ALLOWANCE
 
 CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
@@ -51,6 +51,23 @@ def write_csv(result: PlanResult, path: Path) -> None:
         for i in range(len(t)):
             row = [t[i], *x[i], *xdot[i, 3:6], *tau[i], *F[i]]
             writer.writerow([int(seg[i]), *(f"{v:.10g}" for v in row)])
+
+
+EXPERIMENT_HEADER = ("t", "x", "y", "psi", "u", "v", "r", "F1_cmd", "F2_cmd", "F1", "F2",
+                     "x_ref", "y_ref", "psi_ref", "cross_track", "tracking_error",
+                     "heading_error", "hull_clearance")
+
+
+def write_experiment_csv(run, path: Path) -> None:
+    """A simulated run, one row per controller step (u, v over ground, in the body frame)."""
+    hull = np.where(np.isfinite(run.hull_clearance), run.hull_clearance, np.nan)
+    columns = np.column_stack([run.t, run.state, run.thrust_cmd, run.thrust, run.reference,
+                               run.cross_track, run.tracking_error, run.heading_error, hull])
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(EXPERIMENT_HEADER)
+        for row in columns:
+            writer.writerow([f"{v:.8g}" if math.isfinite(v) else "" for v in row])
 
 
 def _versions() -> dict[str, str]:
@@ -121,11 +138,26 @@ def summary(result: PlanResult) -> dict[str, object]:
                         "attempts": sv.attempts, "solve_s": round(sv.solve_s, 6),
                         "cost": _num(sv.cost)} for sv in back.solves],
         }
+    if result.experiment is not None:
+        out["experiment"] = _clean(result.experiment.as_dict())
     if ver is not None:
         v = ver.as_dict()
         v["max_excess"] = {k: _num(x) for k, x in ver.max_excess.items()}
         out["verification"] = {k: (_num(x) if isinstance(x, float) else x) for k, x in v.items()}
     return out
+
+
+def _clean(value: object) -> object:
+    """Nested data with JSON-safe numbers (inf and NaN become null)."""
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return _num(float(value))
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
 
 
 def write_run(result: PlanResult, out: Path, folder: str | None = None,
@@ -148,6 +180,11 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
                 save(states_figure(result), tmp / "states.png")
         if result.front is not None and figures:
             save(map_figure(result), tmp / "map.png")
+        if result.experiment is not None:
+            write_experiment_csv(result.experiment.closed, tmp / "experiment.csv")
+            write_experiment_csv(result.experiment.open, tmp / "open_loop.csv")
+            if figures:
+                save(tracking_figure(result), tmp / "tracking.png")
         text = json.dumps(summary(result), indent=2, allow_nan=False)
         (tmp / "summary.json").write_text(text + "\n", encoding="utf-8")
         old = None

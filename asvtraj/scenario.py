@@ -113,6 +113,32 @@ class OptimizerSettings:
 
 
 @dataclass(frozen=True)
+class Environment:
+    """Disturbances for the simulator (``environment:``), in the earth frame.
+
+    ``current``: the water's velocity over ground (m/s), as (east, north); Fossen (2011,
+    Sec. 10.3) models it through the velocity relative to the water. ``wind``: a constant force
+    on the hull (N), as (east, north).
+    """
+
+    current: tuple[float, float] = (0.0, 0.0)
+    wind: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """The model `asvtraj simulate` sails the plan on (``simulation:``); see
+    :mod:`asvtraj.simulate` for the sources of the defaults."""
+
+    model: str = "rich"  # rich | planner
+    added_mass: tuple[float, float, float] = (5.0, 5.0, 1.0)  # X_udot, Y_vdot, N_rdot
+    quadratic_damping: tuple[float, float, float] = (0.0, 0.0, 0.0)  # X_u|u|, Y_v|v|, N_r|r|
+    thruster_time_constant: float = 0.05  # s
+    dt: float = 0.01  # s, the controller's period and the integrator's step
+    settle_s: float = 0.0  # s simulated after the plan's end (thrusters off)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario. Angles are radians; everything is SI."""
 
@@ -128,6 +154,8 @@ class Scenario:
     objective: str = "min_control"
     waypoints: tuple[tuple[float, float], ...] | None = None
     corridors: tuple[Box, ...] | None = None
+    environment: Environment = Environment()
+    simulation: SimulationSettings = SimulationSettings()
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
 
@@ -375,6 +403,30 @@ class OptimizerSpec(_Spec):
     lambda_acceleration: Annotated[float, Field(ge=0.0, le=1.0e6)] | None = None
 
 
+class CurrentSpec(_Spec):
+    speed: NonNegative
+    direction_deg: AngleDeg = 0.0  # where the water flows to, anticlockwise from east
+
+
+class WindSpec(_Spec):
+    force: NonNegative  # N
+    direction_deg: AngleDeg = 0.0  # where the force pushes to, anticlockwise from east
+
+
+class EnvironmentSpec(_Spec):
+    current: CurrentSpec | None = None
+    wind: WindSpec | None = None
+
+
+class SimulationSpec(_Spec):
+    model: Literal["rich", "planner"] = "rich"
+    added_mass: tuple[NonNegative, NonNegative, NonNegative] = (5.0, 5.0, 1.0)
+    quadratic_damping: tuple[NonNegative, NonNegative, NonNegative] = (0.0, 0.0, 0.0)
+    thruster_time_constant: Annotated[float, Field(ge=0.0, le=10.0)] = 0.05
+    dt: Annotated[float, Field(gt=0.0, le=0.1)] = 0.01
+    settle_s: Annotated[float, Field(ge=0.0, le=60.0)] = 0.0
+
+
 class CorridorSpec(_Spec):
     x_min: Number | None = None
     x_max: Number | None = None
@@ -395,6 +447,8 @@ class ScenarioSpec(_Spec):
     waypoints: tuple[Pair, ...] | None = None
     corridors: tuple[CorridorSpec, ...] | None = None
     objective: Literal["min_control", "min_acceleration"] = "min_control"
+    environment: EnvironmentSpec = EnvironmentSpec()
+    simulation: SimulationSpec = SimulationSpec()
 
 
 _UNION_TAGS = {"cuboid": CuboidSpec, "cylinder": CylinderSpec}
@@ -660,10 +714,26 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     optimizer = OptimizerSettings(mode=o.mode, model=o.model, intervals=o.intervals,
                                   lambda_control=o.lambda_control,
                                   lambda_acceleration=o.lambda_acceleration)
+    env = spec.environment
+
+    def vector(magnitude: float, direction_deg: float) -> tuple[float, float]:
+        a = math.radians(direction_deg)
+        return (magnitude * math.cos(a), magnitude * math.sin(a))
+
+    environment = Environment(
+        current=(0.0, 0.0) if env.current is None else vector(env.current.speed,
+                                                               env.current.direction_deg),
+        wind=(0.0, 0.0) if env.wind is None else vector(env.wind.force, env.wind.direction_deg))
+    sim = spec.simulation
+    simulation = SimulationSettings(model=sim.model, added_mass=sim.added_mass,
+                                    quadratic_damping=sim.quadratic_damping,
+                                    thruster_time_constant=sim.thruster_time_constant,
+                                    dt=sim.dt, settle_s=sim.settle_s)
     return Scenario(name=spec.name, area=area, vessel=vessel, start=start, goal=goal,
                     obstacles=tuple(obstacles), limits=limits, planner=planner,
                     optimizer=optimizer, objective=spec.objective, waypoints=waypoints,
-                    corridors=corridors, source=file, lines=types.MappingProxyType(lines))
+                    corridors=corridors, environment=environment, simulation=simulation,
+                    source=file, lines=types.MappingProxyType(lines))
 
 
 def _line(lines: Mapping[str, int], key: str) -> int | None:

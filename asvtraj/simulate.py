@@ -1,0 +1,398 @@
+"""The "experiment": sail the plan on a boat that is not the planner's, and measure how well it
+follows.
+
+The paper sails its trajectories in Gazebo with the usv_gazebo_plugins Kingfisher and plots the
+expected path (green) against the sailed one (blue). The question that answers is whether a
+real boat, whose model differs from the planner's, can follow the plan. Here:
+
+**The boat** (:class:`SimBoat`), deliberately richer than the planner's:
+
+* added mass X_udot = Y_vdot = 5 kg, N_rdot = 1 kg m^2 on top of the rigid body, as the
+  usv_gazebo_plugins Kingfisher configuration has it (bsb808/usv_gazebo_plugins,
+  ``urdf/usv_gazebo_dynamics_plugin.xacro``: xDotU = yDotV = 5, nDotR = 1), with its Coriolis
+  terms: for diagonal M_A, C_RB + C_A is Fossen's skew-symmetric form with
+  m11 = m + X_udot, m22 = m + Y_vdot (Fossen 2011, Sec. 6.4);
+* optional quadratic damping (``simulation.quadratic_damping``; the real Kingfisher was
+  measured at X_u|u| = 16.9 N s^2/m^2 and N_r|r| = 139 N m s^2, bsb808/pub_usv_modeling);
+* first-order thruster lag, T = 0.05 s (the Heron's Gazebo thrusters, heron/heron
+  ``heron_description/urdf/snippets.xacro``), and thrust saturation at the vessel's limits;
+* a current, modelled through the velocity relative to the water, nu_r = nu - nu_c:
+  M nu_r_dot + C(nu_r) nu_r + D(nu_r) nu_r = tau, eta_dot = R(psi) nu_r + V_c (Fossen 2011,
+  Sec. 10.3, a constant irrotational current), and a wind as a constant force.
+
+``simulation.model: planner`` gives the planner's own model instead (no added mass, no lag), to
+check the controller and the integrator against the plan itself.
+
+**The controller** (:class:`Tracker`) is a short-horizon nonlinear MPC built on the planner's
+own equations: it uses only what a boat measures (position, heading, velocity over ground,
+yaw rate), never the current, which it estimates from its own mispredictions.
+
+**The runs**: closed loop, and open-loop replay of the planned thrusts, on the same boat.
+Integration is fixed-step RK4 at ``simulation.dt`` (0.01 s), the controller running each step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from asvtraj.dynamics import Hydro, body_acceleration, state_derivative, thrust_to_tau
+from asvtraj.geometry import hull_corners, wrap_angle
+from asvtraj.scenario import Environment, Scenario, SimulationSettings
+from asvtraj.trajectory import Trajectory
+from asvtraj.vessel import Vessel
+from asvtraj.world import World
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SimBoat:
+    """The simulated boat and its environment."""
+
+    name: str
+    hydro: Hydro
+    thruster_time_constant: float
+    thrust_min: float
+    thrust_max: float
+    current: tuple[float, float] = (0.0, 0.0)
+    wind: tuple[float, float] = (0.0, 0.0)
+
+    @staticmethod
+    def of(vessel: Vessel, settings: SimulationSettings, environment: Environment) -> SimBoat:
+        base = Hydro.of(vessel)
+        if settings.model == "planner":
+            return SimBoat("planner", base, 0.0, vessel.thrust_min, vessel.thrust_max,
+                           environment.current, environment.wind)
+        xa, ya, na = settings.added_mass
+        qu, qv, qr = settings.quadratic_damping
+        hydro = Hydro(base.m11 + xa, base.m22 + ya, base.m33 + na, base.d11, base.d22,
+                      base.d33, base.b, qu, qv, qr)
+        return SimBoat("rich", hydro, settings.thruster_time_constant, vessel.thrust_min,
+                       vessel.thrust_max, environment.current, environment.wind)
+
+    def as_dict(self) -> dict[str, object]:
+        h = self.hydro
+        return {"name": self.name, "m11": h.m11, "m22": h.m22, "m33": h.m33,
+                "damping": [h.d11, h.d22, h.d33],
+                "quadratic_damping": [h.d11_quad, h.d22_quad, h.d33_quad],
+                "thruster_time_constant": self.thruster_time_constant,
+                "current": list(self.current), "wind": list(self.wind)}
+
+
+@dataclass(frozen=True)
+class MpcSettings:
+    """The tracking controller's settings. Weights follow Bryson's rule: the error (or thrust
+    change) one accepts, SI units."""
+
+    horizon_s: float = 3.0
+    steps: int = 15  # so the controller re-plans every horizon_s / steps = 0.2 s
+    position: float = 0.05  # m
+    heading: float = 0.15  # rad, underway (it fades as the plan slows, see Tracker)
+    thrust: float = 6.0  # N from the plan's thrust
+    thrust_step: float = 6.0  # N from one control period to the next
+    current_gain: float = 0.3  # share of a position misprediction blamed on the current
+
+
+@dataclass(frozen=True)
+class Run:
+    """One sailed run, sampled every controller step. ``state`` is [x y psi u v r] with u, v
+    the velocity over ground in the body frame (what a GPS/INS measures)."""
+
+    mode: str  # closed_loop | open_loop
+    t: Array
+    state: Array
+    thrust_cmd: Array
+    thrust: Array
+    reference: Array  # [x y psi] of the plan at t
+    cross_track: Array  # distance to the planned path (m)
+    tracking_error: Array  # distance to the plan's position at the same time (m)
+    heading_error: Array  # rad, wrapped
+    hull_clearance: Array  # m, FCL (inf with no obstacles)
+    area_margin: Array  # m, how far the hull stays inside the area
+    metrics: dict[str, float | bool | None] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Experiment:
+    boat: SimBoat
+    closed: Run
+    open: Run
+
+    def as_dict(self) -> dict[str, object]:
+        return {"boat": self.boat.as_dict(),
+                "controller": "nonlinear MPC on the plan, with a current estimate",
+                "closed_loop": self.closed.metrics, "open_loop": self.open.metrics}
+
+
+def _derivative(boat: SimBoat, s: Array, command: Array) -> Array:
+    """d/dt of [x y psi u_r v_r r F1 F2] (u_r, v_r: velocity relative to the water)."""
+    x, y, psi, ur, vr, r, f1, f2 = s
+    h = boat.hydro
+    c, sn = math.cos(psi), math.sin(psi)
+    tau_u, tau_r = thrust_to_tau(f1, f2, h.b)
+    wu = c * boat.wind[0] + sn * boat.wind[1]  # wind force in the body frame
+    wv = -sn * boat.wind[0] + c * boat.wind[1]
+    du, dv, dr = body_acceleration(h, "fossen", (ur, vr, r), tau_u + wu, tau_r, wv)
+    lag = boat.thruster_time_constant
+    df = [0.0, 0.0] if lag <= 0.0 else [(command[0] - f1) / lag, (command[1] - f2) / lag]
+    return np.array([c * ur - sn * vr + boat.current[0], sn * ur + c * vr + boat.current[1], r,
+                     du, dv, dr, df[0], df[1]])
+
+
+class Tracker:
+    """Short-horizon nonlinear MPC that tracks the plan (CasADi + Ipopt, built once per shape).
+
+    Every ``horizon_s / steps`` seconds it solves, from the measured state, a multiple-shooting
+    problem over the next ``horizon_s``: the planner's equations (RK4 per step) with an
+    estimated current, minimising the distance to the plan's positions, the heading error (its
+    weight fading as the plan slows, so that at rest the boat may turn into a current rather
+    than be set sideways), and the thrust's departure from the plan's and from the previous
+    command, within the thrust limits. The first thrust is applied, plus the plan's own thrust
+    change since the solve, until the next solve.
+
+    The current is never measured: whatever part of the position the last solve mispredicted is
+    blamed, with ``current_gain``, on a current (an offset-free MPC disturbance estimate), and
+    the model's velocities are taken relative to that water.
+    """
+
+    def __init__(self, plan: Trajectory, vessel: Vessel, settings: MpcSettings = MpcSettings(),
+                 model: str = "fossen"):
+        self.plan, self.vessel, self.settings = plan, vessel, settings
+        self.period = settings.horizon_s / settings.steps
+        self.nlp = _mpc_solver(Hydro.of(vessel), model, settings.steps, self.period,
+                               vessel.thrust_min, vessel.thrust_max)
+        self.current = np.zeros(2)
+        self.next_solve = -math.inf
+        self.held = np.zeros(2)
+        self.held_ref = np.zeros(2)
+        self.predicted: Array | None = None
+        self.warm: Array | None = None
+        self.solves = 0
+        self.failures = 0
+
+    def _references(self, t0: float) -> tuple[Array, Array, Array]:
+        times = t0 + self.period * np.arange(1, self.settings.steps + 1)
+        x, f, _ = self.plan.sample(np.clip(times, self.plan.t_start, self.plan.t_end))
+        f[times > self.plan.t_end] = 0.0
+        fade = np.clip(np.hypot(x[:, 3], x[:, 4]) / 0.2, 0.05, 1.0)
+        return x, f, fade
+
+    def command(self, t: float, meas: Array, dt: float) -> Array:
+        plan, v, st = self.plan, self.vessel, self.settings
+        f_now = plan.sample([min(max(t, plan.t_start), plan.t_end)])[1][0] \
+            if t <= plan.t_end else np.zeros(2)
+        if t + 1e-9 >= self.next_solve:
+            if self.predicted is not None:  # the disturbance estimate
+                miss = meas[:2] - self.predicted
+                self.current = np.clip(self.current + st.current_gain * miss / self.period,
+                                       -1.0, 1.0)
+            c, s = math.cos(meas[2]), math.sin(meas[2])
+            water = meas.copy()  # velocity through the water = over ground - current
+            water[3] -= c * self.current[0] + s * self.current[1]
+            water[4] -= -s * self.current[0] + c * self.current[1]
+            ref, f_ref, fade = self._references(t)
+            params = np.concatenate([water, self.current, ref[:, 0], ref[:, 1], ref[:, 2],
+                                     fade, f_ref[:, 0], f_ref[:, 1], self.held,
+                                     [1.0 / st.position ** 2, 1.0 / st.heading ** 2,
+                                      1.0 / st.thrust ** 2, 1.0 / st.thrust_step ** 2]])
+            z0 = self.warm if self.warm is not None else self.nlp.guess(water, f_ref)
+            sol = self.nlp.solver(x0=z0, p=params, lbx=self.nlp.lbx, ubx=self.nlp.ubx,
+                                  lbg=0.0, ubg=0.0)
+            self.solves += 1
+            ok = self.nlp.solver.stats().get("success", False)
+            z = np.asarray(sol["x"]).ravel()
+            if not ok:
+                self.failures += 1
+            states, thrusts = self.nlp.unpack(z)
+            self.held = thrusts[0] if ok or self.warm is None else self.held
+            self.held_ref = f_now
+            self.predicted = states[1, :2]
+            self.warm = self.nlp.shift(z)
+            self.next_solve = t + self.period - 1e-9
+        return np.clip(self.held + (f_now - self.held_ref), v.thrust_min, v.thrust_max)
+
+
+@dataclass
+class _Mpc:
+    solver: ca.Function
+    lbx: Array
+    ubx: Array
+    steps: int
+
+    def unpack(self, z: Array) -> tuple[Array, Array]:
+        m = self.steps
+        return z[:6 * (m + 1)].reshape(m + 1, 6), z[6 * (m + 1):].reshape(m, 2)
+
+    def shift(self, z: Array) -> Array:
+        states, thrusts = self.unpack(z)
+        states = np.vstack([states[1:], states[-1:]])
+        thrusts = np.vstack([thrusts[1:], thrusts[-1:]])
+        return np.concatenate([states.ravel(), thrusts.ravel()])
+
+    def guess(self, x0: Array, f_ref: Array) -> Array:
+        return np.concatenate([np.tile(x0, self.steps + 1), f_ref.ravel()])
+
+
+@lru_cache(maxsize=8)
+def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min: float,
+                thrust_max: float) -> _Mpc:
+    """The tracking NLP (multiple shooting, RK4), built once per shape."""
+    m = steps
+    xs = ca.SX.sym("X", 6, m + 1)
+    us = ca.SX.sym("U", 2, m)
+    x0, cur = ca.SX.sym("x0", 6), ca.SX.sym("current", 2)
+    rx, ry, rpsi, fade = (ca.SX.sym(n, m) for n in ("rx", "ry", "rpsi", "fade"))
+    f1, f2 = ca.SX.sym("f1", m), ca.SX.sym("f2", m)
+    held = ca.SX.sym("held", 2)
+    w = ca.SX.sym("w", 4)
+
+    def rhs(x, u):
+        d = state_derivative(hydro, model, [x[i] for i in range(6)], [u[0], u[1]])
+        return ca.vertcat(d[0] + cur[0], d[1] + cur[1], *d[2:])
+
+    g = [xs[:, 0] - x0]
+    cost = 0
+    previous = held
+    for j in range(m):
+        x, u = xs[:, j], us[:, j]
+        k1 = rhs(x, u)
+        k2 = rhs(x + 0.5 * period * k1, u)
+        k3 = rhs(x + 0.5 * period * k2, u)
+        k4 = rhs(x + period * k3, u)
+        g.append(xs[:, j + 1] - (x + period / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)))
+        nxt = xs[:, j + 1]
+        cost += w[0] * ((nxt[0] - rx[j]) ** 2 + (nxt[1] - ry[j]) ** 2)
+        cost += w[1] * fade[j] * 2.0 * (1.0 - ca.cos(nxt[2] - rpsi[j]))
+        cost += w[2] * ((u[0] - f1[j]) ** 2 + (u[1] - f2[j]) ** 2)
+        cost += w[3] * ca.sumsqr(u - previous)
+        previous = u
+    # Pack states knot by knot ([x y psi u v r] per row), then thrusts step by step.
+    z = ca.vertcat(*[xs[:, j] for j in range(m + 1)], *[us[:, j] for j in range(m)])
+    p = ca.vertcat(x0, cur, rx, ry, rpsi, fade, f1, f2, held, w)
+    solver = ca.nlpsol("tracker", "ipopt", {"x": z, "p": p, "f": cost, "g": ca.vertcat(*g)},
+                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                        "ipopt.max_iter": 60, "ipopt.tol": 1e-6,
+                        "ipopt.warm_start_init_point": "yes", "error_on_fail": False})
+    n = 6 * (m + 1)
+    lbx = np.concatenate([np.full(n, -np.inf), np.full(2 * m, thrust_min)])
+    ubx = np.concatenate([np.full(n, np.inf), np.full(2 * m, thrust_max)])
+    return _Mpc(solver, lbx, ubx, m)
+
+
+def _path_distance(points: Array, path: Array, tree: cKDTree) -> Array:
+    """Exact distance from each point to the polyline ``path`` (nearest vertex's two legs)."""
+    _, nearest = tree.query(points)
+    best = np.full(len(points), np.inf)
+    for shift in (-1, 0):
+        i = np.clip(nearest + shift, 0, len(path) - 2)
+        a, b = path[i], path[i + 1]
+        ab = b - a
+        denom = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18)
+        w = np.clip(np.einsum("ij,ij->i", points - a, ab) / denom, 0.0, 1.0)
+        best = np.minimum(best, np.hypot(*(points - (a + w[:, None] * ab)).T))
+    return best
+
+
+def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
+         closed_loop: bool = True, settings_mpc: MpcSettings = MpcSettings()) -> Run:
+    """Sail ``plan`` on ``boat``, closed loop or replaying the planned thrusts."""
+    v, settings = scenario.vessel, scenario.simulation
+    dt = settings.dt
+    steps = int(math.ceil((plan.duration + settings.settle_s) / dt))
+    start = plan.segments[0].x[0]
+    s = np.concatenate([start[:3], [0.0, 0.0, 0.0], [0.0, 0.0]])
+    # Relative velocity: the boat starts at rest over ground, so it moves against the water.
+    c, sn = math.cos(start[2]), math.sin(start[2])
+    s[3] = -(c * boat.current[0] + sn * boat.current[1])
+    s[4] = -(-sn * boat.current[0] + c * boat.current[1])
+    tracker = Tracker(plan, v, settings_mpc) if closed_loop else None
+    t_all = plan.t_start + dt * np.arange(steps + 1)
+    states = np.empty((steps + 1, 6))
+    commands = np.empty((steps + 1, 2))
+    thrusts = np.empty((steps + 1, 2))
+
+    def measure(state: Array) -> Array:
+        c, sn = math.cos(state[2]), math.sin(state[2])
+        ug = state[3] + c * boat.current[0] + sn * boat.current[1]
+        vg = state[4] - sn * boat.current[0] + c * boat.current[1]
+        return np.array([state[0], state[1], state[2], ug, vg, state[5]])
+
+    for k in range(steps + 1):
+        t = t_all[k]
+        meas = measure(s)
+        if tracker is not None:
+            cmd = tracker.command(t, meas, dt)
+        else:
+            cmd = np.zeros(2) if t > plan.t_end else plan.sample([t])[1][0]
+            cmd = np.clip(cmd, v.thrust_min, v.thrust_max)
+        states[k], commands[k] = meas, cmd
+        if boat.thruster_time_constant <= 0.0:
+            s[6:] = cmd
+        thrusts[k] = s[6:]
+        if k == steps:
+            break
+        k1 = _derivative(boat, s, cmd)
+        k2 = _derivative(boat, s + 0.5 * dt * k1, cmd)
+        k3 = _derivative(boat, s + 0.5 * dt * k2, cmd)
+        k4 = _derivative(boat, s + dt * k3, cmd)
+        s = s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if boat.thruster_time_constant <= 0.0:
+            s[6:] = cmd
+    return _measure_run("closed_loop" if closed_loop else "open_loop", t_all, states,
+                        commands, thrusts, plan, scenario, world)
+
+
+def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: Array,
+                 plan: Trajectory, scenario: Scenario, world: World) -> Run:
+    _, dense, _, _ = plan.dense(20)
+    path = dense[:, :2]
+    ref, _, _ = plan.sample(np.clip(t, plan.t_start, plan.t_end))
+    cross = _path_distance(states[:, :2], path, cKDTree(path))
+    tracking = np.hypot(*(states[:, :2] - ref[:, :2]).T)
+    heading = wrap_angle(states[:, 2] - ref[:, 2])
+    v = scenario.vessel
+    if world.obstacles:
+        hull = world.hull_clearances(states[:, :3], v.length, v.width)
+    else:
+        hull = np.full(len(t), math.inf)
+    corners = hull_corners(states[:, :3], v.length, v.width)
+    a = world.area
+    area = np.minimum.reduce([corners[..., 0].min(axis=1) - a.x_min,
+                              a.x_max - corners[..., 0].max(axis=1),
+                              corners[..., 1].min(axis=1) - a.y_min,
+                              a.y_max - corners[..., 1].max(axis=1)])
+    goal = scenario.goal
+    on_time = int(np.searchsorted(t, plan.t_end - 1e-9))
+    min_hull = float(hull.min())
+    metrics: dict[str, float | bool | None] = {
+        "max_cross_track": float(cross.max()),
+        "mean_cross_track": float(cross.mean()),
+        "max_tracking_error": float(tracking[:on_time + 1].max()),
+        "final_position_error": float(math.hypot(states[-1, 0] - goal.x,
+                                                 states[-1, 1] - goal.y)),
+        "final_heading_error_deg": float(abs(math.degrees(wrap_angle(states[-1, 2]
+                                                                     - goal.heading)))),
+        "position_error_at_plan_end": float(math.hypot(states[on_time, 0] - goal.x,
+                                                       states[on_time, 1] - goal.y)),
+        "min_hull_clearance": min_hull if math.isfinite(min_hull) else None,
+        "min_area_margin": float(area.min()),
+        "collided": bool(min_hull < 0.0 or area.min() < 0.0),
+        "duration_s": float(t[-1] - t[0]),
+    }
+    return Run(mode, t, states, commands, thrusts, ref[:, :3], cross, tracking, heading, hull,
+               area, metrics)
+
+
+def run_experiment(plan: Trajectory, scenario: Scenario, world: World,
+                   settings_mpc: MpcSettings = MpcSettings()) -> Experiment:
+    """Closed-loop tracking and open-loop replay of ``plan`` on the scenario's boat."""
+    boat = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
+    return Experiment(boat, sail(plan, scenario, world, boat, True, settings_mpc),
+                      sail(plan, scenario, world, boat, False, settings_mpc))
