@@ -34,6 +34,12 @@ bench-frontend: $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python bench/frontend.py
 
+# Every benchmark, each writing results/bench/<name>.md (about 10 minutes on 2 cores).
+bench: bench-frontend
+	$(BIN)/python bench/backend.py
+	$(BIN)/python bench/endtoend.py
+	$(BIN)/python bench/scaling.py
+
 reproduce: $(STAMP)
 	rm -rf results/paper
 	$(BIN)/asvtraj compare --out results/paper

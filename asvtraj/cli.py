@@ -264,10 +264,25 @@ def compare(
     strict: Annotated[bool, typer.Option(help="Exit 1 if any run failed.")] = False,
     figures: Annotated[bool, typer.Option("--figures/--no-figures",
                                           help="Write each run's PNGs.")] = True,
+    executor: Annotated[str, typer.Option(
+        help="process (a local pool of --workers) or dask (pip install 'asvtraj[dask]').")
+    ] = "process",
+    scheduler: Annotated[str | None, typer.Option(
+        help="Dask scheduler address (tcp://host:8786); none: a local Dask cluster of "
+             "--workers processes.")] = None,
 ) -> None:
     """Run scenarios x objectives x seeds and write comparison.csv / .md / .png; with no
     scenario, the paper's Table I beside ours."""
     _choice(mode, MODE_CHOICES, "--mode")
+    _choice(executor, ("process", "dask"), "--executor")
+    if scheduler is not None and executor != "dask":
+        raise typer.BadParameter("needs --executor dask", param_hint="--scheduler")
+    if executor == "dask":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise typer.BadParameter("needs the dask extra: pip install 'asvtraj[dask]'",
+                                     param_hint="--executor") from None
     with _guard(ctx):
         from rich.progress import Progress
 
@@ -281,7 +296,8 @@ def compare(
                 "The paper's Table I (quoted) beside asvtraj"
         with Progress(transient=True) as bar:
             task = bar.add_task(f"{len(jobs)} runs", total=len(jobs))
-            rows = run_batch(jobs, out, workers, figures=figures,
+            rows = run_batch(jobs, out, workers, figures=figures, executor=executor,
+                             scheduler=scheduler,
                              progress=lambda done, total: bar.update(task, completed=done))
         write_table(rows, out, quoted, title)
         typer.echo((out / "comparison.md").read_text())

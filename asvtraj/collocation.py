@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import casadi as ca
@@ -60,6 +60,7 @@ DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
 MIN_SEGMENT_TIME = 0.05  # s
 HULL_AREA_ALLOWANCE = 0.02  # m; the hull is held this far inside the area at the knots
 CRUISE_SHARE = 0.3  # initial guess: sail at this share of the surge limit
+SHORT_LEG = 1.0  # hull lengths: a shorter leg is solved with the one before it
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 Array = NDArray[np.float64]
@@ -274,7 +275,10 @@ def _build(shape: _Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...]
     nlp = {"x": Z, "p": lam, "f": cost, "g": ca.vertcat(*g)}
     options = {
         "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-        "ipopt.max_iter": 1500, "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-5,
+        # One segment of sequential mode rarely needs more than 150 iterations (99th
+        # percentile on random maps); past 200 it is cheaper to solve the route jointly.
+        "ipopt.max_iter": 200 if S == 1 else 1500, "ipopt.tol": 1e-8,
+        "ipopt.acceptable_tol": 1e-5,
         "ipopt.acceptable_iter": 10, "ipopt.mu_strategy": "adaptive",
         "ipopt.max_wall_time": 60.0, "error_on_fail": False,
     }
@@ -424,12 +428,15 @@ def _worst_violation(nlp: _Nlp, z: Array, g: Array, lbx: Array, ubx: Array, lbg:
     return best
 
 
-def _solve(nlp: _Nlp, spec: RouteSpec, e: _Ends, guesses: list[Array],
-           label: int) -> tuple[Array, SegmentSolution]:
+def _solve(nlp: _Nlp, spec: RouteSpec, e: _Ends, guesses: list[Array], label: int,
+           give_up_on: tuple[str, ...] = ()) -> tuple[Array, SegmentSolution]:
+    """Solve from each guess in turn until one converges; a status in ``give_up_on`` ends
+    the attempts at once (another guess cannot cure it)."""
     lbx, ubx, lbg, ubg = _bounds(nlp, spec, e)
     started = time.perf_counter()
-    iterations, status, last = 0, "not run", None
+    iterations, status, last, tried = 0, "not run", None, 0
     for attempt, z0 in enumerate(guesses, start=1):
+        tried = attempt
         z0 = np.clip(z0, lbx, ubx)
         sol = nlp.solver(x0=z0, p=spec.weight, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = nlp.solver.stats()
@@ -441,12 +448,15 @@ def _solve(nlp: _Nlp, spec: RouteSpec, e: _Ends, guesses: list[Array],
             return z, SegmentSolution(label, "ok", status, iterations,
                                       time.perf_counter() - started, attempt,
                                       float(sol["f"]))
+        if status in give_up_on:
+            break
     z, g = last
     worst = _worst_violation(nlp, z, g, lbx, ubx, lbg, ubg)
     raise SolveFailed(
         "infeasible", label,
-        f"Ipopt ended with {status} after {len(guesses)} initial guesses and {iterations} "
-        f"iterations; the most violated constraint group is {worst.describe()}")
+        f"Ipopt ended with {status} after {tried} initial guess{'es' if tried > 1 else ''} "
+        f"and {iterations} iterations; the most violated constraint group is "
+        f"{worst.describe()}")
 
 
 def _guesses(nlp: _Nlp, spec: RouteSpec, e: _Ends, warm: Array | None = None) -> list[Array]:
@@ -502,29 +512,55 @@ def _goal_heading(spec: RouteSpec, arriving: float) -> float:
     return _unwrap_near(spec.goal_heading, arriving)
 
 
+def _steps(spec: RouteSpec) -> list[int]:
+    """How many segments each sequential solve takes: one, or two when the next leg is
+    shorter than :data:`SHORT_LEG` hull lengths (a corner step of the route)."""
+    legs = np.linalg.norm(np.diff(spec.points, axis=0), axis=1)
+    short = SHORT_LEG * spec.vessel.length
+    steps, i = [], 0
+    while i < spec.segments:
+        take = 2 if i + 1 < spec.segments and legs[i + 1] < short else 1
+        steps.append(take)
+        i += take
+    return steps
+
+
 def solve_sequential(spec: RouteSpec) -> BackEnd:
-    """The paper's Algorithm 2: segment after segment, each from the previous end state."""
+    """The paper's Algorithm 2: segment after segment, each from the previous end state.
+
+    Greedy as it is, a segment left free at its end may arrive where the next one cannot go
+    on; that happens above all before a very short leg. So a leg shorter than SHORT_LEG hull
+    lengths is solved together with the one before it (both waypoints held), the one change
+    to the paper's algorithm (none on its own waypoints, whose legs are all longer).
+    """
     _check_reachable(spec)
-    nlp, build_s = _nlp_for(spec, 1)
     N = spec.intervals  # noqa: N806
     state, thrust = _start_state(spec), np.zeros(2)
-    segments, solves, cost, t0 = [], [], 0.0, 0.0
-    for i in range(spec.segments):
-        last = i == spec.segments - 1
-        a, b = spec.points[i], spec.points[i + 1]
+    segments, solves, cost, t0, build_s, solve_s = [], [], 0.0, 0.0, 0.0, 0.0
+    i = 0
+    for take in _steps(spec):
+        nlp, built = _nlp_for(spec, take)
+        build_s += built
+        last = i + take == spec.segments
+        a, b = spec.points[i + take - 1], spec.points[i + take]
         heading_in = _unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), float(state[2]))
-        e = _Ends(state, thrust, spec.points[i + 1:i + 2],
-                  _goal_heading(spec, heading_in) if last else None, (spec.corridors[i],))
-        z, info = _solve(nlp, spec, e, _guesses(nlp, spec, e), i + 1)
+        e = _Ends(state, thrust, spec.points[i + 1:i + 1 + take],
+                  _goal_heading(spec, heading_in) if last else None,
+                  tuple(spec.corridors[i:i + take]))
+        # After the first segment the start state is inherited: if Ipopt proves the segment
+        # infeasible from it, no other guess will help (the caller may solve jointly).
+        give_up = ("Infeasible_Problem_Detected",) if i > 0 else ()
+        z, info = _solve(nlp, spec, e, _guesses(nlp, spec, e), i + 1, give_up)
         X, F, T = nlp.unpack(z)  # noqa: N806
         segments += _segment_trajectory(nlp, spec, X, F, T, t0)
-        solves.append(info)
+        solves += [replace(info, index=i + 1 + j) for j in range(take)]
         cost += info.cost
-        t0 += float(T[0])
-        state, thrust = X[N].copy(), F[N].copy()
+        solve_s += info.solve_s
+        t0 += float(T.sum())
+        state, thrust = X[take * N].copy(), F[take * N].copy()
+        i += take
     return BackEnd("sequential", spec.objective, spec.model, spec.weight, N,
-                   Trajectory(tuple(segments)), cost, tuple(solves), build_s,
-                   sum(s.solve_s for s in solves))
+                   Trajectory(tuple(segments)), cost, tuple(solves), build_s, solve_s)
 
 
 def solve_joint(spec: RouteSpec, warm: BackEnd | None = None) -> BackEnd:

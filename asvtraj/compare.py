@@ -141,12 +141,20 @@ def paper_jobs() -> list[Job]:
     return _unique_folders(jobs)
 
 
+EXECUTORS = ("process", "dask")
+
+
 def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
               progress: Callable[[int, int], None] | None = None,
-              figures: bool = True) -> list[dict[str, object]]:
-    """Run ``jobs`` on ``workers`` processes; rows come back in job order."""
+              figures: bool = True, executor: str = "process",
+              scheduler: str | None = None) -> list[dict[str, object]]:
+    """Run ``jobs`` on ``workers`` processes (``executor="process"``; one worker runs them in
+    this process), or on a Dask cluster (``"dask"``: the one at ``scheduler``, or a local one
+    of ``workers`` processes); rows come back in job order, whatever ran them."""
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, object] | None] = [None] * len(jobs)
+    if executor == "dask":
+        return _run_dask(jobs, out, workers, progress, figures, scheduler)
     if workers <= 1:
         for i, job in enumerate(jobs):
             rows[i] = run_job(job, str(out), figures)
@@ -161,6 +169,39 @@ def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
                 rows[futures[future]] = future.result()
                 if progress:
                     progress(done, len(jobs))
+    return [r for r in rows if r is not None]
+
+
+def _run_dask(jobs: Sequence[Job], out: Path, workers: int,
+              progress: Callable[[int, int], None] | None, figures: bool,
+              scheduler: str | None) -> list[dict[str, object]]:
+    """The batch on dask.distributed: workers need asvtraj installed and ``out`` on a shared
+    file system (the rows come back to the client, the run folders are written by the
+    workers)."""
+    try:
+        from distributed import Client, LocalCluster
+        from distributed import as_completed as dask_completed
+    except ImportError:  # pragma: no cover - depends on the install
+        raise ImportError("the dask executor needs the `dask` extra: "
+                          "pip install 'asvtraj[dask]'") from None
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=max(workers, 1), threads_per_worker=1,
+                               processes=True, dashboard_address=None)
+    client = Client(cluster if cluster is not None else scheduler)
+    try:
+        futures = client.map(run_job, list(jobs), out=str(out.resolve()), figures=figures,
+                             pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        rows: list[dict[str, object] | None] = [None] * len(jobs)
+        for done, future in enumerate(dask_completed(futures), start=1):
+            rows[index[future.key]] = future.result()
+            if progress:
+                progress(done, len(jobs))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
     return [r for r in rows if r is not None]
 
 

@@ -212,7 +212,7 @@ def states_figure(result: PlanResult) -> plt.Figure:
     return fig
 
 
-def save(fig: plt.Figure, path: Path, dpi: int = 130) -> None:
+def save(fig: plt.Figure, path: Path, dpi: int = 110) -> None:
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
 

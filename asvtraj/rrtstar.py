@@ -29,7 +29,10 @@ from scipy.spatial import cKDTree
 from asvtraj.geometry import Box
 from asvtraj.scenario import PlannerSettings
 
-REWIRE_FACTOR = 1.1  # OMPL's default: 10 % above the theoretical lower bound on gamma
+# gamma = REWIRE_FACTOR x its theoretical lower bound (any factor > 1 keeps RRT* asymptotically
+# optimal). OMPL's radius variant uses 1.1; at 2 the paper map reaches 1 % of its optimum in a
+# third of the iterations (bench/frontend.py), so that is our default (`planner.rewire_factor`).
+REWIRE_FACTOR = 2.0
 STEP_BACKOFF = 4  # a blocked move is halved up to three times before it is given up
 GOAL_TOLERANCE = 1e-9  # m; a node this close to the goal is the goal
 
@@ -82,7 +85,8 @@ def rewire_gamma(free_area: float, rewire_factor: float = REWIRE_FACTOR) -> floa
 
     Karaman & Frazzoli (2011, Thm. 38): gamma > (2 (1 + 1/d) mu(X_free) / zeta_d)^(1/d), with
     zeta_d the volume of the unit d-ball. In the plane zeta_2 = pi, so
-    gamma* = sqrt(3 mu(X_free) / pi); we use ``rewire_factor`` times that, as OMPL does.
+    gamma* = sqrt(3 mu(X_free) / pi); we use ``rewire_factor`` times that, as OMPL does
+    (with 1.1 by default there).
     """
     return rewire_factor * math.sqrt(2.0 * (1.0 + 1.0 / 2.0) * free_area / math.pi)
 
@@ -319,12 +323,15 @@ class _Search:
         new = tree.add(x_new, parent, parent_cost)
         if is_goal:
             self.goal_node, self.first_solution = new, iteration
-        # Rewire: near nodes that get cheaper through the new node move under it.
-        for k in range(near.size):
+        # Rewire: near nodes that get cheaper through the new node move under it (only the
+        # ones that would get cheaper are collision-checked).
+        through_new = parent_cost + dist
+        for k in np.nonzero(through_new < tree.cost[near] - 1e-12)[0]:
             j = int(near[k])
-            c = parent_cost + float(dist[k])
-            if j != parent and c < tree.cost[j] - 1e-12 and self.free(x_new, tree.points[j]):
-                tree.reparent(j, new, c)
+            # (re-checked: an earlier rewire in this loop may have lowered j's cost)
+            if j != parent and through_new[k] < tree.cost[j] - 1e-12 \
+                    and self.free(x_new, tree.points[j]):
+                tree.reparent(j, new, float(through_new[k]))
 
 
 def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: PlannerSettings,
@@ -336,7 +343,7 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
     s = np.asarray(start, dtype=float)[:2].copy()
     g = np.asarray(goal, dtype=float)[:2].copy()
     bounds = space.bounds
-    gamma = rewire_gamma(estimate_free_area(space))
+    gamma = rewire_gamma(estimate_free_area(space), settings.rewire_factor)
 
     def failed(status: str) -> RrtResult:
         return RrtResult(status=status, path=np.empty((0, 2)), cost=math.inf,

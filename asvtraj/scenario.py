@@ -99,6 +99,7 @@ class PlannerSettings:
     variant: str = "rrtstar"
     time_budget_s: float | None = None
     margin: float = 0.0  # m of clearance beyond the hull's circumscribed radius
+    rewire_factor: float = 2.0  # gamma over its theoretical lower bound (asvtraj.rrtstar)
 
 
 @dataclass(frozen=True)
@@ -393,6 +394,7 @@ class PlannerSpec(_Spec):
     variant: Literal["rrtstar", "informed"] = "rrtstar"
     time_budget_s: Annotated[float, Field(gt=0.0, le=1.0e5)] | None = None
     margin: NonNegative = 0.0
+    rewire_factor: Annotated[float, Field(gt=1.0, le=100.0)] = 2.0
 
 
 class OptimizerSpec(_Spec):
@@ -709,7 +711,8 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     p = spec.planner
     planner = PlannerSettings(seed=p.seed, iterations=p.iterations, step=p.step,
                               goal_bias=p.goal_bias, variant=p.variant,
-                              time_budget_s=p.time_budget_s, margin=p.margin)
+                              time_budget_s=p.time_budget_s, margin=p.margin,
+                              rewire_factor=p.rewire_factor)
     o = spec.optimizer
     optimizer = OptimizerSettings(mode=o.mode, model=o.model, intervals=o.intervals,
                                   lambda_control=o.lambda_control,

@@ -42,6 +42,7 @@ from asvtraj.scenario import Scenario
 from asvtraj.vessel import Vessel
 
 PRISM_HEIGHT = 1000.0  # m
+_DIRECT_LIMIT = 64  # objects: below this, bounding boxes in Python beat FCL's broad phase
 _POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one (radius added back)
 _MIN_EXTENT = 1e-9  # m; FCL boxes may not be flat
 
@@ -52,23 +53,40 @@ def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
     return fcl.Transform(rot, np.array([x, y, 0.0]))
 
 
+Bounds = tuple[float, float, float, float]  # x_min, x_max, y_min, y_max
+
+
+def _box_bounds(cx: float, cy: float, sx: float, sy: float, yaw: float) -> Bounds:
+    hx = 0.5 * (abs(math.cos(yaw)) * sx + abs(math.sin(yaw)) * sy)
+    hy = 0.5 * (abs(math.sin(yaw)) * sx + abs(math.cos(yaw)) * sy)
+    return (cx - hx, cx + hx, cy - hy, cy + hy)
+
+
 def _shapes(obstacle: Obstacle, inflation: float) -> list[tuple[fcl.CollisionGeometry,
-                                                                fcl.Transform]]:
+                                                                fcl.Transform, Bounds]]:
     """FCL shapes whose union is ``obstacle`` grown by ``inflation`` (its Minkowski sum with
-    a disc). A grown rectangle is exactly two crossed boxes plus a disc at each corner."""
+    a disc), each with its bounding box in the plane. A grown rectangle is exactly two crossed
+    boxes plus a disc at each corner."""
     cx, cy = obstacle.center
     if isinstance(obstacle, Cylinder):
-        return [(_disc(obstacle.radius + inflation), _transform(cx, cy))]
+        r = obstacle.radius + inflation
+        return [(_disc(r), _transform(cx, cy), (cx - r, cx + r, cy - r, cy + r))]
     sx, sy = obstacle.size
     yaw = obstacle.yaw
     if inflation <= 0.0:
-        return [(fcl.Box(sx, sy, PRISM_HEIGHT), _transform(cx, cy, yaw))]
+        return [(fcl.Box(sx, sy, PRISM_HEIGHT), _transform(cx, cy, yaw),
+                 _box_bounds(cx, cy, sx, sy, yaw))]
+    grown = 2 * inflation
     parts = [
-        (fcl.Box(sx + 2 * inflation, sy, PRISM_HEIGHT), _transform(cx, cy, yaw)),
-        (fcl.Box(sx, sy + 2 * inflation, PRISM_HEIGHT), _transform(cx, cy, yaw)),
+        (fcl.Box(sx + grown, sy, PRISM_HEIGHT), _transform(cx, cy, yaw),
+         _box_bounds(cx, cy, sx + grown, sy, yaw)),
+        (fcl.Box(sx, sy + grown, PRISM_HEIGHT), _transform(cx, cy, yaw),
+         _box_bounds(cx, cy, sx, sy + grown, yaw)),
     ]
     for x, y in obstacle.corners:
-        parts.append((_disc(inflation), _transform(float(x), float(y))))
+        x, y = float(x), float(y)
+        parts.append((_disc(inflation), _transform(x, y),
+                      (x - inflation, x + inflation, y - inflation, y + inflation)))
     return parts
 
 
@@ -86,21 +104,37 @@ class _Layer:
 
     def __init__(self, obstacles: Sequence[Obstacle], inflation: float):
         self.objects: list[fcl.CollisionObject] = []
+        self.bounds: list[Bounds] = []
         self.owner: dict[int, int] = {}  # id(geometry) -> obstacle index (FCL hands back
         # the very Python geometry object in its results)
         self._geometries: list[fcl.CollisionGeometry] = []  # keeps the ids above alive
         for index, obstacle in enumerate(obstacles):
-            for geom, tf in _shapes(obstacle, inflation):
+            for geom, tf, bounds in _shapes(obstacle, inflation):
                 self.owner[id(geom)] = index
                 self._geometries.append(geom)
                 self.objects.append(fcl.CollisionObject(geom, tf))
+                self.bounds.append(bounds)
         self.manager = fcl.DynamicAABBTreeCollisionManager()
         if self.objects:
             self.manager.registerObjects(self.objects)
         self.manager.setup()
+        self._request = fcl.CollisionRequest()
 
-    def collides(self, query: fcl.CollisionObject) -> bool:
+    def collides(self, query: fcl.CollisionObject, bounds: Bounds | None = None) -> bool:
+        """Whether ``query`` overlaps any object. With the query's plane ``bounds`` and a
+        small layer, candidates are filtered by bounding box and tested pair by pair: the
+        broad-phase manager calls back into Python for every candidate pair, which costs more
+        than it saves below about :data:`_DIRECT_LIMIT` objects."""
         if not self.objects:
+            return False
+        if bounds is not None and len(self.objects) <= _DIRECT_LIMIT:
+            x0, x1, y0, y1 = bounds
+            for obj, (a0, a1, b0, b1) in zip(self.objects, self.bounds, strict=True):
+                if a0 <= x1 and x0 <= a1 and b0 <= y1 and y0 <= b1:
+                    result = fcl.CollisionResult()
+                    fcl.collide(query, obj, self._request, result)
+                    if result.is_collision:
+                        return True
             return False
         data = fcl.CollisionData()
         self.manager.collide(query, data, fcl.defaultCollisionCallback)
@@ -211,9 +245,9 @@ class World:
 
     def disc_free(self, point: ArrayLike, radius: float) -> bool:
         """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is not)."""
-        query = fcl.CollisionObject(fcl.Sphere(max(radius, _POINT_RADIUS)),
-                                    _transform(float(point[0]), float(point[1])))
-        return not self._exact.collides(query)
+        x, y, r = float(point[0]), float(point[1]), max(radius, _POINT_RADIUS)
+        query = fcl.CollisionObject(fcl.Sphere(r), _transform(x, y))
+        return not self._exact.collides(query, (x - r, x + r, y - r, y + r))
 
     def capsule_free(self, a: ArrayLike, b: ArrayLike, radius: float) -> bool:
         """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing.
@@ -221,25 +255,25 @@ class World:
         The swept disc is an FCL capsule lying in the water plane: its axis, FCL's local z, is
         turned onto the segment by the rotation with columns (-dy, dx, 0), (0, 0, 1), (dx, dy, 0).
         """
-        a = np.asarray(a, dtype=float)[:2]
-        b = np.asarray(b, dtype=float)[:2]
-        d = b - a
-        length = float(math.hypot(d[0], d[1]))
+        ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+        length = math.hypot(bx - ax, by - ay)
         if length < 1e-12:
-            return self.disc_free(a, radius)
-        dx, dy = d / length
-        rot = np.array([[-dy, 0.0, dx], [dx, 0.0, dy], [0.0, 1.0, 0.0]])
-        mid = 0.5 * (a + b)
-        query = fcl.CollisionObject(fcl.Capsule(max(radius, _POINT_RADIUS), length),
-                                    fcl.Transform(rot, np.array([mid[0], mid[1], 0.0])))
-        return not self._exact.collides(query)
+            return self.disc_free((ax, ay), radius)
+        dx, dy = (bx - ax) / length, (by - ay) / length
+        r = max(radius, _POINT_RADIUS)
+        tf = fcl.Transform(np.array(((-dy, 0.0, dx), (dx, 0.0, dy), (0.0, 1.0, 0.0))),
+                           np.array((0.5 * (ax + bx), 0.5 * (ay + by), 0.0)))
+        query = fcl.CollisionObject(fcl.Capsule(r, length), tf)
+        bounds = (min(ax, bx) - r, max(ax, bx) + r, min(ay, by) - r, max(ay, by) + r)
+        return not self._exact.collides(query, bounds)
 
     def box_free(self, box: Box, radius: float) -> bool:
         """True when a disc of ``radius`` anywhere in ``box`` meets no obstacle.
 
         Checked as the box against the obstacles grown by ``radius`` (exact Minkowski sums).
         """
-        return not self._layer(radius).collides(self._box_object(box))
+        return not self._layer(radius).collides(self._box_object(box),
+                                                (box.x_min, box.x_max, box.y_min, box.y_max))
 
     def box_hits(self, box: Box, radius: float) -> list[int]:
         """Obstacles (indices) that a disc of ``radius`` somewhere in ``box`` would meet."""

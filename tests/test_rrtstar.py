@@ -43,9 +43,10 @@ def _plan(space, start, goal, iterations=1500, seed=0, **kw):
 
 
 def test_gamma_formula_by_hand() -> None:
-    # gamma* = sqrt(3 mu / pi) in the plane; 1.1 times that for the rewire factor.
+    # gamma* = sqrt(3 mu / pi) in the plane; the rewire factor multiplies it.
     assert rewire_gamma(100.0, 1.0) == pytest.approx(math.sqrt(300.0 / math.pi))
-    assert rewire_gamma(100.0) == pytest.approx(1.1 * math.sqrt(300.0 / math.pi))
+    assert rewire_gamma(100.0, 1.1) == pytest.approx(1.1 * math.sqrt(300.0 / math.pi))
+    assert rewire_gamma(100.0) == pytest.approx(2.0 * math.sqrt(300.0 / math.pi))
 
 
 def test_free_area_estimate() -> None:
