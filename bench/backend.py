@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-
 from _common import ROOT, header, median_time, write
+
 from asvtraj.calibration import route_spec
 from asvtraj.collocation import RouteSpec, _build, solve_joint, solve_sequential
 from asvtraj.geometry import Box

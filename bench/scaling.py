@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-
 from _common import header, write
+
 from asvtraj.compare import batch_jobs, run_batch
 from asvtraj.generate import random_scenario_data
 from asvtraj.geometry import Box, Cylinder
