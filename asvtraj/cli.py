@@ -22,6 +22,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
     help="Collision-free trajectory planning for twin-thruster autonomous surface vehicles.",
 )
 
@@ -172,19 +173,25 @@ def headline_table(results) -> str:
                      for row in rows)
 
 
+ObjectiveOpt = Annotated[str | None, typer.Option(
+    help="min_control, min_acceleration or both (default: the scenario's).")]
+OutOpt = Annotated[Path, typer.Option(help="Output folder.")]
+SeedOpt = Annotated[int | None, typer.Option(min=0, help="RRT* seed (default: the "
+                                                 "scenario's).")]
+ModeOpt = Annotated[str | None, typer.Option(
+    help="sequential (the paper's) or joint (default: the scenario's).")]
+FiguresOpt = Annotated[bool, typer.Option("--figures/--no-figures", help="Write the PNGs.")]
+
+
 @app.command()
 def plan(
     ctx: typer.Context,
     scenario: ScenarioArg,
-    objective: Annotated[str | None, typer.Option(
-        help="min_control, min_acceleration or both (default: the scenario's).")] = None,
-    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
-    seed: Annotated[int | None, typer.Option(min=0, help="RRT* seed (default: the "
-                                                     "scenario's).")] = None,
-    mode: Annotated[str | None, typer.Option(
-        help="sequential (the paper's) or joint (default: the scenario's).")] = None,
-    figures: Annotated[bool, typer.Option("--figures/--no-figures",
-                                          help="Write map.png and states.png.")] = True,
+    objective: ObjectiveOpt = None,
+    out: OutOpt = Path("results"),
+    seed: SeedOpt = None,
+    mode: ModeOpt = None,
+    figures: FiguresOpt = True,
     simulate: Annotated[bool, typer.Option(
         "--simulate", help="Also sail the plan on the simulated boat (see `simulate`).")] = False,
 ) -> None:
@@ -197,15 +204,11 @@ def plan(
 def simulate_command(
     ctx: typer.Context,
     scenario: ScenarioArg,
-    objective: Annotated[str | None, typer.Option(
-        help="min_control, min_acceleration or both (default: the scenario's).")] = None,
-    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
-    seed: Annotated[int | None, typer.Option(min=0, help="RRT* seed (default: the "
-                                                     "scenario's).")] = None,
-    mode: Annotated[str | None, typer.Option(
-        help="sequential (the paper's) or joint (default: the scenario's).")] = None,
-    figures: Annotated[bool, typer.Option("--figures/--no-figures",
-                                          help="Write the PNGs.")] = True,
+    objective: ObjectiveOpt = None,
+    out: OutOpt = Path("results"),
+    seed: SeedOpt = None,
+    mode: ModeOpt = None,
+    figures: FiguresOpt = True,
 ) -> None:
     """Plan, then sail the plan on a richer simulated boat (added mass, thruster lag, the
     scenario's `environment:` current and wind) with a tracking controller, and replay its
@@ -255,15 +258,13 @@ def compare(
     ctx: typer.Context,
     scenarios: Annotated[list[Path] | None, typer.Argument(
         help="Scenario files; none: the paper's scenario and table.", show_default=False)] = None,
-    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
+    out: OutOpt = Path("results"),
     seeds: Annotated[int, typer.Option(min=1, help="Seeds per scenario (the scenario's seed, "
                                                "+1, +2, ...).")] = 1,
     workers: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 1,
-    mode: Annotated[str | None, typer.Option(
-        help="sequential or joint for every run (default: each scenario's).")] = None,
+    mode: ModeOpt = None,
     strict: Annotated[bool, typer.Option(help="Exit 1 if any run failed.")] = False,
-    figures: Annotated[bool, typer.Option("--figures/--no-figures",
-                                          help="Write each run's PNGs.")] = True,
+    figures: FiguresOpt = True,
     executor: Annotated[str, typer.Option(
         help="process (a local pool of --workers) or dask (pip install 'asvtraj[dask]').")
     ] = "process",
