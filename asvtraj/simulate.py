@@ -345,12 +345,15 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
         s = s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if boat.thruster_time_constant <= 0.0:
             s[6:] = cmd
+    extra = {} if tracker is None else {"controller_solves": tracker.solves,
+                                        "controller_failed_solves": tracker.failures}
     return _measure_run("closed_loop" if closed_loop else "open_loop", t_all, states,
-                        commands, thrusts, plan, scenario, world)
+                        commands, thrusts, plan, scenario, world, extra)
 
 
 def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: Array,
-                 plan: Trajectory, scenario: Scenario, world: World) -> Run:
+                 plan: Trajectory, scenario: Scenario, world: World,
+                 extra: dict[str, float | bool | None]) -> Run:
     _, dense, _, _ = plan.dense(20)
     path = dense[:, :2]
     ref, _, _ = plan.sample(np.clip(t, plan.t_start, plan.t_end))
@@ -385,6 +388,7 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
         "min_area_margin": float(area.min()),
         "collided": bool(min_hull < 0.0 or area.min() < 0.0),
         "duration_s": float(t[-1] - t[0]),
+        **extra,
     }
     return Run(mode, t, states, commands, thrusts, ref[:, :3], cross, tracking, heading, hull,
                area, metrics)
