@@ -15,7 +15,9 @@ from asvtraj.calibration import route_spec
 from asvtraj.collocation import RouteSpec, _build, solve_joint, solve_sequential
 from asvtraj.geometry import Box
 from asvtraj.scenario import Limits, load_scenario
+from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
+from asvtraj.world import build_world
 
 
 def timed_first(fn):
@@ -73,7 +75,23 @@ def main() -> None:
             base = solve
     for n, build, solve in rows:
         lines.append(f"| {n} | {build:.3f} | {solve:.3f} | {solve / base:.2f} |")
-    lines += ["", "## Segments (open 60 x 60 m map, zigzag route, min_control, N = 40)", "",
+    lines += ["", "## Convergence in N (the default's reason): against N = 160", "",
+              "| objective | N | total time s | objective vs N=160 | total vs N=160 | "
+              "forward-simulation drift m |", "|---|---|---|---|---|---|"]
+    world = build_world(s)
+    for objective in ("min_control", "min_acceleration"):
+        fine = solve_sequential(replace(route_spec(s, objective), intervals=160))
+        for n in (10, 20, 40, 80):
+            be = solve_sequential(replace(route_spec(s, objective), intervals=n))
+            drift = verify(be.trajectory, world, s.vessel, s.limits, s.corridors,
+                           s.goal).max_drift_m
+            lines.append(f"| {objective} | {n} | {be.trajectory.duration:.3f} | "
+                         f"{100 * (be.cost / fine.cost - 1):+.2f} % | "
+                         f"{100 * (be.trajectory.duration / fine.trajectory.duration - 1):+.2f} "
+                         f"% | {drift:.4f} |")
+    lines += ["", "N = 40 keeps the objective within 2 % and the total time within 0.4 % of "
+              "N = 160, with millimetre drift, at half the solve time of N = 80.", "",
+              "## Segments (open 60 x 60 m map, zigzag route, min_control, N = 40)", "",
               "| segments | sequential s | joint s (from straight lines) | joint build s |",
               "|---|---|---|---|"]
     for k in (6, 8, 10):

@@ -160,3 +160,16 @@ def test_infeasible_dynamics_report_the_worst_constraint_group() -> None:
         solve_sequential(spec)
     assert info.value.status == "infeasible" and info.value.segment == 1
     assert "most violated constraint group is" in info.value.reason
+
+
+def test_acceleration_bounds_hold_at_every_knot() -> None:
+    spec = _open_water(length=20.0, time_max=60.0)
+    spec = replace(spec, limits=replace(spec.limits, surge_accel=(-0.05, 0.05),
+                                        yaw_accel=(-0.2, 0.2)))
+    free = solve_sequential(_open_water(length=20.0, time_max=60.0))
+    bounded = solve_sequential(spec)
+    seg = bounded.trajectory.segments[0]
+    assert np.abs(free.trajectory.segments[0].nu_dot[:, 0]).max() > 0.05  # the bound bites
+    assert np.all(np.abs(seg.nu_dot[:, 0]) <= 0.05 + 1e-6)
+    assert np.all(np.abs(seg.nu_dot[:, 2]) <= 0.2 + 1e-6)
+    assert bounded.trajectory.duration > free.trajectory.duration
