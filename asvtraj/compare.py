@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import math
 import multiprocessing
+import re
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
@@ -104,11 +105,14 @@ def _unique_folders(jobs: list[Job]) -> list[Job]:
     return out
 
 
-def _name_of(path: str) -> str:
+def _identity(path: str) -> tuple[str, int]:
+    """A scenario's name and planner seed; a file that does not load gets a safe name made
+    from its file name (its runs end as bad_input rows and write nothing)."""
     try:
-        return load_scenario(path).name
+        s = load_scenario(path)
+        return s.name, s.planner.seed
     except ScenarioError:
-        return Path(path).stem.lower().replace(" ", "-") or "scenario"
+        return re.sub(r"[^a-z0-9_-]+", "-", Path(path).stem.lower()).strip("-") or "scenario", 0
 
 
 def batch_jobs(paths: Sequence[str | Path], seeds: int, objectives: Sequence[str] = OBJECTIVES,
@@ -116,11 +120,7 @@ def batch_jobs(paths: Sequence[str | Path], seeds: int, objectives: Sequence[str
     """scenarios x objectives x seeds; seed k of a scenario is its planner seed + k."""
     jobs = []
     for path in paths:
-        name = _name_of(str(path))
-        try:
-            base = load_scenario(path).planner.seed
-        except ScenarioError:
-            base = 0
+        name, base = _identity(str(path))
         for k in range(seeds):
             for objective in objectives:
                 jobs.append(Job(str(path), objective, base + k, mode, f"{name} seed {base + k}",

@@ -8,6 +8,7 @@ is timed; nothing here reads or writes files or prints. ``compare`` and the test
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -46,7 +47,8 @@ class FrontEnd:
         return self.route[1:-1]
 
 
-def _leg_time(scenario: Scenario):
+def _leg_time(scenario: Scenario) -> Callable[[float], float]:
+    """Shortest time to sail a leg of a given length from rest (waypoints.min_leg_time)."""
     v = scenario.vessel
     return lambda distance: min_leg_time(distance, scenario.limits.surge[1],
                                          2.0 * v.thrust_max, v.mass, v.damping[0])

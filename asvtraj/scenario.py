@@ -50,9 +50,6 @@ MAX_YAML_VALUES = 1_000_000  # after expanding aliases; a billion-laughs file is
 NAME_PATTERN = r"^[a-z0-9_-]+$"
 
 OBJECTIVES = ("min_control", "min_acceleration")
-MODES = ("sequential", "joint")
-MODELS = ("fossen", "paper")
-VARIANTS = ("rrtstar", "informed")
 
 # --------------------------------------------------------------------------------------------
 # Result types

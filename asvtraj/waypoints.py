@@ -30,6 +30,7 @@ leg's bounding box is clear, so a sailing corridor can hold it).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -236,9 +237,10 @@ def merge_vertices(points: ArrayLike, space: FreeSpace, step: float, tol: float,
     return best
 
 
-def split_slow_legs(points: ArrayLike, leg_time: callable, time_max: float,
-                    space: FreeSpace) -> tuple[NDArray[np.float64], int]:
-    """Step 4: cut each leg into the fewest equal pieces sailable within ``time_max``."""
+def split_slow_legs(points: ArrayLike, leg_time: Callable[[float], float],
+                    time_max: float) -> tuple[NDArray[np.float64], int]:
+    """Step 4: cut each leg into the fewest equal pieces sailable within ``time_max``. The
+    pieces of a free leg are free in either space (their moves, or boxes, lie within it)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     out = [p[0]]
     added = 0
@@ -255,7 +257,7 @@ def split_slow_legs(points: ArrayLike, leg_time: callable, time_max: float,
 
 
 def extract_route(path: ArrayLike, space: FreeSpace, *, tighten_step: float,
-                  min_leg: float, leg_time: callable, time_max: float,
+                  min_leg: float, leg_time: Callable[[float], float], time_max: float,
                   tighten_tol: float = 1e-3) -> Route:
     """Steps 1-4 on an RRT* path (N, 2), start -> goal."""
     p = np.asarray(path, dtype=float).reshape(-1, 2)
@@ -267,5 +269,5 @@ def extract_route(path: ArrayLike, space: FreeSpace, *, tighten_step: float,
                             max_vertices=max(len(route), MAX_WAYPOINTS + 2))
     pts = [np.array(q) for q in route]
     _drop_vertices(pts, space, min_leg=min_leg)
-    route, added = split_slow_legs(np.array(pts), leg_time, time_max, space)
+    route, added = split_slow_legs(np.array(pts), leg_time, time_max)
     return Route(points=route, rrt_length=rrt_length, splits=added)

@@ -35,8 +35,7 @@ def test_split_slow_legs_uses_the_fewest_pieces() -> None:
     def leg_time(d: float) -> float:
         return d  # 1 m/s
 
-    space = DiscSpace(World([], Box(0, 100, 0, 100)), 0.1)
-    points, added = split_slow_legs([(0, 0), (25, 0), (25, 5)], leg_time, 10.0, space)
+    points, added = split_slow_legs([(0, 0), (25, 0), (25, 5)], leg_time, 10.0)
     assert added == 2  # 25 m needs 3 legs of <= 10 s; the 5 m leg none
     np.testing.assert_allclose(points, [(0, 0), (25 / 3, 0), (50 / 3, 0), (25, 0), (25, 5)])
 
