@@ -152,9 +152,9 @@ def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
     this process), or on a Dask cluster (``"dask"``: the one at ``scheduler``, or a local one
     of ``workers`` processes); rows come back in job order, whatever ran them."""
     out.mkdir(parents=True, exist_ok=True)
-    rows: list[dict[str, object] | None] = [None] * len(jobs)
     if executor == "dask":
         return _run_dask(jobs, out, workers, progress, figures, scheduler)
+    rows: list[dict[str, object] | None] = [None] * len(jobs)
     if workers <= 1:
         for i, job in enumerate(jobs):
             rows[i] = run_job(job, str(out), figures)

@@ -42,7 +42,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from asvtraj.dynamics import Hydro, body_acceleration, state_derivative, thrust_to_tau
+from asvtraj.dynamics import (
+    Hydro,
+    body_acceleration,
+    kinematics,
+    state_derivative,
+    thrust_to_tau,
+)
 from asvtraj.geometry import hull_corners, wrap_angle
 from asvtraj.scenario import Environment, Scenario, SimulationSettings
 from asvtraj.trajectory import Trajectory
@@ -142,8 +148,9 @@ def _derivative(boat: SimBoat, s: Array, command: Array) -> Array:
     du, dv, dr = body_acceleration(h, "fossen", (ur, vr, r), tau_u + wu, tau_r, wv)
     lag = boat.thruster_time_constant
     df = [0.0, 0.0] if lag <= 0.0 else [(command[0] - f1) / lag, (command[1] - f2) / lag]
-    return np.array([c * ur - sn * vr + boat.current[0], sn * ur + c * vr + boat.current[1], r,
-                     du, dv, dr, df[0], df[1]])
+    dx, dy, dpsi = kinematics(psi, ur, vr, r)  # through the water; the current carries it too
+    return np.array([dx + boat.current[0], dy + boat.current[1], dpsi, du, dv, dr, df[0],
+                     df[1]])
 
 
 class Tracker:
