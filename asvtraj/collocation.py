@@ -39,8 +39,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
@@ -62,6 +64,17 @@ HULL_AREA_ALLOWANCE = 0.02  # m; the hull is held this far inside the area at th
 CRUISE_SHARE = 0.3  # initial guess: sail at this share of the surge limit
 SHORT_LEG = 1.0  # hull lengths: a shorter leg is solved with the one before it
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
+    "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+    "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 10,
+    "ipopt.mu_strategy": "adaptive", "ipopt.max_wall_time": 60.0, "error_on_fail": False,
+    # MUMPS' default column permutation (MC64) makes hard segments pathological: once Ipopt
+    # regularises the KKT matrix heavily, the permuted factorisation runs out of workspace and
+    # every later one allocates many times the memory (seconds per solve). Without it the
+    # answers agree to 1e-8, and the slowest of 302 segment solves collected from random maps
+    # fell from 13.4 s to 1.3 s (all 302: 77 s to 33 s); bench/backend.py measures it.
+    "ipopt.mumps_permuting_scaling": 0,
+})
 
 Array = NDArray[np.float64]
 
@@ -273,15 +286,9 @@ def _build(shape: _Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...]
             integral += weights[j] * running
         cost += dt * integral + lam * T[s] ** 3 / 3.0
     nlp = {"x": Z, "p": lam, "f": cost, "g": ca.vertcat(*g)}
-    options = {
-        "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-        # One segment of sequential mode rarely needs more than 150 iterations (99th
-        # percentile on random maps); past 200 it is cheaper to solve the route jointly.
-        "ipopt.max_iter": 200 if S == 1 else 1500, "ipopt.tol": 1e-8,
-        "ipopt.acceptable_tol": 1e-5,
-        "ipopt.acceptable_iter": 10, "ipopt.mu_strategy": "adaptive",
-        "ipopt.max_wall_time": 60.0, "error_on_fail": False,
-    }
+    # One segment of sequential mode rarely needs more than 150 iterations (99th percentile
+    # on random maps); past 200 it is cheaper to solve the route jointly.
+    options = {**IPOPT_OPTIONS, "ipopt.max_iter": 200 if S == 1 else 1500}
     solver = ca.nlpsol("segments", "ipopt", nlp, options)
     functions = ca.Function("nlp_fg", [Z, lam], [cost, nlp["g"]], ["z", "lambda"], ["f", "g"])
     return _Nlp(shape=shape, solver=solver, x_scale=xs, f_scale=fs, t_scale=t_scale,

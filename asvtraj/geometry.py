@@ -229,7 +229,8 @@ def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
 
 def segment_box(a: ArrayLike, b: ArrayLike) -> Box:
     """The bounding box of the segment ``a``-``b``."""
-    return Box.around(np.vstack([np.asarray(a, dtype=float), np.asarray(b, dtype=float)]))
+    ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+    return Box(min(ax, bx), max(ax, bx), min(ay, by), max(ay, by))
 
 
 def polyline_length(points: ArrayLike) -> float:

@@ -284,15 +284,16 @@ class _Search:
         n = tree.n
         nearest = self.index.nearest(x_rand, n)
         x_near = tree.points[nearest]
-        d = float(np.linalg.norm(x_rand - x_near))
+        d = math.hypot(x_rand[0] - x_near[0], x_rand[1] - x_near[1])
         if d < 1e-12:
             return
         x_new = x_rand if d <= self.step else x_near + (self.step / d) * (x_rand - x_near)
-        is_goal = float(np.linalg.norm(x_new - g)) <= GOAL_TOLERANCE
+        is_goal = math.hypot(x_new[0] - g[0], x_new[1] - g[1]) <= GOAL_TOLERANCE
         if is_goal:
             if self.goal_node >= 0:
                 return  # the goal is in the tree already; rewiring improves it
             x_new = g
+        d = math.hypot(x_new[0] - x_near[0], x_new[1] - x_near[1])  # the move's length
         # A blocked move is shortened (halved, at most STEP_BACKOFF times) before it is given
         # up: in clutter, and with moves whose whole bounding box must be clear, full-length
         # steps would rarely succeed and the tree would stall.
@@ -301,7 +302,7 @@ class _Search:
                 break
             x_new = 0.5 * (x_near + x_new)
             is_goal = False
-            d = float(np.linalg.norm(x_new - x_near))
+            d = 0.5 * d
         else:
             return
         if d < 1e-9:
@@ -312,7 +313,7 @@ class _Search:
         near = self.index.within(x_new, radius, n)
         dist = np.linalg.norm(tree.points[near] - x_new, axis=1)
         through = tree.cost[near] + dist
-        parent, parent_cost = nearest, float(tree.cost[nearest]) + min(d, self.step)
+        parent, parent_cost = nearest, float(tree.cost[nearest]) + d
         for k in np.argsort(through):
             if through[k] >= parent_cost:
                 break

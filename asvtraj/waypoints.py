@@ -134,7 +134,7 @@ def _drop_vertices(p: list[NDArray], space: FreeSpace, min_leg: float = 0.0) -> 
     changed = False
     i = 1
     while i < len(p) - 1:
-        short = min(np.linalg.norm(p[i] - p[i - 1]), np.linalg.norm(p[i + 1] - p[i]))
+        short = min(math.dist(p[i], p[i - 1]), math.dist(p[i + 1], p[i]))
         if (min_leg <= 0.0 or short < min_leg) and space.segment_free(p[i - 1], p[i + 1]):
             del p[i]
             changed = True
@@ -152,13 +152,13 @@ def tighten(points: ArrayLike, space: FreeSpace, step: float, tol: float = 1e-3,
         improved = False
         for i in range(1, len(p) - 1):
             a, b = p[i - 1], p[i + 1]
-            here = np.linalg.norm(p[i] - a) + np.linalg.norm(b - p[i])
+            here = math.dist(p[i], a) + math.dist(b, p[i])
             best, best_len = None, here - 1e-12
-            for d in _DIRECTIONS:
-                x = p[i] + h * d
-                length = np.linalg.norm(x - a) + np.linalg.norm(b - x)
+            trial = p[i] + h * _DIRECTIONS
+            lengths = np.hypot(*(trial - a).T) + np.hypot(*(b - trial).T)
+            for x, length in zip(trial, lengths, strict=True):
                 if length < best_len and _legs_free(space, a, x, b):
-                    best, best_len = x, length
+                    best, best_len = x, float(length)
             if best is not None:
                 p[i] = best
                 improved = True

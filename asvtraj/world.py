@@ -48,6 +48,8 @@ _MIN_EXTENT = 1e-9  # m; FCL boxes may not be flat
 
 
 def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
+    if yaw == 0.0:  # the common case (discs, corridor boxes): a translation only
+        return fcl.Transform(np.array((x, y, 0.0)))
     c, s = math.cos(yaw), math.sin(yaw)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     return fcl.Transform(rot, np.array([x, y, 0.0]))

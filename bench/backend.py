@@ -6,15 +6,22 @@ Run: `make bench` (or `.venv/bin/python bench/backend.py`).
 
 from __future__ import annotations
 
+import contextlib
+import time
 from dataclasses import replace
+from types import MappingProxyType
 
 import numpy as np
 from _common import ROOT, header, median_time, write
 
+import asvtraj.collocation as collocation
+from asvtraj import pipeline
 from asvtraj.calibration import route_spec
 from asvtraj.collocation import RouteSpec, _build, solve_joint, solve_sequential
+from asvtraj.errors import PlanningFailed
+from asvtraj.generate import random_scenario_data
 from asvtraj.geometry import Box
-from asvtraj.scenario import Limits, load_scenario
+from asvtraj.scenario import Limits, load_scenario, parse_scenario
 from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import build_world
@@ -23,8 +30,6 @@ from asvtraj.world import build_world
 def timed_first(fn):
     """(build time reported by the run, wall time of the first call)."""
     _build.cache_clear()
-    import time
-
     started = time.perf_counter()
     result = fn()
     return result.build_s, time.perf_counter() - started
@@ -37,6 +42,48 @@ def zigzag(segments: int, side: float = 60.0) -> RouteSpec:
     area = Box(0.0, side, 0.0, side)
     return RouteSpec(points=np.column_stack([xs, ys]), corridors=(area,) * segments, area=area,
                      start_heading=0.0, goal_heading=0.0, limits=Limits(), vessel=KINGFISHER)
+
+
+def random_routes(count: int = 16) -> list[RouteSpec]:
+    """The back-end problems of ``count`` seeded random scenarios (our own front-end)."""
+    specs = []
+    for seed in range(count):
+        s = parse_scenario(random_scenario_data(np.random.default_rng(1000 + seed)))
+        world = build_world(s)
+        try:
+            front = pipeline.front_end(s, world)
+        except PlanningFailed:
+            continue
+        specs += [pipeline.route_spec(s, front, o) for o in ("min_control", "min_acceleration")]
+    return specs
+
+
+def linear_solver_rows(specs: list[RouteSpec]) -> list[str]:
+    """Back-end wall time over ``specs`` with and without MUMPS' MC64 permutation."""
+    rows = ["## MUMPS permutation (the one non-default Ipopt setting), random maps", "",
+            f"{len(specs)} back-end runs (both objectives, sequential with the joint fallback) "
+            "of seeded random scenarios, each setting in turn in this run.", "",
+            "| mumps_permuting_scaling | total s | slowest run s | fell back to joint |",
+            "|---|---|---|---|"]
+    default = collocation.IPOPT_OPTIONS
+    totals = {}
+    for value in (7, 0):  # 7: Ipopt's default (automatic, MC64); 0: none (ours)
+        collocation.IPOPT_OPTIONS = MappingProxyType(
+            {**default, "ipopt.mumps_permuting_scaling": value})
+        _build.cache_clear()
+        times, fallbacks = [], 0
+        for spec in specs:
+            started = time.perf_counter()
+            with contextlib.suppress(collocation.SolveFailed):
+                fallbacks += pipeline.back_end(spec, "sequential").fallback is not None
+            times.append(time.perf_counter() - started)
+        totals[value] = sum(times)
+        rows.append(f"| {value}{' (Ipopt default)' if value == 7 else ' (asvtraj)'} | "
+                    f"{sum(times):.2f} | {max(times):.2f} | {fallbacks} |")
+    collocation.IPOPT_OPTIONS = default
+    _build.cache_clear()
+    rows += ["", f"Ratio of totals, default / ours: {totals[7] / totals[0]:.2f}.", ""]
+    return rows
 
 
 def main() -> None:
@@ -101,7 +148,8 @@ def main() -> None:
         joint = median_time(lambda spec=spec: solve_joint(spec), 3)
         lines.append(f"| {k} | {seq:.3f} | {joint:.3f} | {build:.3f} |")
     lines += ["", "Solve time grows about linearly with N and with the number of segments, as "
-              "a sparse banded KKT system should."]
+              "a sparse banded KKT system should.", ""]
+    lines += linear_solver_rows(random_routes())
     write("backend.md", lines)
 
 
