@@ -94,6 +94,10 @@ class RouteSpec:
     objective: str = "min_control"
     time_weight: float | None = None
     intervals: int = DEFAULT_INTERVALS
+    # A berth leg (asvtraj.berth) holds its segment's heading within this much (rad) of the
+    # start's (first segment) or the goal's (last segment); None: the heading is free.
+    departure_heading_tol: float | None = None
+    arrival_heading_tol: float | None = None
 
     @property
     def segments(self) -> int:
@@ -322,6 +326,7 @@ class _Ends:
     ends: Array  # (S, 2): position at each segment's last knot
     goal_heading: float | None  # unwrapped; None if the last segment is not the route's last
     corridors: tuple[Box, ...]
+    headings: tuple[tuple[float, float] | None, ...] = ()  # per segment: heading bounds
 
 
 def _bounds(nlp: _Nlp, spec: RouteSpec, e: _Ends) -> tuple[Array, ...]:
@@ -336,6 +341,10 @@ def _bounds(nlp: _Nlp, spec: RouteSpec, e: _Ends) -> tuple[Array, ...]:
         hi_x[ks, 0] = np.minimum(hi_x[ks, 0], box.x_max)
         lo_x[ks, 1] = np.maximum(lo_x[ks, 1], box.y_min)
         hi_x[ks, 1] = np.minimum(hi_x[ks, 1], box.y_max)
+    for s, bounds in enumerate(e.headings):
+        if bounds is not None:
+            ks = slice(s * N, (s + 1) * N + 1)
+            lo_x[ks, 2], hi_x[ks, 2] = bounds
     lo_f = np.full((K, 2), v.thrust_min)
     hi_f = np.full((K, 2), v.thrust_max)
     lo_x[0] = hi_x[0] = e.start_state
@@ -395,12 +404,19 @@ def _straight_guess(nlp: _Nlp, spec: RouteSpec, e: _Ends, speed_share: float) ->
         dist = float(np.hypot(*d))
         if dist > 1e-9:
             heading = _unwrap_near(math.atan2(d[1], d[0]), heading)
-        T[s] = float(np.clip(dist / cruise + 1.0, 1.0, lim.segment_time_max))
+        surge = lim.surge[1]
+        held = e.headings[s] if s < len(e.headings) else None
+        if held is not None:  # a berth leg: the held heading (astern if the leg is behind it)
+            heading = 0.5 * (held[0] + held[1])
+            if dist > 1e-9 and d @ (math.cos(heading), math.sin(heading)) < 0.0:
+                surge = lim.surge[0]
+        speed = max(0.05, min(cruise, abs(surge)))
+        T[s] = float(np.clip(dist / speed + 1.0, 1.0, lim.segment_time_max))
         for j in range(1, N + 1):
             w = j / N
             X[s * N + j, :2] = here + w * d
             X[s * N + j, 2] = heading
-            X[s * N + j, 3] = min(dist / T[s], lim.surge[1])
+            X[s * N + j, 3] = math.copysign(min(dist / T[s], abs(surge)), surge)
             F[s * N + j] = 0.5 * v.damping[0] * X[s * N + j, 3]
         here = end
     if e.goal_heading is not None:
@@ -519,14 +535,35 @@ def _goal_heading(spec: RouteSpec, arriving: float) -> float:
     return _unwrap_near(spec.goal_heading, arriving)
 
 
+def _heading_bounds(spec: RouteSpec, segments: range,
+                    goal: float | None) -> tuple[tuple[float, float] | None, ...]:
+    """Heading bounds of route ``segments`` (one NLP's): around the start's heading on a
+    departure leg, around the (unwrapped) ``goal`` heading on an arrival leg."""
+    out: list[tuple[float, float] | None] = []
+    for s in segments:
+        bounds = None
+        if s == spec.segments - 1 and spec.arrival_heading_tol is not None \
+                and goal is not None:
+            bounds = (goal - spec.arrival_heading_tol, goal + spec.arrival_heading_tol)
+        if s == 0 and spec.departure_heading_tol is not None:
+            tol, psi = spec.departure_heading_tol, spec.start_heading
+            bounds = (psi - tol, psi + tol) if bounds is None else \
+                (max(bounds[0], psi - tol), min(bounds[1], psi + tol))
+        out.append(bounds)
+    return tuple(out)
+
+
 def _steps(spec: RouteSpec) -> list[int]:
     """How many segments each sequential solve takes: one, or two when the next leg is
-    shorter than :data:`SHORT_LEG` hull lengths (a corner step of the route)."""
+    shorter than :data:`SHORT_LEG` hull lengths (a corner step of the route) or is an arrival
+    leg that holds the heading (the leg before must arrive turned)."""
     legs = np.linalg.norm(np.diff(spec.points, axis=0), axis=1)
     short = SHORT_LEG * spec.vessel.length
+    arrival = spec.segments - 1 if spec.arrival_heading_tol is not None else -1
     steps, i = [], 0
     while i < spec.segments:
-        take = 2 if i + 1 < spec.segments and legs[i + 1] < short else 1
+        take = 2 if i + 1 < spec.segments and (legs[i + 1] < short or i + 1 == arrival) \
+            else 1
         steps.append(take)
         i += take
     return steps
@@ -551,9 +588,10 @@ def solve_sequential(spec: RouteSpec) -> BackEnd:
         last = i + take == spec.segments
         a, b = spec.points[i + take - 1], spec.points[i + take]
         heading_in = _unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), float(state[2]))
-        e = _Ends(state, thrust, spec.points[i + 1:i + 1 + take],
-                  _goal_heading(spec, heading_in) if last else None,
-                  tuple(spec.corridors[i:i + take]))
+        goal = _goal_heading(spec, heading_in) if last else None
+        e = _Ends(state, thrust, spec.points[i + 1:i + 1 + take], goal,
+                  tuple(spec.corridors[i:i + take]),
+                  _heading_bounds(spec, range(i, i + take), goal))
         # After the first segment the start state is inherited: if Ipopt proves the segment
         # infeasible from it, no other guess will help (the caller may solve jointly).
         give_up = ("Infeasible_Problem_Detected",) if i > 0 else ()
@@ -587,7 +625,8 @@ def solve_joint(spec: RouteSpec, warm: BackEnd | None = None) -> BackEnd:
         F = np.vstack([segs[0].F] + [s.F[1:] for s in segs[1:]])  # noqa: N806
         goal = float(X[-1, 2])
         z_warm = nlp.pack(X, F, np.array(warm.trajectory.segment_times))
-    e = _Ends(_start_state(spec), np.zeros(2), spec.points[1:], goal, spec.corridors)
+    e = _Ends(_start_state(spec), np.zeros(2), spec.points[1:], goal, spec.corridors,
+              _heading_bounds(spec, range(spec.segments), goal))
     z, info = _solve(nlp, spec, e, _guesses(nlp, spec, e, z_warm), 0)
     X, F, T = nlp.unpack(z)  # noqa: N806
     return BackEnd("joint", spec.objective, spec.model, spec.weight, N,

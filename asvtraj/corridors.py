@@ -15,7 +15,7 @@ paper does.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -38,13 +38,11 @@ def _room(box: Box, side: str, limits: Box) -> float:
             "x_min": box.x_min - limits.x_min, "y_min": box.y_min - limits.y_min}[side]
 
 
-def grow_corridor(a: ArrayLike, b: ArrayLike, world: World, radius: float, limits: Box,
-                  step: float | None = None, tol: float = 1e-3) -> Box | None:
-    """The corridor of the leg ``a``-``b``, or None when even the leg's bounding box is not
-    clear (the leg cannot have a corridor)."""
-    box = segment_box(a, b)
-    if not (limits.contains_box(box, 1e-9) and world.box_free(box, radius)):
-        return None
+def grow(box: Box, limits: Box, fits: Callable[[Box], bool], step: float | None = None,
+         tol: float = 1e-3) -> Box:
+    """``box`` grown side by side within ``limits`` while ``fits`` holds (``fits(box)`` must
+    hold already): round-robin steps of ``step``, then a bisection of each blocked side to
+    within ``tol`` of contact."""
     if step is None:
         step = max(0.01, math.hypot(limits.width, limits.height) / 200.0)
     open_sides = list(_SIDES)
@@ -52,20 +50,29 @@ def grow_corridor(a: ArrayLike, b: ArrayLike, world: World, radius: float, limit
         for side in list(open_sides):
             room = _room(box, side, limits)
             move = min(step, room)
-            if move > 0.0 and world.box_free(_moved(box, side, move), radius):
+            if move > 0.0 and fits(_moved(box, side, move)):
                 box = _moved(box, side, move)
                 if move < step:
-                    open_sides.remove(side)  # reached the area's limit
+                    open_sides.remove(side)  # reached the limit
                 continue
             if move > 0.0:  # blocked within this step: bisect to contact
                 lo, hi = 0.0, move
                 while hi - lo > tol:
                     mid = 0.5 * (lo + hi)
-                    lo, hi = (mid, hi) if world.box_free(_moved(box, side, mid), radius) \
-                        else (lo, mid)
+                    lo, hi = (mid, hi) if fits(_moved(box, side, mid)) else (lo, mid)
                 box = _moved(box, side, lo)
             open_sides.remove(side)
     return box
+
+
+def grow_corridor(a: ArrayLike, b: ArrayLike, world: World, radius: float, limits: Box,
+                  step: float | None = None, tol: float = 1e-3) -> Box | None:
+    """The corridor of the leg ``a``-``b``, or None when even the leg's bounding box is not
+    clear (the leg cannot have a corridor)."""
+    box = segment_box(a, b)
+    if not (limits.contains_box(box, 1e-9) and world.box_free(box, radius)):
+        return None
+    return grow(box, limits, lambda b: world.box_free(b, radius), step, tol)
 
 
 def check_corridor(box: Box, a: ArrayLike, b: ArrayLike, world: World, radius: float,

@@ -227,6 +227,36 @@ def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
     return (-outside if inside else outside) - obstacle.radius
 
 
+def convex_hull(points: ArrayLike) -> Array:
+    """Vertices of the convex hull of ``points`` ((N, 2)), anticlockwise, collinear points
+    dropped (Andrew's monotone chain; duplicates and degenerate sets are fine)."""
+    p = sorted({(float(x), float(y)) for x, y in np.asarray(points, dtype=float).reshape(-1, 2)})
+    if len(p) <= 2:
+        return np.array(p)
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    chain: list[tuple[float, float]] = []
+    for sweep in (p, p[::-1]):  # lower hull, then upper hull
+        start = len(chain)
+        for q in sweep:
+            while len(chain) - start >= 2 and cross(chain[-2], chain[-1], q) <= 0.0:
+                chain.pop()
+            chain.append(q)
+        chain.pop()  # each half's last point starts the other half
+    return np.array(chain)
+
+
+def swept_hull(box: Box, psi: float, length: float, width: float) -> Array:
+    """The hull footprints at heading ``psi`` for every centre in ``box``, as one convex
+    polygon (their union is the Minkowski sum of the box and the turned rectangle)."""
+    corners = np.array([[box.x_min, box.y_min], [box.x_max, box.y_min],
+                        [box.x_max, box.y_max], [box.x_min, box.y_max]])
+    hull = hull_corners([(0.0, 0.0, psi)], length, width)[0]
+    return convex_hull((corners[:, None, :] + hull[None, :, :]).reshape(-1, 2))
+
+
 def segment_box(a: ArrayLike, b: ArrayLike) -> Box:
     """The bounding box of the segment ``a``-``b``."""
     ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from asvtraj.berth import Berth, find_berth
 from asvtraj.collocation import BackEnd, RouteSpec, SolveFailed, solve_joint, solve_sequential
 from asvtraj.corridors import corridors_for
 from asvtraj.errors import PlanningFailed
@@ -41,6 +42,8 @@ class FrontEnd:
     safety_radius: float
     corridor_limits: Box
     elapsed_s: float
+    departure: Berth | None = None  # the straight first leg out of a berth (asvtraj.berth)
+    arrival: Berth | None = None  # the straight last leg into one
 
     @property
     def waypoints(self) -> np.ndarray:
@@ -55,7 +58,9 @@ def _leg_time(scenario: Scenario) -> Callable[[float], float]:
 
 
 def front_end(scenario: Scenario, world: World, seed: int | None = None) -> FrontEnd:
-    """Waypoints and corridors for ``scenario``: given ones, or RRT* + route + grown boxes.
+    """Waypoints and corridors for ``scenario``: given ones, or RRT* + route + grown boxes
+    (plus a straight berth leg at a start or goal too near an obstacle for the planner's
+    disc, :mod:`asvtraj.berth`).
 
     Raises :class:`PlanningFailed` (``invalid_start``, ``invalid_goal``, ``no_path``,
     ``no_corridor``) or, for given waypoints that no corridor can hold, a ScenarioError.
@@ -68,12 +73,17 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
     limits = space.bounds
     start, goal = np.array(scenario.start.xy), np.array(scenario.goal.xy)
 
-    rrt, info = None, None
+    rrt, info, berths = None, None, {}
     if scenario.waypoints is not None:
         route = np.vstack([start, np.array(scenario.waypoints).reshape(-1, 2), goal])
     else:
-        for name, point in (("start", start), ("goal", goal)):
-            if not space.is_free(point):
+        for name, pose in (("start", scenario.start), ("goal", scenario.goal)):
+            point = np.array(pose.xy)
+            if space.is_free(point):
+                continue
+            berth = find_berth(name, pose, space, world, v, margin,
+                               astern=scenario.limits.surge[0] < 0.0)
+            if berth is None:
                 index, clearance = world.nearest(point)
                 near = (f"{clearance:.2f} m from obstacles[{index}]" if index >= 0
                         else "too near the area's edge")
@@ -81,12 +91,18 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
                     f"invalid_{name}",
                     f"the {name} ({point[0]:g}, {point[1]:g}) is {near}; the planner keeps "
                     f"{radius:.2f} m (hull circumscribed radius + margin) from obstacles and "
-                    f"{space.edge:.2f} m from the area's edge so the hull may turn freely. "
-                    f"Move the {name}, or give waypoints and corridors.")
+                    f"{space.edge:.2f} m from the area's edge so the hull may turn freely, and "
+                    f"no straight leg along its heading (ahead or astern) leads there with the "
+                    f"hull clear. Move the {name}, turn its heading, or give waypoints and "
+                    "corridors.")
+            berths[name] = berth
         settings = scenario.planner
         if seed is not None:
             settings = replace(settings, seed=seed)
-        rrt = plan_path(space, start, goal, settings, np.random.default_rng(settings.seed))
+        rrt_start = berths["start"].point if "start" in berths else start
+        rrt_goal = berths["goal"].point if "goal" in berths else goal
+        rrt = plan_path(space, rrt_start, rrt_goal, settings,
+                        np.random.default_rng(settings.seed))
         if rrt.status != "ok":
             raise PlanningFailed(
                 "no_path", f"RRT* found no path in {rrt.iterations} iterations (seed "
@@ -96,12 +112,18 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
         info = extract_route(rrt.path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step),
                              min_leg=0.5 * v.length, leg_time=_leg_time(scenario),
                              time_max=LEG_TIME_SHARE * scenario.limits.segment_time_max)
-        route = info.points
+        route = np.vstack([start] * ("start" in berths) + [info.points]
+                          + [goal] * ("goal" in berths))
 
     if scenario.corridors is not None:
         corridors = scenario.corridors
     else:
-        boxes, failed = corridors_for(route, world, radius, limits)
+        first = 1 if "start" in berths else 0
+        last = len(route) - (2 if "goal" in berths else 1)
+        boxes, failed = corridors_for(route[first:last + 1], world, radius, limits)
+        boxes = [b.corridor for b in berths.values() if b.end == "start"] + boxes \
+            + [b.corridor for b in berths.values() if b.end == "goal"]
+        failed = [i + first for i in failed]
         if failed:
             i = failed[0]
             a, b = route[i], route[i + 1]
@@ -117,7 +139,8 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
         corridors = tuple(b for b in boxes if b is not None)
     return FrontEnd(route=route, corridors=corridors, rrt=rrt, route_info=info,
                     safety_radius=radius, corridor_limits=limits,
-                    elapsed_s=time.perf_counter() - started)
+                    elapsed_s=time.perf_counter() - started,
+                    departure=berths.get("start"), arrival=berths.get("goal"))
 
 
 @dataclass(frozen=True)
@@ -151,7 +174,9 @@ def route_spec(scenario: Scenario, front: FrontEnd, objective: str) -> RouteSpec
     return RouteSpec(points=front.route, corridors=front.corridors, area=scenario.area,
                      start_heading=scenario.start.heading, goal_heading=scenario.goal.heading,
                      limits=scenario.limits, vessel=scenario.vessel, model=o.model,
-                     objective=objective, time_weight=weight, intervals=o.intervals)
+                     objective=objective, time_weight=weight, intervals=o.intervals,
+                     departure_heading_tol=front.departure and front.departure.heading_tol,
+                     arrival_heading_tol=front.arrival and front.arrival.heading_tol)
 
 
 def back_end(spec: RouteSpec, mode: str) -> BackEnd:

@@ -121,6 +121,9 @@ def summary(result: PlanResult) -> dict[str, object]:
             "margin": s.planner.margin,
             "discretisation_allowance": DISCRETISATION_ALLOWANCE,
             "route_length": float(np.linalg.norm(np.diff(front.route, axis=0), axis=1).sum()),
+            # Straight legs out of / into a berth (asvtraj.berth); None: not needed.
+            "departure": None if front.departure is None else _clean(front.departure.as_dict()),
+            "arrival": None if front.arrival is None else _clean(front.arrival.as_dict()),
         }
         if front.rrt is not None:
             r = front.rrt

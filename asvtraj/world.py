@@ -287,6 +287,14 @@ class World:
         geom = fcl.Box(max(box.width, _MIN_EXTENT), max(box.height, _MIN_EXTENT), _MIN_EXTENT)
         return fcl.CollisionObject(geom, _transform(cx, cy))
 
+    def polygon_free(self, corners: ArrayLike, clearance: float) -> bool:
+        """True when the convex polygon ``corners`` ((K, 2), in order) keeps more than
+        ``clearance`` (> 0) from every obstacle: FCL's broad phase finds the obstacles near
+        its bounding box, :func:`~asvtraj.geometry.footprint_signed_distance` settles each."""
+        c = np.asarray(corners, dtype=float).reshape(-1, 2)
+        return all(footprint_signed_distance(self.obstacles[i], c) > clearance
+                   for i in self.box_hits(Box.around(c), clearance))
+
     def hull_hits(self, pose: ArrayLike, length: float, width: float) -> list[int]:
         """Obstacles (indices) the hull footprint at ``pose`` overlaps or touches."""
         x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])

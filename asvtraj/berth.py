@@ -1,0 +1,123 @@
+"""Leaving a berth and arriving at one: a start or goal nearer an obstacle than the planner's
+disc.
+
+The planner and the corridors keep the centre a :func:`~asvtraj.world.safety_radius` (the
+hull's circumscribed radius plus the margin) from every obstacle, so that the hull may turn
+freely anywhere on the route. A boat moored alongside a pier is nearer than that: its hull is
+clear at its own heading only. For such an end the route gets one straight leg along that
+heading (ahead, or astern when ahead is blocked), from the pose out to the nearest point the
+planner can start from (or in from the point where it ends), and the segment that sails it
+holds the heading within ``heading_tol`` of the moored heading. That leg's corridor is grown,
+as the others are (:func:`asvtraj.corridors.grow`), but with a different test: the hull at any
+heading in the range and any centre in the box must keep the margin from every obstacle. The
+test is exact for a fixed heading (the union of the footprints over the box is one convex
+polygon, :func:`~asvtraj.geometry.swept_hull`) and headings are sampled every
+:data:`HEADING_STEP`; between two samples a hull point moves at most R * step / 2 along its
+arc (R the circumscribed radius), which the test adds to the clearance, so the guarantee
+covers the whole range. The range tested is also :data:`HEADING_SLACK` wider than the bound
+the back-end imposes at the knots, for the heading's bulge between them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.corridors import grow
+from asvtraj.geometry import Box, segment_box, swept_hull
+from asvtraj.scenario import Pose
+from asvtraj.vessel import Vessel
+from asvtraj.world import DISCRETISATION_ALLOWANCE, DiscSpace, World
+
+HEADING_TOLS_DEG = (15.0, 5.0, 1.0)  # tried in turn: the widest that fits is kept
+HEADING_STEP = math.radians(2.5)  # heading samples of the corridor test
+HEADING_SLACK = math.radians(1.0)  # tested beyond the knots' bound (the bulge between knots)
+AHEAD_MAX = 3.0  # hull lengths: the longest straight departure (or arrival) ahead
+ASTERN_MAX = 1.0  # hull lengths: the longest astern (surge limits are small astern)
+SEARCH_STEP = 0.05  # m, the steps in which the leg is lengthened
+ROOM = 0.1  # m beyond the first free point, so that the planner does not start on the line
+
+
+@dataclass(frozen=True)
+class Berth:
+    """The straight leg at one end of the route.
+
+    ``point`` is where the planner starts (departure) or ends (arrival); the leg runs from the
+    pose to it (departure) or from it to the pose (arrival). ``heading_tol`` (rad) bounds the
+    heading of that leg's segment around the pose's heading.
+    """
+
+    end: str  # "start" or "goal"
+    pose: Pose
+    point: NDArray[np.float64]
+    corridor: Box
+    heading_tol: float
+    astern: bool
+
+    def as_dict(self) -> dict[str, object]:
+        return {"point": [float(v) for v in self.point], "corridor": self.corridor.as_dict(),
+                "heading_tol_deg": math.degrees(self.heading_tol), "astern": self.astern}
+
+
+def holds_hull(world: World, box: Box, heading: float, heading_tol: float, vessel: Vessel,
+               margin: float) -> bool:
+    """True when the hull clears every obstacle by more than ``margin`` for every centre in
+    ``box`` and every heading within ``heading_tol`` (+ :data:`HEADING_SLACK`) of
+    ``heading`` (see the module docstring)."""
+    span = heading_tol + HEADING_SLACK
+    samples = max(2, math.ceil(2.0 * span / HEADING_STEP) + 1)
+    step = 2.0 * span / (samples - 1)
+    clearance = margin + vessel.circumscribed_radius * step / 2.0
+    return all(world.polygon_free(swept_hull(box, psi, vessel.length, vessel.width), clearance)
+               for psi in np.linspace(heading - span, heading + span, samples))
+
+
+def _leg(space: DiscSpace, world: World, pose: Pose, direction: float, heading_tol: float,
+         vessel: Vessel, margin: float, reach: float) -> NDArray[np.float64] | None:
+    """The nearest point along ``direction`` (+1 ahead, -1 astern) that the planner can use,
+    with the leg's box holding the hull, or None within ``reach``."""
+    here = np.array(pose.xy)
+    along = direction * np.array([math.cos(pose.heading), math.sin(pose.heading)])
+    steps = int(reach / SEARCH_STEP)
+    for k in range(1, steps + 1):
+        point = here + k * SEARCH_STEP * along
+        box = segment_box(here, point)
+        if not holds_hull(world, box, pose.heading, heading_tol, vessel, margin):
+            return None  # the leg runs into something: longer ones will too
+        if space.is_free(point):
+            roomy = point + ROOM * along
+            if space.is_free(roomy) and holds_hull(world, segment_box(here, roomy),
+                                                   pose.heading, heading_tol, vessel, margin):
+                return roomy
+            return point
+    return None
+
+
+def find_berth(end: str, pose: Pose, space: DiscSpace, world: World, vessel: Vessel,
+               margin: float, astern: bool = True) -> Berth | None:
+    """The straight leg that links ``pose`` (the scenario's ``end``: "start" or "goal") with
+    the planner's free space, or None when none exists (see the module docstring).
+
+    Ahead is preferred to astern (tried only when ``astern``: the surge limits allow it), and a
+    wider heading tolerance to a narrower one. A departure
+    sails ahead along the heading; an arrival ends sailing ahead into the pose, so its leg
+    starts behind the pose (and ahead of it when it arrives astern).
+    """
+    sign = 1.0 if end == "start" else -1.0
+    margin += DISCRETISATION_ALLOWANCE  # as the other corridors keep (world.safety_radius)
+    for heading_tol in (math.radians(t) for t in HEADING_TOLS_DEG):
+        for backwards, reach in ((False, AHEAD_MAX), (True, ASTERN_MAX))[:2 if astern else 1]:
+            direction = -sign if backwards else sign
+            point = _leg(space, world, pose, direction, heading_tol, vessel, margin,
+                         reach * vessel.length)
+            if point is None:
+                continue
+            here = np.array(pose.xy)
+            box = grow(segment_box(here, point), world.area,
+                       lambda b, h=heading_tol: holds_hull(world, b, pose.heading, h,
+                                                           vessel, margin))
+            return Berth(end, pose, point, box, heading_tol, backwards)
+    return None

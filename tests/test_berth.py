@@ -1,0 +1,185 @@
+"""A start or goal moored nearer an obstacle than the planner's disc: the straight berth leg,
+its heading-held corridor, and whole plans out of and into berths."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
+
+from asvtraj.berth import HEADING_SLACK, find_berth, holds_hull
+from asvtraj.geometry import (
+    Box,
+    Cuboid,
+    convex_hull,
+    footprint_signed_distance,
+    hull_corners,
+    swept_hull,
+)
+from asvtraj.scenario import Pose
+from asvtraj.vessel import KINGFISHER
+from asvtraj.world import BoxSpace, World, edge_radius, safety_radius
+
+from .conftest import BASE
+from .helpers import dense_from_csv, read_csv
+
+PIER = Cuboid((4.7, 8.0), (5.0, 4.0), 0.0)  # the paper's left cuboid: top face at y = 10
+AREA = Box(0.0, 20.0, 0.0, 20.0)
+
+
+def _space(world: World) -> BoxSpace:
+    return BoxSpace(world, safety_radius(KINGFISHER, 0.0), edge_radius(KINGFISHER, 0.0))
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=3, max_size=40))
+def test_convex_hull_holds_every_point_and_matches_qhull(points) -> None:
+    p = np.array(points)
+    hull = convex_hull(p)
+    try:
+        reference = ConvexHull(p)
+    except Exception:  # noqa: BLE001 - degenerate (collinear) sets: qhull refuses them
+        return
+    edges = np.roll(hull, -1, axis=0) - hull
+    cross = edges[:, None, 0] * (p[None, :, 1] - hull[:, None, 1]) \
+        - edges[:, None, 1] * (p[None, :, 0] - hull[:, None, 0])
+    assert np.all(cross >= -1e-9)  # anticlockwise, and every point on the inner side
+    area = 0.5 * float(np.sum(hull[:, 0] * np.roll(hull[:, 1], -1)
+                              - np.roll(hull[:, 0], -1) * hull[:, 1]))
+    assert area == pytest.approx(reference.volume, rel=1e-9, abs=1e-9)
+
+
+def test_swept_hull_is_the_union_of_the_footprints() -> None:
+    rng = np.random.default_rng(3)
+    box, psi = Box(1.0, 2.5, -0.5, 0.2), 0.4
+    poly = swept_hull(box, psi, KINGFISHER.length, KINGFISHER.width)
+    centres = np.column_stack([rng.uniform(box.x_min, box.x_max, 200),
+                               rng.uniform(box.y_min, box.y_max, 200), np.full(200, psi)])
+    corners = hull_corners(centres, KINGFISHER.length, KINGFISHER.width).reshape(-1, 2)
+    edges = np.roll(poly, -1, axis=0) - poly
+    cross = edges[:, None, 0] * (corners[None, :, 1] - poly[:, None, 1]) \
+        - edges[:, None, 1] * (corners[None, :, 0] - poly[:, None, 0])
+    assert np.all(cross >= -1e-9)
+    # ... and no bigger: every vertex is a hull corner of a centre at a corner of the box.
+    extreme = hull_corners([(x, y, psi) for x in (box.x_min, box.x_max)
+                            for y in (box.y_min, box.y_max)],
+                           KINGFISHER.length, KINGFISHER.width).reshape(-1, 2)
+    assert all(np.min(np.hypot(*(extreme - v).T)) < 1e-12 for v in poly)
+
+
+@settings(max_examples=40, deadline=None)
+@given(x=st.floats(1.0, 9.0), y=st.floats(10.3, 11.5), w=st.floats(0.0, 2.0),
+       h=st.floats(0.0, 0.6), heading=st.floats(-0.6, 0.6), tol=st.sampled_from([0.0, 0.1, 0.26]))
+def test_holds_hull_is_sound(x, y, w, h, heading, tol) -> None:
+    """Whenever the test passes, no centre in the box and no heading in the range (sampled far
+    more finely than the test does) brings the hull within the margin of the pier."""
+    world = World([PIER], AREA)
+    box, margin = Box(x, x + w, y, y + h), 0.05
+    if not holds_hull(world, box, heading, tol, KINGFISHER, margin):
+        return
+    span = tol + HEADING_SLACK
+    poses = [(cx, cy, psi) for cx in np.linspace(box.x_min, box.x_max, 7)
+             for cy in np.linspace(box.y_min, box.y_max, 5)
+             for psi in np.linspace(heading - span, heading + span, 61)]
+    corners = hull_corners(poses, KINGFISHER.length, KINGFISHER.width)
+    assert min(footprint_signed_distance(PIER, c) for c in corners) > margin - 1e-9
+
+
+def test_holds_hull_refuses_a_box_that_reaches_the_pier() -> None:
+    world = World([PIER], AREA)
+    assert holds_hull(world, Box(3.0, 5.0, 10.7, 10.7), 0.0, 0.0, KINGFISHER, 0.0)
+    assert not holds_hull(world, Box(3.0, 5.0, 10.3, 10.7), 0.0, 0.0, KINGFISHER, 0.0)
+    # Turned by 15 degrees the hull reaches 0.66 m sideways: 0.7 m off the pier holds, barely.
+    assert not holds_hull(world, Box(3.0, 5.0, 10.6, 10.6), 0.0, math.radians(15),
+                          KINGFISHER, 0.0)
+
+
+def test_berth_alongside_leaves_ahead_along_the_pier() -> None:
+    world = World([PIER], AREA)
+    space = _space(world)
+    pose = Pose(4.7, 10.7, 0.0)
+    assert not space.is_free(pose.xy)
+    berth = find_berth("start", pose, space, world, KINGFISHER, 0.0)
+    assert berth is not None and not berth.astern
+    assert berth.point[1] == pytest.approx(10.7) and berth.point[0] > 7.2  # past the corner
+    assert space.is_free(berth.point)
+    assert berth.corridor.contains(np.vstack([pose.xy, berth.point]))
+    assert holds_hull(world, berth.corridor, pose.heading, berth.heading_tol, KINGFISHER, 0.0)
+
+
+def test_berth_nose_to_the_pier_backs_out_and_boxed_in_has_none() -> None:
+    world = World([PIER], AREA)
+    space = _space(world)
+    nose_in = Pose(4.7, 10.75, -math.pi / 2)
+    berth = find_berth("start", nose_in, space, world, KINGFISHER, 0.0)
+    assert berth is not None and berth.astern and berth.point[1] > nose_in.y
+    assert find_berth("start", nose_in, space, world, KINGFISHER, 0.0, astern=False) is None
+    # A slot between two piers, closed ahead: no straight way out.
+    slot = World([PIER, Cuboid((4.7, 12.1), (5.0, 1.0), 0.0),
+                  Cuboid((7.8, 11.0), (1.0, 3.0), 0.0)], AREA)
+    assert find_berth("start", Pose(4.7, 10.8, 0.0), _space(slot), slot, KINGFISHER,
+                      0.0, astern=False) is None
+
+
+BERTHS = {
+    "departure alongside": ("start: {x: 2, y: 15, heading_deg: 0}",
+                            "start: {x: 4.7, y: 10.7, heading_deg: 0}", "departure"),
+    "departure astern": ("start: {x: 2, y: 15, heading_deg: 0}",
+                         "start: {x: 4.7, y: 10.75, heading_deg: -90}", "departure"),
+    "arrival alongside": ("goal: {x: 18, y: 1, heading_deg: 0}",
+                          "goal: {x: 15, y: 3.3, heading_deg: 0}", "arrival"),
+}
+OBSTACLES = """planner: {iterations: 1500}
+obstacles:
+  - {type: cuboid, center: [4.7, 8], size: [5, 4]}
+  - {type: cuboid, center: [15, 6], size: [5, 4]}
+  - {type: cylinder, center: [13, 12], radius: 2}
+"""
+
+
+@pytest.mark.parametrize("case", list(BERTHS))
+def test_plans_out_of_and_into_berths(case, write, cli, tmp_path) -> None:
+    old, new, key = BERTHS[case]
+    path = write(BASE.replace(old, new) + OBSTACLES)
+    result = cli("plan", path, "--objective", "both", "--out", tmp_path / "out",
+                 "--no-figures")
+    assert result.exit_code == 0, result.output
+    for objective in ("min_control", "min_acceleration"):
+        folder = tmp_path / "out" / "test" / objective
+        summary = json.loads((folder / "summary.json").read_text())
+        assert summary["status"] == "ok" and summary["verification"]["passed"]
+        berth = summary["frontend"][key]
+        assert berth is not None and summary["min_hull_clearance"] > 0.0
+        _, data = read_csv(folder / "trajectory.csv")
+        segment = 1 if key == "departure" else int(data[-1, 0])
+        rows = data[data[:, 0] == segment]
+        pose = summary["waypoints"][0] if key == "departure" else summary["waypoints"][-1]
+        assert pose == pytest.approx(berth["point"])
+        target = data[0, 4] if key == "departure" else data[-1, 4]
+        tol = math.radians(berth["heading_tol_deg"]) + 1e-6
+        assert np.all(np.abs(rows[:, 4] - target) <= tol)  # the heading is held
+        # An independent dense look at the hull along the whole trajectory.
+        _, x, _ = dense_from_csv(data)
+        corners = hull_corners(x[:, :3], 1.35, 0.98)
+        world_obstacles = [Cuboid((4.7, 8), (5, 4), 0.0), Cuboid((15, 6), (5, 4), 0.0)]
+        assert min(footprint_signed_distance(o, c) for o in world_obstacles
+                   for c in corners[::5]) > 0.0
+
+
+def test_a_start_with_no_way_out_fails_with_the_reason(write, cli, tmp_path) -> None:
+    path = write(BASE.replace("start: {x: 2, y: 15, heading_deg: 0}",
+                              "start: {x: 4.7, y: 10.8, heading_deg: 0}") + OBSTACLES + """\
+  - {type: cuboid, center: [4.7, 12.1], size: [5, 1]}
+  - {type: cuboid, center: [7.8, 11.0], size: [1, 3]}
+  - {type: cuboid, center: [1.6, 11.0], size: [1, 3]}
+""")
+    result = cli("plan", path, "--out", tmp_path / "out")
+    assert result.exit_code == 1
+    assert "invalid_start" in result.stderr and "no straight leg along its heading" in \
+        result.stderr.replace("\n", " ")
+    assert "Traceback" not in result.output
