@@ -204,6 +204,17 @@ def back_end(spec: RouteSpec, mode: str) -> BackEnd:
                    solve_s=joint.solve_s + sequential.solve_s)
 
 
+OTHER = {"min_control": "min_acceleration", "min_acceleration": "min_control"}
+
+
+def _from_peer(spec: RouteSpec, peer: BackEnd) -> BackEnd:
+    """``spec`` solved jointly from ``peer``, a trajectory of the same route planned for the
+    other objective (the rescue in :func:`plan`)."""
+    joint = solve_joint(spec, warm=peer)
+    return replace(joint, fallback=f"sequential and joint solves failed; solved jointly from "
+                   f"the {peer.objective} trajectory")
+
+
 def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
          mode: str | None = None, world: World | None = None,
          simulate: bool = False) -> list[PlanResult]:
@@ -212,7 +223,9 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
     that finds no feasible trajectory comes back with its status word instead of "ok". With
     ``simulate``, every verified plan is also sailed on the scenario's simulated boat
-    (:mod:`asvtraj.simulate`).
+    (:mod:`asvtraj.simulate`). An objective whose back-end fails (``infeasible``) is tried
+    once more, jointly, from the other objective's trajectory (solved for the purpose when
+    it was not asked for).
     """
     started = time.perf_counter()
     objectives = objectives or (scenario.objective,)
@@ -232,13 +245,13 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         t = {"frontend_s": time.perf_counter() - started, "backend_s": 0.0, "verify_s": 0.0,
              "total_s": time.perf_counter() - started}
         return [failed(objective, exc, None, t) for objective in objectives]
-    results = []
-    for objective in objectives:
+    def solve(objective: str, peer: BackEnd | None = None) -> PlanResult:
         t0 = time.perf_counter()
         timings = {"frontend_s": front.elapsed_s}
         try:
+            spec = route_spec(scenario, front, objective)
             try:
-                back = back_end(route_spec(scenario, front, objective), mode)
+                back = back_end(spec, mode) if peer is None else _from_peer(spec, peer)
             except SolveFailed as exc:
                 raise PlanningFailed(exc.status, exc.reason, exc.segment) from None
             timings["backend_s"] = time.perf_counter() - t0
@@ -255,12 +268,29 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                 experiment = run_experiment(back.trajectory, scenario, world)
                 timings["simulate_s"] = time.perf_counter() - t2
             timings["total_s"] = front.elapsed_s + time.perf_counter() - t0
-            results.append(PlanResult(scenario, objective, back.mode, scenario.optimizer.model,
-                                      seed, status, reason, None, front, back, check, timings,
-                                      experiment))
+            return PlanResult(scenario, objective, back.mode, scenario.optimizer.model, seed,
+                              status, reason, None, front, back, check, timings, experiment)
         except PlanningFailed as exc:
             timings.setdefault("backend_s", time.perf_counter() - t0)
             timings.setdefault("verify_s", 0.0)
             timings["total_s"] = front.elapsed_s + time.perf_counter() - t0
-            results.append(failed(objective, exc, front, timings))
+            return failed(objective, exc, front, timings)
+
+    results = [solve(objective) for objective in objectives]
+    # The rescue: the objectives share every constraint, so a trajectory planned for one is a
+    # feasible start for the other's joint NLP, from which Ipopt rarely fails.
+    for i, result in enumerate(results):
+        if result.status != "infeasible":
+            continue
+        peer = next((r.back for r in results if r.ok and r.back is not None), None)
+        if peer is None:
+            try:
+                peer = back_end(route_spec(scenario, front, OTHER[result.objective]), mode)
+            except SolveFailed:
+                continue
+        rescued = solve(result.objective, peer)
+        if rescued.ok:
+            results[i] = replace(rescued, timings={
+                k: v + (result.timings.get(k, 0.0) if k != "frontend_s" else 0.0)
+                for k, v in rescued.timings.items()})
     return results
