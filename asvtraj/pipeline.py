@@ -7,6 +7,7 @@ is timed; nothing here reads or writes files or prints. ``compare`` and the test
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -245,6 +246,7 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         t = {"frontend_s": time.perf_counter() - started, "backend_s": 0.0, "verify_s": 0.0,
              "total_s": time.perf_counter() - started}
         return [failed(objective, exc, None, t) for objective in objectives]
+
     def solve(objective: str, peer: BackEnd | None = None) -> PlanResult:
         t0 = time.perf_counter()
         timings = {"frontend_s": front.elapsed_s}
@@ -282,15 +284,19 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     for i, result in enumerate(results):
         if result.status != "infeasible":
             continue
-        peer = next((r.back for r in results if r.ok and r.back is not None), None)
+        t0 = time.perf_counter()
+        other = OTHER[result.objective]
+        asked = next((r for r in results if r.objective == other), None)
+        peer = asked.back if asked is not None and asked.ok else None
+        if asked is None:
+            with contextlib.suppress(SolveFailed):
+                peer = back_end(route_spec(scenario, front, other), mode)
         if peer is None:
-            try:
-                peer = back_end(route_spec(scenario, front, OTHER[result.objective]), mode)
-            except SolveFailed:
-                continue
+            continue
+        spent = result.timings["backend_s"] + time.perf_counter() - t0  # failures and peer
         rescued = solve(result.objective, peer)
         if rescued.ok:
-            results[i] = replace(rescued, timings={
-                k: v + (result.timings.get(k, 0.0) if k != "frontend_s" else 0.0)
-                for k, v in rescued.timings.items()})
+            t = rescued.timings
+            results[i] = replace(rescued, timings={**t, "backend_s": t["backend_s"] + spent,
+                                                   "total_s": t["total_s"] + spent})
     return results
