@@ -35,7 +35,7 @@ from asvtraj.world import DISCRETISATION_ALLOWANCE, DiscSpace, World
 HEADING_TOLS_DEG = (15.0, 5.0, 1.0)  # tried in turn: the widest that fits is kept
 HEADING_STEP = math.radians(2.5)  # heading samples of the corridor test
 HEADING_SLACK = math.radians(1.0)  # tested beyond the knots' bound (the bulge between knots)
-AHEAD_MAX = 3.0  # hull lengths: the longest straight departure (or arrival) ahead
+AHEAD_MAX = 8.0  # hull lengths: the longest straight departure (or arrival) ahead
 ASTERN_MAX = 1.0  # hull lengths: the longest astern (surge limits are small astern)
 SEARCH_STEP = 0.05  # m, the steps in which the leg is lengthened
 ROOM = 0.1  # m beyond the first free point, so that the planner does not start on the line
@@ -101,10 +101,10 @@ def find_berth(end: str, pose: Pose, space: DiscSpace, world: World, vessel: Ves
     """The straight leg that links ``pose`` (the scenario's ``end``: "start" or "goal") with
     the planner's free space, or None when none exists (see the module docstring).
 
-    Ahead is preferred to astern (tried only when ``astern``: the surge limits allow it), and a
-    wider heading tolerance to a narrower one. A departure
-    sails ahead along the heading; an arrival ends sailing ahead into the pose, so its leg
-    starts behind the pose (and ahead of it when it arrives astern).
+    Ahead is preferred to astern (tried only when ``astern``: the surge limits allow it), and
+    a wider heading tolerance to a narrower one. A departure sails ahead along the heading;
+    an arrival ends sailing ahead into the pose, so its leg starts behind the pose (and ahead
+    of it when it arrives astern).
     """
     sign = 1.0 if end == "start" else -1.0
     margin += DISCRETISATION_ALLOWANCE  # as the other corridors keep (world.safety_radius)

@@ -144,6 +144,17 @@ def paper_jobs() -> list[Job]:
 EXECUTORS = ("process", "dask")
 
 
+def _context() -> multiprocessing.context.BaseContext:
+    """Workers are forked from a server process that has imported asvtraj once (so each
+    starts in milliseconds, not the second the imports take), or spawned where there is no
+    fork server (Windows). Never forked from this process: its threads and state stay here."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["asvtraj.compare"])
+    return context
+
+
 def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
               progress: Callable[[int, int], None] | None = None,
               figures: bool = True, executor: str = "process",
@@ -161,8 +172,7 @@ def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
             if progress:
                 progress(i + 1, len(jobs))
     else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=_context()) as pool:
             futures = {pool.submit(run_job, job, str(out), figures): i
                        for i, job in enumerate(jobs)}
             for done, future in enumerate(as_completed(futures), start=1):

@@ -92,9 +92,9 @@ def main() -> None:
     lines += [f"| {w} | {rate:.2f} | {rate / throughput[0][1]:.2f} |" for w, rate in throughput]
     lines += ["", f"Target: 2 workers at least 1.8 times the throughput of 1: "
               f"{'met' if speedup >= 1.8 else 'missed'} ({speedup:.2f}), on a batch of "
-              f"{RUNS} runs. One worker runs in this process; two "
-              "are spawned processes, each paying the imports (about 1 s) and its NLP builds "
-              "once, which a longer batch amortises.", ""]
+              f"{RUNS} runs. One worker runs in this process; two are forked from a server "
+              "process that has imported asvtraj once, and each pays its NLP builds once, "
+              "which a longer batch amortises.", ""]
     write("scaling.md", lines)
 
 
