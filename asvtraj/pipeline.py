@@ -8,6 +8,7 @@ is timed; nothing here reads or writes files or prints. ``compare`` and the test
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -208,6 +209,16 @@ def back_end(spec: RouteSpec, mode: str) -> BackEnd:
 OTHER = {"min_control": "min_acceleration", "min_acceleration": "min_control"}
 
 
+def _what_to_change(scenario: Scenario) -> str:
+    """The levers a user has when Ipopt finds no trajectory, with their current values."""
+    lim = scenario.limits
+    return (f". No trajectory meets every bound: the boat may not turn and sail a segment "
+            f"within limits.segment_time_max = {lim.segment_time_max:g} s, or the speed "
+            f"(surge {lim.surge[0]:g}..{lim.surge[1]:g} m/s) and yaw-rate "
+            f"({math.degrees(lim.yaw_rate[1]):g} deg/s) limits, thrust limits or corridors "
+            "are too tight. Raise a limit, or give waypoints and corridors")
+
+
 def _from_peer(spec: RouteSpec, peer: BackEnd) -> BackEnd:
     """``spec`` solved jointly from ``peer``, a trajectory of the same route planned for the
     other objective (the rescue in :func:`plan`)."""
@@ -255,7 +266,9 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             try:
                 back = back_end(spec, mode) if peer is None else _from_peer(spec, peer)
             except SolveFailed as exc:
-                raise PlanningFailed(exc.status, exc.reason, exc.segment) from None
+                reason = exc.reason + (_what_to_change(scenario) if exc.status == "infeasible"
+                                       else "")
+                raise PlanningFailed(exc.status, reason, exc.segment) from None
             timings["backend_s"] = time.perf_counter() - t0
             timings["build_s"], timings["solve_s"] = back.build_s, back.solve_s
             t1 = time.perf_counter()

@@ -9,7 +9,7 @@ from asvtraj import pipeline
 from asvtraj.collocation import SolveFailed, solve_joint
 from asvtraj.scenario import load_scenario
 
-from .conftest import PAPER_FIXED
+from .conftest import PAPER, PAPER_FIXED
 
 
 @pytest.fixture(scope="module")
@@ -71,3 +71,17 @@ def test_an_objective_that_cannot_be_rescued_keeps_its_failure(scenario, monkeyp
     [result] = pipeline.plan(scenario, ("min_acceleration",))
     assert result.status == "infeasible" and result.failed_segment == 2
     assert result.back is None and "made to fail" in result.reason
+    assert "limits.segment_time_max = 35 s" in result.reason  # what the user can change
+
+
+def test_a_time_limit_too_short_to_turn_is_infeasible_and_says_what_to_raise(tmp_path,
+                                                                             cli) -> None:
+    """4 s per segment passes the straight-line check (each leg is short enough), but the
+    boat cannot also turn onto the first leg in time: Ipopt proves it, and the message names
+    the limits to raise."""
+    path = tmp_path / "hurried.yaml"
+    path.write_text(PAPER.read_text().replace("segment_time_max: 35", "segment_time_max: 4"))
+    result = cli("plan", path, "--out", tmp_path / "out", "--no-figures")
+    assert result.exit_code == 1 and "infeasible" in result.stderr
+    message = " ".join(result.stderr.split())
+    assert "limits.segment_time_max = 4 s" in message and "Raise a limit" in message
