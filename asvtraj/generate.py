@@ -42,11 +42,27 @@ def _as_obstacle(spec: dict[str, Any]) -> Obstacle:
     return Cylinder(tuple(spec["center"]), spec["radius"])
 
 
+def _moored(rng: np.random.Generator, world: World, area: Box) -> dict[str, float] | None:
+    """A start pose alongside an obstacle: nearer than the planner's disc (so it needs a
+    berth leg, asvtraj.berth) with the hull 5 cm clear or more at a random heading."""
+    v = KINGFISHER
+    for _ in range(2000):
+        x, y = rng.uniform(area.x_min, area.x_max), rng.uniform(area.y_min, area.y_max)
+        psi = float(rng.uniform(-math.pi, math.pi))
+        if world.disc_free((x, y), safety_radius(v, 0.0)) or \
+                world.hull_in_area((x, y, psi), v.length, v.width) < 0.05 or \
+                world.hull_clearance((x, y, psi), v.length, v.width) < 0.05:
+            continue
+        return {"x": _r(x), "y": _r(y), "heading_deg": round(math.degrees(psi), 1)}
+    return None
+
+
 def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
                          obstacles: int | None = None, name: str = "random",
-                         iterations: int = 600) -> dict[str, Any]:
+                         iterations: int = 600, moored: bool = False) -> dict[str, Any]:
     """A valid random scenario as plain data: a ``side`` x ``side`` m area (10 to 100 m when
-    None) holding ``obstacles`` obstacles (about one per 100 m^2, at most 25, when None)."""
+    None) holding ``obstacles`` obstacles (about one per 100 m^2, at most 25, when None).
+    With ``moored``, the start lies alongside an obstacle (when the map has one)."""
     if side is None:
         side = float(rng.uniform(10.0, 100.0))
     side = _r(side)
@@ -79,11 +95,15 @@ def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
         specs = []
         start = (_r(x0 + 0.2 * side), _r(y0 + 0.2 * side))
         goal = (_r(x0 + 0.8 * side), _r(y0 + 0.8 * side))
+    start_pose = {"x": start[0], "y": start[1],
+                  "heading_deg": round(float(rng.uniform(-180, 180)), 1)}
+    if moored and specs:
+        world = World([_as_obstacle(o) for o in specs], area)
+        start_pose = _moored(rng, world, area) or start_pose
     return {
         "name": name,
         "area": {"x": [x0, _r(x0 + side)], "y": [y0, _r(y0 + side)]},
-        "start": {"x": start[0], "y": start[1],
-                  "heading_deg": round(float(rng.uniform(-180, 180)), 1)},
+        "start": start_pose,
         "goal": {"x": goal[0], "y": goal[1],
                  "heading_deg": round(float(rng.uniform(-180, 180)), 1)},
         "obstacles": specs,

@@ -25,6 +25,7 @@ from .helpers import dense_from_csv, read_csv
 STATUS_WORDS = {"no_path", "invalid_start", "invalid_goal", "no_corridor", "infeasible",
                 "time_limit", "verification_failed"}
 RANDOM_OUTCOMES: list[str] = []
+MOORED_OUTCOMES: list[str] = []
 
 
 def _plan(*args) -> object:
@@ -128,6 +129,36 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
         assert summary["status"] in STATUS_WORDS and summary["reason"]
         assert summary["status"] in result.stderr
         assert not (run / "trajectory.csv").exists()
+
+
+@settings(max_examples=25, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 2**32 - 1))
+def test_random_moored_starts_leave_safely_or_fail_cleanly(tmp_path_factory, seed) -> None:
+    """Starts alongside an obstacle, nearer than the planner's disc, at random headings:
+    a berth leg out (asvtraj.berth) and a verified plan, or invalid_start and exit 1."""
+    data = random_scenario_data(np.random.default_rng(seed), iterations=300, name="moored",
+                                moored=True)
+    folder = tmp_path_factory.mktemp("moored")
+    path = folder / "moored.yaml"
+    path.write_text(yaml.safe_dump(data))
+    result = _plan(path, "--out", folder / "out", "--no-figures")
+    assert "Traceback" not in result.output and result.exit_code in (0, 1), result.output
+    run = folder / "out" / "moored" / "min_control"
+    summary = json.loads((run / "summary.json").read_text())
+    MOORED_OUTCOMES.append(summary["status"])
+    if result.exit_code == 0:
+        _independent_check(run, load_scenario(path))
+    else:
+        assert summary["status"] in STATUS_WORDS and summary["status"] in result.stderr
+
+
+def test_moored_starts_often_get_out() -> None:
+    if not MOORED_OUTCOMES:
+        pytest.skip("the moored-start test did not run")
+    print(f"moored starts: {len(MOORED_OUTCOMES)} runs, outcomes "
+          f"{ {s: MOORED_OUTCOMES.count(s) for s in sorted(set(MOORED_OUTCOMES))} }")
+    assert MOORED_OUTCOMES.count("ok") >= 0.3 * len(MOORED_OUTCOMES)
 
 
 def test_random_scenarios_mostly_succeed() -> None:
