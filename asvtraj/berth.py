@@ -16,6 +16,11 @@ polygon, :func:`~asvtraj.geometry.swept_hull`) and headings are sampled every
 arc (R the circumscribed radius), which the test adds to the clearance, so the guarantee
 covers the whole range. The range tested is also :data:`HEADING_SLACK` wider than the bound
 the back-end imposes at the knots, for the heading's bulge between them.
+
+Corridors are axis-aligned (as the paper's), so along a turned obstacle the box of a diagonal
+leg reaches into it. Then the centre is held, besides, to a strip a few centimetres either
+side of the leg (:class:`~asvtraj.geometry.Strip`, two linear bounds per knot in the
+back-end), and the test runs over that strip instead of the box.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.corridors import grow
-from asvtraj.geometry import Box, segment_box, swept_hull
+from asvtraj.geometry import Box, Strip, segment_box, swept_hull
 from asvtraj.scenario import Pose
 from asvtraj.vessel import Vessel
 from asvtraj.world import DISCRETISATION_ALLOWANCE, DiscSpace, World
@@ -39,6 +44,7 @@ AHEAD_MAX = 8.0  # hull lengths: the longest straight departure (or arrival) ahe
 ASTERN_MAX = 1.0  # hull lengths: the longest astern (surge limits are small astern)
 SEARCH_STEP = 0.05  # m, the steps in which the leg is lengthened
 ROOM = 0.1  # m beyond the first free point, so that the planner does not start on the line
+LANE_WIDTHS = (0.1, 0.03)  # m either side of a leg held to a strip, tried in turn
 
 
 @dataclass(frozen=True)
@@ -56,43 +62,59 @@ class Berth:
     corridor: Box
     heading_tol: float
     astern: bool
+    lane: Strip | None = None  # the turned strip the centre keeps to as well, if any
 
     def as_dict(self) -> dict[str, object]:
+        lane = None if self.lane is None else {
+            "angle_deg": math.degrees(self.lane.angle), "along": list(self.lane.along),
+            "across": list(self.lane.across)}
         return {"point": [float(v) for v in self.point], "corridor": self.corridor.as_dict(),
-                "heading_tol_deg": math.degrees(self.heading_tol), "astern": self.astern}
+                "heading_tol_deg": math.degrees(self.heading_tol), "astern": self.astern,
+                "lane": lane}
 
 
-def holds_hull(world: World, box: Box, heading: float, heading_tol: float, vessel: Vessel,
-               margin: float) -> bool:
+def holds_hull(world: World, region: Box | NDArray[np.float64], heading: float,
+               heading_tol: float, vessel: Vessel, margin: float) -> bool:
     """True when the hull clears every obstacle by more than ``margin`` for every centre in
-    ``box`` and every heading within ``heading_tol`` (+ :data:`HEADING_SLACK`) of
-    ``heading`` (see the module docstring)."""
+    ``region`` (a box, or a convex polygon's corners) and every heading within
+    ``heading_tol`` (+ :data:`HEADING_SLACK`) of ``heading`` (see the module docstring)."""
     span = heading_tol + HEADING_SLACK
     samples = max(2, math.ceil(2.0 * span / HEADING_STEP) + 1)
     step = 2.0 * span / (samples - 1)
     clearance = margin + vessel.circumscribed_radius * step / 2.0
-    return all(world.polygon_free(swept_hull(box, psi, vessel.length, vessel.width), clearance)
+    return all(world.polygon_free(swept_hull(region, psi, vessel.length, vessel.width),
+                                  clearance)
                for psi in np.linspace(heading - span, heading + span, samples))
 
 
+def _region(here: NDArray[np.float64], point: NDArray[np.float64],
+            lane_width: float | None) -> Box | NDArray[np.float64]:
+    """Where the centre may be on the leg: its bounding box, or a strip of ``lane_width``
+    either side of it."""
+    if lane_width is None:
+        return segment_box(here, point)
+    return Strip.around(here, point, lane_width).corners()
+
+
 def _leg(space: DiscSpace, world: World, pose: Pose, direction: float, heading_tol: float,
-         vessel: Vessel, margin: float, reach: float) -> NDArray[np.float64] | None:
+         vessel: Vessel, margin: float, reach: float,
+         lane_width: float | None) -> NDArray[np.float64] | None:
     """The nearest point along ``direction`` (+1 ahead, -1 astern) that the planner can use,
-    with the leg's box holding the hull, or None within ``reach``."""
+    with the leg's region holding the hull, or None within ``reach``."""
     here = np.array(pose.xy)
     along = direction * np.array([math.cos(pose.heading), math.sin(pose.heading)])
-    steps = int(reach / SEARCH_STEP)
-    for k in range(1, steps + 1):
+
+    def holds(point: NDArray[np.float64]) -> bool:
+        return holds_hull(world, _region(here, point, lane_width), pose.heading, heading_tol,
+                          vessel, margin)
+
+    for k in range(1, int(reach / SEARCH_STEP) + 1):
         point = here + k * SEARCH_STEP * along
-        box = segment_box(here, point)
-        if not holds_hull(world, box, pose.heading, heading_tol, vessel, margin):
+        if not holds(point):
             return None  # the leg runs into something: longer ones will too
         if space.is_free(point):
             roomy = point + ROOM * along
-            if space.is_free(roomy) and holds_hull(world, segment_box(here, roomy),
-                                                   pose.heading, heading_tol, vessel, margin):
-                return roomy
-            return point
+            return roomy if space.is_free(roomy) and holds(roomy) else point
     return None
 
 
@@ -104,20 +126,27 @@ def find_berth(end: str, pose: Pose, space: DiscSpace, world: World, vessel: Ves
     Ahead is preferred to astern (tried only when ``astern``: the surge limits allow it), and
     a wider heading tolerance to a narrower one. A departure sails ahead along the heading;
     an arrival ends sailing ahead into the pose, so its leg starts behind the pose (and ahead
-    of it when it arrives astern).
+    of it when it arrives astern). When no leg's axis-aligned box holds the hull (a diagonal
+    leg along a turned obstacle), the centre is also held to a strip of :data:`LANE_WIDTHS`
+    either side of the leg, which the back-end imposes as two extra linear bounds.
     """
     sign = 1.0 if end == "start" else -1.0
     margin += DISCRETISATION_ALLOWANCE  # as the other corridors keep (world.safety_radius)
-    for heading_tol in (math.radians(t) for t in HEADING_TOLS_DEG):
-        for backwards, reach in ((False, AHEAD_MAX), (True, ASTERN_MAX))[:2 if astern else 1]:
-            direction = -sign if backwards else sign
-            point = _leg(space, world, pose, direction, heading_tol, vessel, margin,
-                         reach * vessel.length)
-            if point is None:
-                continue
-            here = np.array(pose.xy)
-            box = grow(segment_box(here, point), world.area,
-                       lambda b, h=heading_tol: holds_hull(world, b, pose.heading, h,
-                                                           vessel, margin))
-            return Berth(end, pose, point, box, heading_tol, backwards)
+    here = np.array(pose.xy)
+    for lane_width in (None, *LANE_WIDTHS):
+        for heading_tol in (math.radians(t) for t in HEADING_TOLS_DEG):
+            for backwards, reach in ((False, AHEAD_MAX), (True, ASTERN_MAX))[:1 + astern]:
+                direction = -sign if backwards else sign
+                point = _leg(space, world, pose, direction, heading_tol, vessel, margin,
+                             reach * vessel.length, lane_width)
+                if point is None:
+                    continue
+                if lane_width is None:
+                    box = grow(segment_box(here, point), world.area,
+                               lambda b, h=heading_tol: holds_hull(world, b, pose.heading, h,
+                                                                   vessel, margin))
+                    return Berth(end, pose, point, box, heading_tol, backwards)
+                lane = Strip.around(here, point, lane_width)
+                return Berth(end, pose, point, Box.around(lane.corners()), heading_tol,
+                             backwards, lane)
     return None

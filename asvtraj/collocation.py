@@ -23,7 +23,9 @@ The paper's back-end (Sec. IV, Algorithm 2), after Betts (2010, Sec. 4.6) and Ke
   (``limits``), optional accelerations, thrust per thruster, the corridor on the centre at
   every knot, the whole hull inside the area (its four corners), the waypoint position at
   each segment's end, and the full goal state (position, heading modulo 2 pi, at rest with
-  zero thrust) at the last knot. The heading is never wrapped inside the NLP.
+  zero thrust) at the last knot. The heading is never wrapped inside the NLP. A berth leg
+  (:mod:`asvtraj.berth`) adds heading bounds and, along a turned obstacle, a turned strip
+  for the centre (its axis enters as parameters, so the NLP is still built once).
 
 Everything that changes between segments and runs (start state, waypoint, corridor, area,
 limits, goal) enters through Ipopt's variable and constraint bounds, and lambda through a
@@ -49,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.dynamics import Hydro, dynamics_function
-from asvtraj.geometry import Box
+from asvtraj.geometry import Box, Strip
 from asvtraj.scenario import Limits
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.vessel import Vessel
@@ -98,6 +100,9 @@ class RouteSpec:
     # start's (first segment) or the goal's (last segment); None: the heading is free.
     departure_heading_tol: float | None = None
     arrival_heading_tol: float | None = None
+    # Per segment, a turned strip the centre must also keep to (a berth leg along a turned
+    # obstacle, asvtraj.berth); empty or None: the corridor alone.
+    lanes: tuple[Strip | None, ...] = ()
 
     @property
     def segments(self) -> int:
@@ -173,6 +178,7 @@ class _Shape:
     segments: int
     hull: tuple[float, float]  # length, width
     accel_bounds: bool
+    lanes: bool = False  # rows for turned strips (and their angles as parameters)
 
 
 @dataclass
@@ -221,7 +227,9 @@ def _build(shape: _Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...]
     X = ca.reshape(Z[:6 * K], 6, K).T * ca.repmat(ca.DM(xs).T, K, 1)  # noqa: N806
     F = ca.reshape(Z[6 * K:8 * K], 2, K).T * ca.repmat(ca.DM(fs).T, K, 1)  # noqa: N806
     T = Z[8 * K:] * t_scale  # noqa: N806
-    lam = ca.SX.sym("lambda")
+    # Parameters: lambda, then (with lanes) cos and sin of each segment's strip angle.
+    params = ca.SX.sym("p", 1 + (2 * S if shape.lanes else 0))
+    lam = params[0]
     dyn = dynamics_function(h, shape.model)
 
     xdot, nu_dot, tau = [], [], []
@@ -274,6 +282,18 @@ def _build(shape: _Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...]
     group("hull inside the area", [hull_rows(X[k, 0], X[k, 1], X[k, 2]) for k in range(K)], 8)
     if shape.accel_bounds:
         group("acceleration bound", nu_dot, 3)
+    if shape.lanes:
+        # Each segment's knots and middle control points on the strip's two axes (linear in
+        # x, y, so the strip holds between knots as the corridor does).
+        rows = []
+        for s in range(S):
+            c, sn = params[1 + 2 * s], params[2 + 2 * s]
+            dt = T[s] / N
+            points = [(X[s * N + j, 0], X[s * N + j, 1]) for j in range(N + 1)]
+            points += [(X[s * N + j, 0] + 0.5 * dt * xdot[s * N + j][0],
+                        X[s * N + j, 1] + 0.5 * dt * xdot[s * N + j][1]) for j in range(N)]
+            rows += [ca.vertcat(c * x + sn * y, -sn * x + c * y) for x, y in points]
+        group("berth lane", rows, 2)
 
     weights = np.ones(N + 1)
     weights[[0, -1]] = 0.5
@@ -289,14 +309,14 @@ def _build(shape: _Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...]
                 running = ca.sumsqr(nu_dot[k])
             integral += weights[j] * running
         cost += dt * integral + lam * T[s] ** 3 / 3.0
-    nlp = {"x": Z, "p": lam, "f": cost, "g": ca.vertcat(*g)}
+    nlp = {"x": Z, "p": params, "f": cost, "g": ca.vertcat(*g)}
     # Of 302 solves collected from random maps, single segments that converged took at most
     # 193 iterations (99th percentile 116) and multi-segment ones at most 155; past these
     # limits a solve is cheaper to give up on (the caller falls back on a joint solve, or
     # on a warm start from the other objective, asvtraj.pipeline).
     options = {**IPOPT_OPTIONS, "ipopt.max_iter": 200 if S == 1 else 400}
     solver = ca.nlpsol("segments", "ipopt", nlp, options)
-    functions = ca.Function("nlp_fg", [Z, lam], [cost, nlp["g"]], ["z", "lambda"], ["f", "g"])
+    functions = ca.Function("nlp_fg", [Z, params], [cost, nlp["g"]], ["z", "p"], ["f", "g"])
     return _Nlp(shape=shape, solver=solver, x_scale=xs, f_scale=fs, t_scale=t_scale,
                 functions=functions, groups=groups, build_s=time.perf_counter() - started)
 
@@ -307,7 +327,8 @@ def _nlp_for(spec: RouteSpec, segments: int) -> tuple[_Nlp, float]:
     lim = spec.limits
     accel = any(a is not None for a in (lim.surge_accel, lim.sway_accel, lim.yaw_accel))
     shape = _Shape(Hydro.of(spec.vessel), spec.model, spec.objective, spec.intervals, segments,
-                   (spec.vessel.length, spec.vessel.width), accel)
+                   (spec.vessel.length, spec.vessel.width), accel,
+                   any(lane is not None for lane in spec.lanes))
     xs, fs, ts = _scales(spec.vessel, spec.area)
     before = _build.cache_info().misses
     nlp = _build(shape, tuple(xs), tuple(fs), ts)
@@ -329,6 +350,7 @@ class _Ends:
     goal_heading: float | None  # unwrapped; None if the last segment is not the route's last
     corridors: tuple[Box, ...]
     headings: tuple[tuple[float, float] | None, ...] = ()  # per segment: heading bounds
+    lanes: tuple[Strip | None, ...] = ()  # per segment: turned strips
 
 
 def _bounds(nlp: _Nlp, spec: RouteSpec, e: _Ends) -> tuple[Array, ...]:
@@ -381,7 +403,24 @@ def _bounds(nlp: _Nlp, spec: RouteSpec, e: _Ends) -> tuple[Array, ...]:
         hi = [p[1] if p else big for p in pairs]
         lbg.append(np.tile(lo, K))
         ubg.append(np.tile(hi, K))
+    if nlp.shape.lanes:
+        for s in range(S):
+            lane = e.lanes[s] if s < len(e.lanes) else None
+            lo = [-np.inf, -np.inf] if lane is None else [lane.along[0], lane.across[0]]
+            hi = [np.inf, np.inf] if lane is None else [lane.along[1], lane.across[1]]
+            lbg.append(np.tile(lo, 2 * N + 1))
+            ubg.append(np.tile(hi, 2 * N + 1))
     return lbx, ubx, np.concatenate(lbg), np.concatenate(ubg)
+
+
+def _parameters(nlp: _Nlp, spec: RouteSpec, e: _Ends) -> Array:
+    """The NLP's parameter vector: lambda, and each segment's strip axis (with lanes)."""
+    out = [spec.weight]
+    if nlp.shape.lanes:
+        for s in range(nlp.shape.segments):
+            lane = e.lanes[s] if s < len(e.lanes) else None
+            out += [1.0, 0.0] if lane is None else list(lane.axes[0])
+    return np.array(out)
 
 
 def _unwrap_near(angle: float, reference: float) -> float:
@@ -463,7 +502,8 @@ def _solve(nlp: _Nlp, spec: RouteSpec, e: _Ends, guesses: list[Array], label: in
     for attempt, z0 in enumerate(guesses, start=1):
         tried = attempt
         z0 = np.clip(z0, lbx, ubx)
-        sol = nlp.solver(x0=z0, p=spec.weight, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        sol = nlp.solver(x0=z0, p=_parameters(nlp, spec, e), lbx=lbx, ubx=ubx, lbg=lbg,
+                         ubg=ubg)
         stats = nlp.solver.stats()
         status = stats.get("return_status", "unknown")
         iterations += int(stats.get("iter_count", 0))
@@ -593,7 +633,7 @@ def solve_sequential(spec: RouteSpec) -> BackEnd:
         goal = _goal_heading(spec, heading_in) if last else None
         e = _Ends(state, thrust, spec.points[i + 1:i + 1 + take], goal,
                   tuple(spec.corridors[i:i + take]),
-                  _heading_bounds(spec, range(i, i + take), goal))
+                  _heading_bounds(spec, range(i, i + take), goal), tuple(spec.lanes[i:i + take]))
         # After the first segment the start state is inherited: if Ipopt proves the segment
         # infeasible from it, no other guess will help (the caller may solve jointly).
         give_up = ("Infeasible_Problem_Detected",) if i > 0 else ()
@@ -628,7 +668,7 @@ def solve_joint(spec: RouteSpec, warm: BackEnd | None = None) -> BackEnd:
         goal = float(X[-1, 2])
         z_warm = nlp.pack(X, F, np.array(warm.trajectory.segment_times))
     e = _Ends(_start_state(spec), np.zeros(2), spec.points[1:], goal, spec.corridors,
-              _heading_bounds(spec, range(spec.segments), goal))
+              _heading_bounds(spec, range(spec.segments), goal), spec.lanes)
     z, info = _solve(nlp, spec, e, _guesses(nlp, spec, e, z_warm), 0)
     X, F, T = nlp.unpack(z)  # noqa: N806
     return BackEnd("joint", spec.objective, spec.model, spec.weight, N,

@@ -248,11 +248,51 @@ def convex_hull(points: ArrayLike) -> Array:
     return np.array(chain)
 
 
-def swept_hull(box: Box, psi: float, length: float, width: float) -> Array:
-    """The hull footprints at heading ``psi`` for every centre in ``box``, as one convex
-    polygon (their union is the Minkowski sum of the box and the turned rectangle)."""
-    corners = np.array([[box.x_min, box.y_min], [box.x_max, box.y_min],
-                        [box.x_max, box.y_max], [box.x_min, box.y_max]])
+def box_corners(box: Box) -> Array:
+    """(4, 2) corners of an axis-aligned box, anticlockwise."""
+    return np.array([[box.x_min, box.y_min], [box.x_max, box.y_min],
+                     [box.x_max, box.y_max], [box.x_min, box.y_max]])
+
+
+@dataclass(frozen=True)
+class Strip:
+    """A turned rectangle for the centre: ``along`` and ``across`` bound its coordinates on
+    the axes (cos angle, sin angle) and (-sin angle, cos angle)."""
+
+    angle: float
+    along: tuple[float, float]
+    across: tuple[float, float]
+
+    @property
+    def axes(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        return (c, s), (-s, c)
+
+    def corners(self) -> Array:
+        (ax, ay), (nx, ny) = self.axes
+        return np.array([[a * ax + n * nx, a * ay + n * ny]
+                         for a, n in ((self.along[0], self.across[0]),
+                                      (self.along[1], self.across[0]),
+                                      (self.along[1], self.across[1]),
+                                      (self.along[0], self.across[1]))])
+
+    @staticmethod
+    def around(a: ArrayLike, b: ArrayLike, half_width: float) -> Strip:
+        """The strip of ``half_width`` either side of the segment ``a``-``b``, end to end."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        angle = math.atan2(b[1] - a[1], b[0] - a[0])
+        c, s = math.cos(angle), math.sin(angle)
+        along = sorted((c * a[0] + s * a[1], c * b[0] + s * b[1]))
+        across = -s * a[0] + c * a[1]
+        return Strip(angle, (along[0], along[1]), (across - half_width, across + half_width))
+
+
+def swept_hull(region: Box | ArrayLike, psi: float, length: float, width: float) -> Array:
+    """The hull footprints at heading ``psi`` for every centre in ``region`` (a box, or a
+    convex polygon's corners), as one convex polygon: their union is the Minkowski sum of the
+    region and the turned rectangle."""
+    corners = box_corners(region) if isinstance(region, Box) else \
+        np.asarray(region, dtype=float).reshape(-1, 2)
     hull = hull_corners([(0.0, 0.0, psi)], length, width)[0]
     return convex_hull((corners[:, None, :] + hull[None, :, :]).reshape(-1, 2))
 

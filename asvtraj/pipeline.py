@@ -19,7 +19,7 @@ from asvtraj.berth import Berth, find_berth
 from asvtraj.collocation import BackEnd, RouteSpec, SolveFailed, solve_joint, solve_sequential
 from asvtraj.corridors import corridors_for
 from asvtraj.errors import PlanningFailed
-from asvtraj.geometry import Box
+from asvtraj.geometry import Box, Strip
 from asvtraj.rrtstar import RrtResult, default_step, plan_path
 from asvtraj.scenario import Scenario
 from asvtraj.simulate import Experiment, run_experiment
@@ -178,7 +178,18 @@ def route_spec(scenario: Scenario, front: FrontEnd, objective: str) -> RouteSpec
                      limits=scenario.limits, vessel=scenario.vessel, model=o.model,
                      objective=objective, time_weight=weight, intervals=o.intervals,
                      departure_heading_tol=front.departure and front.departure.heading_tol,
-                     arrival_heading_tol=front.arrival and front.arrival.heading_tol)
+                     arrival_heading_tol=front.arrival and front.arrival.heading_tol,
+                     lanes=_lanes(front))
+
+
+def _lanes(front: FrontEnd) -> tuple[Strip | None, ...]:
+    """Per segment, the turned strip of a berth leg (first or last segment), if any."""
+    lanes: list[Strip | None] = [None] * (len(front.route) - 1)
+    if front.departure is not None:
+        lanes[0] = front.departure.lane
+    if front.arrival is not None:
+        lanes[-1] = front.arrival.lane
+    return tuple(lanes) if any(lane is not None for lane in lanes) else ()
 
 
 def back_end(spec: RouteSpec, mode: str) -> BackEnd:

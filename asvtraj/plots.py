@@ -69,6 +69,11 @@ def _draw_front(ax: plt.Axes, front: FrontEnd) -> None:
         ax.add_patch(Rectangle((box.x_min, box.y_min), box.width, box.height,
                                facecolor=colour, alpha=0.10, edgecolor=colour, linewidth=0.8,
                                zorder=1, label="sailing corridors" if i == 0 else None))
+    lanes = [b.lane for b in (front.departure, front.arrival) if b is not None and b.lane]
+    for i, lane in enumerate(lanes):
+        ax.add_patch(Polygon(lane.corners(), closed=True, fill=False, edgecolor="#1b9e77",
+                             linewidth=1.0, linestyle="-.", zorder=3,
+                             label="berth strip" if i == 0 else None))
     if len(front.waypoints):
         ax.plot(*front.waypoints.T, "o", color="#e7298a", markersize=6, zorder=6,
                 label="waypoints")

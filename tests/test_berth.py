@@ -16,6 +16,8 @@ from asvtraj.berth import HEADING_SLACK, find_berth, holds_hull
 from asvtraj.geometry import (
     Box,
     Cuboid,
+    Strip,
+    box_corners,
     convex_hull,
     footprint_signed_distance,
     hull_corners,
@@ -183,3 +185,52 @@ def test_a_start_with_no_way_out_fails_with_the_reason(write, cli, tmp_path) -> 
     assert "invalid_start" in result.stderr and "no straight leg along its heading" in \
         result.stderr.replace("\n", " ")
     assert "Traceback" not in result.output
+
+
+def test_strip_around_a_segment() -> None:
+    strip = Strip.around((1.0, 1.0), (4.0, 5.0), 0.2)
+    corners = strip.corners()
+    (ax, ay), (nx, ny) = strip.axes
+    assert strip.along[1] - strip.along[0] == pytest.approx(5.0)
+    assert strip.across[1] - strip.across[0] == pytest.approx(0.4)
+    for p in ((1.0, 1.0), (4.0, 5.0), (2.5, 3.0)):  # the segment lies on its midline
+        assert nx * p[0] + ny * p[1] == pytest.approx(sum(strip.across) / 2)
+    assert np.allclose(np.sort(corners @ [ax, ay]), np.repeat(strip.along, 2))
+    # A box region and its corners as a polygon sweep the same hull.
+    box = Box(1.0, 2.0, 3.0, 3.5)
+    assert np.allclose(swept_hull(box, 0.3, 1.35, 0.98),
+                       swept_hull(box_corners(box), 0.3, 1.35, 0.98))
+
+
+def test_berth_along_a_turned_pier_keeps_to_its_strip(write, cli, tmp_path) -> None:
+    """Moored 0.2 m off a pier turned by 30 deg: the leg out runs diagonally, where no
+    axis-aligned box holds the hull; the centre is also held to a strip along the leg."""
+    path = write("""\
+name: turned
+area: {x: [0, 20], y: [0, 20]}
+start: {x: 9.155, y: 11.464, heading_deg: 30}
+goal: {x: 3, y: 3, heading_deg: 180}
+obstacles:
+  - {type: cuboid, center: [10, 10], size: [8, 2], yaw_deg: 30}
+planner: {iterations: 1500}
+""")
+    pier = Cuboid((10.0, 10.0), (8.0, 2.0), math.radians(30))
+    assert footprint_signed_distance(pier, hull_corners([(9.155, 11.464, math.radians(30))],
+                                                         1.35, 0.98)[0]) == \
+        pytest.approx(0.2, abs=1e-3)
+    result = cli("plan", path, "--out", tmp_path / "out", "--no-figures")
+    assert result.exit_code == 0, result.output
+    folder = tmp_path / "out" / "turned" / "min_control"
+    summary = json.loads((folder / "summary.json").read_text())
+    lane = summary["frontend"]["departure"]["lane"]
+    assert lane is not None and lane["angle_deg"] == pytest.approx(30.0)
+    _, data = read_csv(folder / "trajectory.csv")
+    _, x, _ = dense_from_csv(data[data[:, 0] == 1])
+    a = math.radians(lane["angle_deg"])
+    along = x[:, 0] * math.cos(a) + x[:, 1] * math.sin(a)
+    across = -x[:, 0] * math.sin(a) + x[:, 1] * math.cos(a)
+    assert np.all((along >= lane["along"][0] - 2e-3) & (along <= lane["along"][1] + 2e-3))
+    assert np.all((across >= lane["across"][0] - 2e-3) & (across <= lane["across"][1] + 2e-3))
+    _, x, _ = dense_from_csv(data)
+    corners = hull_corners(x[:, :3], 1.35, 0.98)
+    assert min(footprint_signed_distance(pier, c) for c in corners) > 0.0
