@@ -45,6 +45,9 @@ ASTERN_MAX = 1.0  # hull lengths: the longest astern (surge limits are small ast
 SEARCH_STEP = 0.05  # m, the steps in which the leg is lengthened
 ROOM = 0.1  # m beyond the first free point, so that the planner does not start on the line
 LANE_WIDTHS = (0.1, 0.03)  # m either side of a leg held to a strip, tried in turn
+# The hull is kept this far inside the area, beyond the back-end's own allowance (2 cm,
+# collocation.HULL_AREA_ALLOWANCE), which it must meet at the berth leg's fixed end.
+AREA_ALLOWANCE = 0.03  # m
 
 
 @dataclass(frozen=True)
@@ -75,16 +78,20 @@ class Berth:
 
 def holds_hull(world: World, region: Box | NDArray[np.float64], heading: float,
                heading_tol: float, vessel: Vessel, margin: float) -> bool:
-    """True when the hull clears every obstacle by more than ``margin`` for every centre in
-    ``region`` (a box, or a convex polygon's corners) and every heading within
-    ``heading_tol`` (+ :data:`HEADING_SLACK`) of ``heading`` (see the module docstring)."""
+    """True when the hull clears every obstacle by more than ``margin``, and stays
+    :data:`AREA_ALLOWANCE` inside the area, for every centre in ``region`` (a box, or a convex
+    polygon's corners) and every heading within ``heading_tol`` (+ :data:`HEADING_SLACK`) of
+    ``heading`` (see the module docstring)."""
     span = heading_tol + HEADING_SLACK
     samples = max(2, math.ceil(2.0 * span / HEADING_STEP) + 1)
     step = 2.0 * span / (samples - 1)
-    clearance = margin + vessel.circumscribed_radius * step / 2.0
-    return all(world.polygon_free(swept_hull(region, psi, vessel.length, vessel.width),
-                                  clearance)
-               for psi in np.linspace(heading - span, heading + span, samples))
+    allowance = vessel.circumscribed_radius * step / 2.0
+    inside = world.area.shrunk(AREA_ALLOWANCE + allowance)
+    for psi in np.linspace(heading - span, heading + span, samples):
+        swept = swept_hull(region, psi, vessel.length, vessel.width)
+        if not (inside.contains(swept) and world.polygon_free(swept, margin + allowance)):
+            return False
+    return True
 
 
 def _region(here: NDArray[np.float64], point: NDArray[np.float64],

@@ -234,3 +234,13 @@ planner: {iterations: 1500}
     _, x, _ = dense_from_csv(data)
     corners = hull_corners(x[:, :3], 1.35, 0.98)
     assert min(footprint_signed_distance(pier, c) for c in corners) > 0.0
+
+
+def test_holds_hull_keeps_the_hull_inside_the_area() -> None:
+    world = World([], AREA)  # no obstacles: only the area's edge can refuse
+    assert holds_hull(world, Box(1.0, 3.0, 5.0, 5.0), 0.0, 0.0, KINGFISHER, 0.0)
+    assert not holds_hull(world, Box(0.6, 3.0, 5.0, 5.0), 0.0, 0.0, KINGFISHER, 0.0)
+    # Across the heading only half the beam (plus the turn) must fit.
+    assert holds_hull(world, Box(5.0, 6.0, 0.6, 0.6), 0.0, 0.0, KINGFISHER, 0.0)
+    assert not holds_hull(world, Box(5.0, 6.0, 0.6, 0.6), 0.0, math.radians(15),
+                          KINGFISHER, 0.0)
