@@ -611,43 +611,80 @@ def _steps(spec: RouteSpec) -> list[int]:
     return steps
 
 
+@dataclass(frozen=True)
+class _Step:
+    """One solve of sequential mode: route segments ``first`` .. ``first + take - 1`` from
+    ``start`` (state, thrust, time), and what came of it."""
+
+    first: int
+    take: int
+    start: tuple[Array, Array, float]
+    segments: tuple[SegmentTrajectory, ...]
+    info: SegmentSolution
+    end: tuple[Array, Array, float]
+    build_s: float
+    merged: bool
+
+
+def _solve_step(spec: RouteSpec, first: int, take: int, start: tuple[Array, Array, float],
+                merged: bool) -> _Step:
+    """Solve ``take`` segments from route segment ``first`` on, from ``start``; the last
+    segment of the route ends at the full goal state, any other only at its waypoint."""
+    state, thrust, t0 = start
+    nlp, built = _nlp_for(spec, take)
+    last = first + take == spec.segments
+    a, b = spec.points[first + take - 1], spec.points[first + take]
+    heading_in = _unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), float(state[2]))
+    goal = _goal_heading(spec, heading_in) if last else None
+    window = range(first, first + take)
+    e = _Ends(state, thrust, spec.points[first + 1:first + 1 + take], goal,
+              tuple(spec.corridors[first:first + take]), _heading_bounds(spec, window, goal),
+              tuple(spec.lanes[first:first + take]))
+    # After the first segment the start state is inherited: if Ipopt proves the segment
+    # infeasible from it, no other guess will help (the caller backtracks).
+    give_up = ("Infeasible_Problem_Detected",) if first > 0 else ()
+    z, info = _solve(nlp, spec, e, _guesses(nlp, spec, e), first + 1, give_up)
+    X, F, T = nlp.unpack(z)  # noqa: N806
+    N = spec.intervals  # noqa: N806
+    return _Step(first, take, start, tuple(_segment_trajectory(nlp, spec, X, F, T, t0)), info,
+                 (X[take * N].copy(), F[take * N].copy(), t0 + float(T.sum())), built, merged)
+
+
 def solve_sequential(spec: RouteSpec) -> BackEnd:
     """The paper's Algorithm 2: segment after segment, each from the previous end state.
 
     Greedy as it is, a segment left free at its end may arrive where the next one cannot go
     on; that happens above all before a very short leg. So a leg shorter than SHORT_LEG hull
-    lengths is solved together with the one before it (both waypoints held), the one change
-    to the paper's algorithm (none on its own waypoints, whose legs are all longer).
+    lengths is solved together with the one before it (both waypoints held), and when a
+    segment cannot be sailed from where the one before it ended, the two are solved again
+    together, once, from where the earlier one began (the earlier waypoint still held). These
+    are the changes to the paper's algorithm; on its own waypoints neither happens.
     """
     _check_reachable(spec)
     N = spec.intervals  # noqa: N806
-    state, thrust = _start_state(spec), np.zeros(2)
-    segments, solves, cost, t0, build_s, solve_s = [], [], 0.0, 0.0, 0.0, 0.0
-    i = 0
-    for take in _steps(spec):
-        nlp, built = _nlp_for(spec, take)
-        build_s += built
-        last = i + take == spec.segments
-        a, b = spec.points[i + take - 1], spec.points[i + take]
-        heading_in = _unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), float(state[2]))
-        goal = _goal_heading(spec, heading_in) if last else None
-        e = _Ends(state, thrust, spec.points[i + 1:i + 1 + take], goal,
-                  tuple(spec.corridors[i:i + take]),
-                  _heading_bounds(spec, range(i, i + take), goal), tuple(spec.lanes[i:i + take]))
-        # After the first segment the start state is inherited: if Ipopt proves the segment
-        # infeasible from it, no other guess will help (the caller may solve jointly).
-        give_up = ("Infeasible_Problem_Detected",) if i > 0 else ()
-        z, info = _solve(nlp, spec, e, _guesses(nlp, spec, e), i + 1, give_up)
-        X, F, T = nlp.unpack(z)  # noqa: N806
-        segments += _segment_trajectory(nlp, spec, X, F, T, t0)
-        solves += [replace(info, index=i + 1 + j) for j in range(take)]
-        cost += info.cost
-        solve_s += info.solve_s
-        t0 += float(T.sum())
-        state, thrust = X[take * N].copy(), F[take * N].copy()
-        i += take
+    plan = _steps(spec)
+    done: list[_Step] = []
+    start = (_start_state(spec), np.zeros(2), 0.0)
+    first, k, merged, build_s = 0, 0, False, 0.0
+    while k < len(plan):
+        try:
+            step = _solve_step(spec, first, plan[k], start, merged)
+        except SolveFailed:
+            if not done or merged or done[-1].merged:
+                raise
+            before = done.pop()  # backtrack: solve it again with this one
+            plan[k - 1:k + 1] = [before.take + plan[k]]
+            k, first, start, merged = k - 1, before.first, before.start, True
+            continue
+        build_s += step.build_s
+        done.append(step)
+        first, start, merged = first + step.take, step.end, False
+        k += 1
+    solves = tuple(replace(s.info, index=s.first + 1 + j) for s in done for j in range(s.take))
     return BackEnd("sequential", spec.objective, spec.model, spec.weight, N,
-                   Trajectory(tuple(segments)), cost, tuple(solves), build_s, solve_s)
+                   Trajectory(tuple(seg for s in done for seg in s.segments)),
+                   sum(s.info.cost for s in done), solves, build_s,
+                   sum(s.info.solve_s for s in done))
 
 
 def solve_joint(spec: RouteSpec, warm: BackEnd | None = None) -> BackEnd:

@@ -16,6 +16,7 @@ from asvtraj.collocation import (
     SolveFailed,
     _build,
     _nlp_for,
+    _solve_step,
     objective_value,
     solve_joint,
     solve_sequential,
@@ -173,3 +174,25 @@ def test_acceleration_bounds_hold_at_every_knot() -> None:
     assert np.all(np.abs(seg.nu_dot[:, 0]) <= 0.05 + 1e-6)
     assert np.all(np.abs(seg.nu_dot[:, 2]) <= 0.2 + 1e-6)
     assert bounded.trajectory.duration > free.trajectory.duration
+
+
+def test_sequential_backtracks_when_a_segment_cannot_go_on() -> None:
+    """A hairpin: sail 13 m east, then come back 3 m in a corridor only 0.2 m wide. Greedy,
+    the first segment (minimum acceleration) arrives at 1 m/s and the second cannot stop in
+    its corridor; sequential mode then solves the two together from the start, once."""
+    spec = RouteSpec(points=np.array([[2.0, 10.0], [15.0, 10.0], [12.0, 10.0]]),
+                     corridors=(Box(1, 15.1, 9, 11), Box(11.9, 15.1, 9.9, 10.1)),
+                     area=Box(0, 30, 0, 20), start_heading=0.0, goal_heading=math.pi,
+                     limits=Limits(), vessel=KINGFISHER, objective="min_acceleration")
+    start = (np.array([2.0, 10.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(2), 0.0)
+    greedy = _solve_step(spec, 0, 1, start, False)
+    assert greedy.end[0][3] > 0.5  # it arrives fast
+    with pytest.raises(SolveFailed):
+        _solve_step(spec, 1, 1, greedy.end, False)
+    back = solve_sequential(spec)
+    assert back.mode == "sequential" and len(back.trajectory.segments) == 2
+    assert back.solves[0] == replace(back.solves[1], index=1)  # one solve for both
+    first, second = back.trajectory.segments
+    assert first.x[-1, :2] == pytest.approx([15.0, 10.0], abs=1e-6)
+    assert np.all(second.x[:, 1] >= 9.9 - 1e-6) and np.all(second.x[:, 1] <= 10.1 + 1e-6)
+    assert second.x[-1, 3:] == pytest.approx(np.zeros(3), abs=1e-6)
