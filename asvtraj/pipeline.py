@@ -23,7 +23,7 @@ from asvtraj.geometry import Box, Strip
 from asvtraj.rrtstar import RrtResult, default_step, plan_path
 from asvtraj.scenario import Scenario
 from asvtraj.simulate import Experiment, run_experiment
-from asvtraj.verify import Verification, verify
+from asvtraj.verify import HeldLeg, Verification, verify
 from asvtraj.waypoints import Route, extract_route, min_leg_time
 from asvtraj.world import BoxSpace, World, build_world, check_endpoints, edge_radius, safety_radius
 
@@ -182,6 +182,17 @@ def route_spec(scenario: Scenario, front: FrontEnd, objective: str) -> RouteSpec
                      lanes=_lanes(front))
 
 
+def _held_legs(front: FrontEnd) -> tuple[HeldLeg, ...]:
+    """The berth legs' heading and strip bounds, for the verification to check again."""
+    legs = []
+    if front.departure is not None:
+        legs.append(HeldLeg(0, True, front.departure.heading_tol, front.departure.lane))
+    if front.arrival is not None:
+        legs.append(HeldLeg(len(front.route) - 2, False, front.arrival.heading_tol,
+                            front.arrival.lane))
+    return tuple(legs)
+
+
 def _lanes(front: FrontEnd) -> tuple[Strip | None, ...]:
     """Per segment, the turned strip of a berth leg (first or last segment), if any."""
     lanes: list[Strip | None] = [None] * (len(front.route) - 1)
@@ -284,7 +295,8 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             timings["build_s"], timings["solve_s"] = back.build_s, back.solve_s
             t1 = time.perf_counter()
             check = verify(back.trajectory, world, scenario.vessel, scenario.limits,
-                           front.corridors, scenario.goal, scenario.optimizer.model)
+                           front.corridors, scenario.goal, scenario.optimizer.model,
+                           held=_held_legs(front))
             timings["verify_s"] = time.perf_counter() - t1
             status, reason = ("ok", None) if check.passed else \
                 ("verification_failed", "; ".join(check.problems))

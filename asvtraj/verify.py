@@ -10,7 +10,7 @@ Nothing here trusts the optimiser:
 * **Dense sampling.** The trajectory is sampled ``per_interval`` times per interval (not only
   at knots, with the interpolation of :mod:`asvtraj.trajectory`) for the centre's distance to
   every obstacle and for the hull footprint's clearance (both FCL), the speed and thrust
-  bounds, the corridors and the area.
+  bounds, the corridors and the area, and a berth leg's heading bound and strip.
 * **Metrics** (``CONTRACT.md``): path length (arc length of the centre), average speed,
   minimum obstacle distance (centre), minimum hull clearance, average control input (time
   average of sqrt(tau_u^2 + tau_r^2)).
@@ -26,7 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from asvtraj.dynamics import Hydro, state_derivative
-from asvtraj.geometry import Box, hull_corners, wrap_angle
+from asvtraj.geometry import Box, Strip, hull_corners, wrap_angle
 from asvtraj.scenario import Limits, Pose
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.vessel import Vessel
@@ -36,6 +36,9 @@ DRIFT_LIMIT = 0.10  # m; a plan whose forward simulation strays further is not t
 BOUND_TOL = 1e-3  # m/s, rad/s, N: what interpolation between knots may add to a bound
 CORRIDOR_TOL = 0.01  # m; the corridors' discretisation allowance (world.DISCRETISATION_...)
 GOAL_TOL = 1e-3
+# rad; a berth leg's heading between knots (the berth's corridor test covers 1 deg beyond the
+# bound, asvtraj.berth.HEADING_SLACK)
+HEADING_TOL = math.radians(1.0)
 
 
 @dataclass(frozen=True)
@@ -109,9 +112,21 @@ def metrics_from_samples(t: np.ndarray, x: np.ndarray, tau: np.ndarray) -> dict[
             "avg_control_input": avg_control}
 
 
+@dataclass(frozen=True)
+class HeldLeg:
+    """A berth leg's extra bounds (asvtraj.berth): on ``segment`` (from 0) the heading stays
+    within ``heading_tol`` of the trajectory's own first (``at_start``) or last heading, and
+    the centre in ``lane`` when one is given."""
+
+    segment: int
+    at_start: bool
+    heading_tol: float
+    lane: Strip | None = None
+
+
 def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
            corridors: Sequence[Box], goal: Pose, model: str = "fossen",
-           per_interval: int = 10) -> Verification:
+           per_interval: int = 10, held: Sequence[HeldLeg] = ()) -> Verification:
     """Run every check on ``trajectory`` (see the module docstring)."""
     hydro = Hydro.of(vessel)
     problems: list[str] = []
@@ -125,6 +140,10 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
 
     excess = {"surge": -math.inf, "sway": -math.inf, "yaw_rate": -math.inf, "thrust": -math.inf,
               "corridor": -math.inf, "area": -math.inf}
+    if held:
+        excess.update({"berth heading": -math.inf, "berth lane": -math.inf})
+    psi_first = float(trajectory.segments[0].x[0, 2])
+    psi_last = float(trajectory.segments[-1].x[-1, 2])
     times, states, taus = [], [], []
     for i, seg in enumerate(trajectory.segments):
         ts = seg.dense_times(per_interval)
@@ -143,6 +162,16 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
             excess["corridor"] = max(excess["corridor"], float(np.max(np.maximum.reduce([
                 box.x_min - x[:, 0], x[:, 0] - box.x_max, box.y_min - x[:, 1],
                 x[:, 1] - box.y_max]))))
+        for leg in (h for h in held if h.segment == i):
+            reference = psi_first if leg.at_start else psi_last
+            excess["berth heading"] = max(excess["berth heading"], float(
+                np.max(np.abs(x[:, 2] - reference))) - leg.heading_tol)
+            if leg.lane is not None:
+                (ax, ay), (nx, ny) = leg.lane.axes
+                along, across = x[:, 0] * ax + x[:, 1] * ay, x[:, 0] * nx + x[:, 1] * ny
+                excess["berth lane"] = max(excess["berth lane"], float(np.max(np.maximum.reduce([
+                    leg.lane.along[0] - along, along - leg.lane.along[1],
+                    leg.lane.across[0] - across, across - leg.lane.across[1]]))))
         corners = hull_corners(x[:, :3], vessel.length, vessel.width).reshape(-1, 2)
         a = world.area
         excess["area"] = max(excess["area"], float(np.max(np.maximum.reduce([
@@ -152,8 +181,9 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
     x = np.concatenate(states)
     tau = np.concatenate(taus)
     for name, tol in (("surge", BOUND_TOL), ("sway", BOUND_TOL), ("yaw_rate", BOUND_TOL),
-                      ("thrust", BOUND_TOL), ("corridor", CORRIDOR_TOL), ("area", BOUND_TOL)):
-        if excess[name] > tol:
+                      ("thrust", BOUND_TOL), ("corridor", CORRIDOR_TOL), ("area", BOUND_TOL),
+                      ("berth heading", HEADING_TOL), ("berth lane", CORRIDOR_TOL)):
+        if excess.get(name, -math.inf) > tol:
             problems.append(f"{name} bound exceeded by {excess[name]:.4g}")
 
     centre = hull = nearest = hull_t = None

@@ -23,11 +23,13 @@ from asvtraj.geometry import (
     hull_corners,
     swept_hull,
 )
-from asvtraj.scenario import Pose
+from asvtraj.pipeline import plan
+from asvtraj.scenario import Pose, load_scenario
+from asvtraj.verify import HeldLeg, verify
 from asvtraj.vessel import KINGFISHER
-from asvtraj.world import BoxSpace, World, edge_radius, safety_radius
+from asvtraj.world import BoxSpace, World, build_world, edge_radius, safety_radius
 
-from .conftest import BASE
+from .conftest import BASE, PAPER_FIXED
 from .helpers import dense_from_csv, read_csv
 
 PIER = Cuboid((4.7, 8.0), (5.0, 4.0), 0.0)  # the paper's left cuboid: top face at y = 10
@@ -157,6 +159,7 @@ def test_plans_out_of_and_into_berths(case, write, cli, tmp_path) -> None:
         assert summary["status"] == "ok" and summary["verification"]["passed"]
         berth = summary["frontend"][key]
         assert berth is not None and summary["min_hull_clearance"] > 0.0
+        assert summary["verification"]["max_excess"]["berth heading"] <= math.radians(1.0)
         _, data = read_csv(folder / "trajectory.csv")
         segment = 1 if key == "departure" else int(data[-1, 0])
         rows = data[data[:, 0] == segment]
@@ -244,3 +247,20 @@ def test_holds_hull_keeps_the_hull_inside_the_area() -> None:
     assert holds_hull(world, Box(5.0, 6.0, 0.6, 0.6), 0.0, 0.0, KINGFISHER, 0.0)
     assert not holds_hull(world, Box(5.0, 6.0, 0.6, 0.6), 0.0, math.radians(15),
                           KINGFISHER, 0.0)
+
+
+def test_verification_checks_a_berth_legs_heading_and_strip() -> None:
+    """The verification re-checks the berth bounds independently: a held heading the
+    trajectory leaves, or a strip it does not keep to, fails it."""
+    scenario = load_scenario(PAPER_FIXED)
+    [result] = plan(scenario, ("min_control",))
+    args = (result.back.trajectory, build_world(scenario), scenario.vessel, scenario.limits,
+            scenario.corridors, scenario.goal)
+    first = result.back.trajectory.segments[0]
+    turn = float(np.max(np.abs(first.x[:, 2] - first.x[0, 2])))
+    assert verify(*args, held=[HeldLeg(0, True, turn)]).passed
+    check = verify(*args, held=[HeldLeg(0, True, 0.5 * turn)])
+    assert not check.passed and any("berth heading" in p for p in check.problems)
+    far = Strip(0.0, (100.0, 101.0), (100.0, 101.0))
+    check = verify(*args, held=[HeldLeg(0, True, turn, far)])
+    assert not check.passed and any("berth lane" in p for p in check.problems)
