@@ -622,16 +622,15 @@ class _Step:
     segments: tuple[SegmentTrajectory, ...]
     info: SegmentSolution
     end: tuple[Array, Array, float]
-    build_s: float
     merged: bool
 
 
-def _solve_step(spec: RouteSpec, first: int, take: int, start: tuple[Array, Array, float],
+def _solve_step(spec: RouteSpec, nlp: _Nlp, first: int, start: tuple[Array, Array, float],
                 merged: bool) -> _Step:
-    """Solve ``take`` segments from route segment ``first`` on, from ``start``; the last
+    """Solve the NLP's segments from route segment ``first`` on, from ``start``; the last
     segment of the route ends at the full goal state, any other only at its waypoint."""
     state, thrust, t0 = start
-    nlp, built = _nlp_for(spec, take)
+    take = nlp.shape.segments
     last = first + take == spec.segments
     a, b = spec.points[first + take - 1], spec.points[first + take]
     heading_in = _unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), float(state[2]))
@@ -647,7 +646,7 @@ def _solve_step(spec: RouteSpec, first: int, take: int, start: tuple[Array, Arra
     X, F, T = nlp.unpack(z)  # noqa: N806
     N = spec.intervals  # noqa: N806
     return _Step(first, take, start, tuple(_segment_trajectory(nlp, spec, X, F, T, t0)), info,
-                 (X[take * N].copy(), F[take * N].copy(), t0 + float(T.sum())), built, merged)
+                 (X[take * N].copy(), F[take * N].copy(), t0 + float(T.sum())), merged)
 
 
 def solve_sequential(spec: RouteSpec) -> BackEnd:
@@ -667,8 +666,10 @@ def solve_sequential(spec: RouteSpec) -> BackEnd:
     start = (_start_state(spec), np.zeros(2), 0.0)
     first, k, merged, build_s = 0, 0, False, 0.0
     while k < len(plan):
+        nlp, built = _nlp_for(spec, plan[k])
+        build_s += built  # counted even when the solve then fails
         try:
-            step = _solve_step(spec, first, plan[k], start, merged)
+            step = _solve_step(spec, nlp, first, start, merged)
         except SolveFailed:
             if not done or merged or done[-1].merged:
                 raise
@@ -676,7 +677,6 @@ def solve_sequential(spec: RouteSpec) -> BackEnd:
             plan[k - 1:k + 1] = [before.take + plan[k]]
             k, first, start, merged = k - 1, before.first, before.start, True
             continue
-        build_s += step.build_s
         done.append(step)
         first, start, merged = first + step.take, step.end, False
         k += 1

@@ -22,6 +22,7 @@ from typing import TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull
 
 Array: TypeAlias = NDArray[np.float64]
 
@@ -227,31 +228,9 @@ def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
     return (-outside if inside else outside) - obstacle.radius
 
 
-def convex_hull(points: ArrayLike) -> Array:
-    """Vertices of the convex hull of ``points`` ((N, 2)), anticlockwise, collinear points
-    dropped (Andrew's monotone chain; duplicates and degenerate sets are fine)."""
-    p = sorted({(float(x), float(y)) for x, y in np.asarray(points, dtype=float).reshape(-1, 2)})
-    if len(p) <= 2:
-        return np.array(p)
-
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    chain: list[tuple[float, float]] = []
-    for sweep in (p, p[::-1]):  # lower hull, then upper hull
-        start = len(chain)
-        for q in sweep:
-            while len(chain) - start >= 2 and cross(chain[-2], chain[-1], q) <= 0.0:
-                chain.pop()
-            chain.append(q)
-        chain.pop()  # each half's last point starts the other half
-    return np.array(chain)
-
-
 def box_corners(box: Box) -> Array:
     """(4, 2) corners of an axis-aligned box, anticlockwise."""
-    return np.array([[box.x_min, box.y_min], [box.x_max, box.y_min],
-                     [box.x_max, box.y_max], [box.x_min, box.y_max]])
+    return rectangle_corners(box.center, (box.width, box.height), 0.0)
 
 
 @dataclass(frozen=True)
@@ -269,12 +248,12 @@ class Strip:
         return (c, s), (-s, c)
 
     def corners(self) -> Array:
+        """(4, 2) corners, anticlockwise."""
         (ax, ay), (nx, ny) = self.axes
-        return np.array([[a * ax + n * nx, a * ay + n * ny]
-                         for a, n in ((self.along[0], self.across[0]),
-                                      (self.along[1], self.across[0]),
-                                      (self.along[1], self.across[1]),
-                                      (self.along[0], self.across[1]))])
+        a, n = 0.5 * sum(self.along), 0.5 * sum(self.across)
+        return rectangle_corners((a * ax + n * nx, a * ay + n * ny),
+                                 (self.along[1] - self.along[0],
+                                  self.across[1] - self.across[0]), self.angle)
 
     @staticmethod
     def around(a: ArrayLike, b: ArrayLike, half_width: float) -> Strip:
@@ -294,7 +273,8 @@ def swept_hull(region: Box | ArrayLike, psi: float, length: float, width: float)
     corners = box_corners(region) if isinstance(region, Box) else \
         np.asarray(region, dtype=float).reshape(-1, 2)
     hull = hull_corners([(0.0, 0.0, psi)], length, width)[0]
-    return convex_hull((corners[:, None, :] + hull[None, :, :]).reshape(-1, 2))
+    points = (corners[:, None, :] + hull[None, :, :]).reshape(-1, 2)
+    return points[ConvexHull(points).vertices]  # anticlockwise in 2-D
 
 
 def segment_box(a: ArrayLike, b: ArrayLike) -> Box:

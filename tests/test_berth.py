@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial import ConvexHull
 
 from asvtraj.berth import HEADING_SLACK, find_berth, holds_hull
 from asvtraj.geometry import (
@@ -18,7 +17,6 @@ from asvtraj.geometry import (
     Cuboid,
     Strip,
     box_corners,
-    convex_hull,
     footprint_signed_distance,
     hull_corners,
     swept_hull,
@@ -38,24 +36,6 @@ AREA = Box(0.0, 20.0, 0.0, 20.0)
 
 def _space(world: World) -> BoxSpace:
     return BoxSpace(world, safety_radius(KINGFISHER, 0.0), edge_radius(KINGFISHER, 0.0))
-
-
-@settings(max_examples=50, deadline=None)
-@given(st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=3, max_size=40))
-def test_convex_hull_holds_every_point_and_matches_qhull(points) -> None:
-    p = np.array(points)
-    hull = convex_hull(p)
-    try:
-        reference = ConvexHull(p)
-    except Exception:  # noqa: BLE001 - degenerate (collinear) sets: qhull refuses them
-        return
-    edges = np.roll(hull, -1, axis=0) - hull
-    cross = edges[:, None, 0] * (p[None, :, 1] - hull[:, None, 1]) \
-        - edges[:, None, 1] * (p[None, :, 0] - hull[:, None, 0])
-    assert np.all(cross >= -1e-9)  # anticlockwise, and every point on the inner side
-    area = 0.5 * float(np.sum(hull[:, 0] * np.roll(hull[:, 1], -1)
-                              - np.roll(hull[:, 0], -1) * hull[:, 1]))
-    assert area == pytest.approx(reference.volume, rel=1e-9, abs=1e-9)
 
 
 def test_swept_hull_is_the_union_of_the_footprints() -> None:

@@ -185,10 +185,11 @@ def test_sequential_backtracks_when_a_segment_cannot_go_on() -> None:
                      area=Box(0, 30, 0, 20), start_heading=0.0, goal_heading=math.pi,
                      limits=Limits(), vessel=KINGFISHER, objective="min_acceleration")
     start = (np.array([2.0, 10.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(2), 0.0)
-    greedy = _solve_step(spec, 0, 1, start, False)
+    nlp, _ = _nlp_for(spec, 1)
+    greedy = _solve_step(spec, nlp, 0, start, False)
     assert greedy.end[0][3] > 0.5  # it arrives fast
     with pytest.raises(SolveFailed):
-        _solve_step(spec, 1, 1, greedy.end, False)
+        _solve_step(spec, nlp, 1, greedy.end, False)
     back = solve_sequential(spec)
     assert back.mode == "sequential" and len(back.trajectory.segments) == 2
     assert back.solves[0] == replace(back.solves[1], index=1)  # one solve for both
