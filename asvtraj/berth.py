@@ -14,8 +14,8 @@ test is exact for a fixed heading (the union of the footprints over the box is o
 polygon, :func:`~asvtraj.geometry.swept_hull`) and headings are sampled every
 :data:`HEADING_STEP`; between two samples a hull point moves at most R * step / 2 along its
 arc (R the circumscribed radius), which the test adds to the clearance, so the guarantee
-covers the whole range. The range tested is also :data:`HEADING_SLACK` wider than the bound
-the back-end imposes at the knots, for the heading's bulge between them.
+covers the whole range. The range tested is also ``tolerances.BERTH_HEADING_SLACK`` wider
+than the bound the back-end imposes at the knots, for the heading's bulge between them.
 
 Corridors are axis-aligned (as the paper's), so along a turned obstacle the box of a diagonal
 leg reaches into it. Then the centre is held, besides, to a strip a few centimetres either
@@ -34,20 +34,17 @@ from numpy.typing import NDArray
 from asvtraj.corridors import grow
 from asvtraj.geometry import Box, Strip, segment_box, swept_hull
 from asvtraj.scenario import Pose
+from asvtraj.tolerances import BERTH_AREA_ALLOWANCE, BERTH_HEADING_SLACK, DISCRETISATION_ALLOWANCE
 from asvtraj.vessel import Vessel
-from asvtraj.world import DISCRETISATION_ALLOWANCE, DiscSpace, World
+from asvtraj.world import DiscSpace, World
 
 HEADING_TOLS_DEG = (15.0, 5.0, 1.0)  # tried in turn: the widest that fits is kept
 HEADING_STEP = math.radians(2.5)  # heading samples of the corridor test
-HEADING_SLACK = math.radians(1.0)  # tested beyond the knots' bound (the bulge between knots)
 AHEAD_MAX = 8.0  # hull lengths: the longest straight departure (or arrival) ahead
 ASTERN_MAX = 1.0  # hull lengths: the longest astern (surge limits are small astern)
 SEARCH_STEP = 0.05  # m, the steps in which the leg is lengthened
 ROOM = 0.1  # m beyond the first free point, so that the planner does not start on the line
 LANE_WIDTHS = (0.1, 0.03)  # m either side of a leg held to a strip, tried in turn
-# The hull is kept this far inside the area, beyond the back-end's own allowance (2 cm,
-# collocation.HULL_AREA_ALLOWANCE), which it must meet at the berth leg's fixed end.
-AREA_ALLOWANCE = 0.03  # m
 
 
 @dataclass(frozen=True)
@@ -79,14 +76,15 @@ class Berth:
 def holds_hull(world: World, region: Box | NDArray[np.float64], heading: float,
                heading_tol: float, vessel: Vessel, margin: float) -> bool:
     """True when the hull clears every obstacle by more than ``margin``, and stays
-    :data:`AREA_ALLOWANCE` inside the area, for every centre in ``region`` (a box, or a convex
-    polygon's corners) and every heading within ``heading_tol`` (+ :data:`HEADING_SLACK`) of
-    ``heading`` (see the module docstring)."""
-    span = heading_tol + HEADING_SLACK
+    ``BERTH_AREA_ALLOWANCE`` inside the area, for every centre in ``region`` (a box, or a
+    convex polygon's corners) and every heading within ``heading_tol`` (+
+    ``BERTH_HEADING_SLACK``, both in :mod:`asvtraj.tolerances`) of ``heading`` (see the module
+    docstring)."""
+    span = heading_tol + BERTH_HEADING_SLACK
     samples = max(2, math.ceil(2.0 * span / HEADING_STEP) + 1)
     step = 2.0 * span / (samples - 1)
     allowance = vessel.circumscribed_radius * step / 2.0
-    inside = world.area.shrunk(AREA_ALLOWANCE + allowance)
+    inside = world.area.shrunk(BERTH_AREA_ALLOWANCE + allowance)
     for psi in np.linspace(heading - span, heading + span, samples):
         swept = swept_hull(region, psi, vessel.length, vessel.width)
         if not (inside.contains(swept) and world.polygon_free(swept, margin + allowance)):

@@ -53,6 +53,7 @@ from numpy.typing import NDArray
 from asvtraj.dynamics import Hydro, dynamics_function
 from asvtraj.geometry import Box, Strip
 from asvtraj.scenario import Limits
+from asvtraj.tolerances import HULL_AREA_ALLOWANCE
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.vessel import Vessel
 
@@ -62,7 +63,6 @@ DEFAULT_INTERVALS = 40
 # `python -m asvtraj.calibration`; see asvtraj/calibration.py.
 DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
 MIN_SEGMENT_TIME = 0.05  # s
-HULL_AREA_ALLOWANCE = 0.02  # m; the hull is held this far inside the area at the knots
 CRUISE_SHARE = 0.3  # initial guess: sail at this share of the surge limit
 SHORT_LEG = 1.0  # hull lengths: a shorter leg is solved with the one before it
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")

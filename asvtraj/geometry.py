@@ -148,6 +148,16 @@ def hull_corners(poses: ArrayLike, length: float, width: float) -> Array:
     return np.stack([x, y], axis=-1)
 
 
+def hull_area_margin(poses: ArrayLike, length: float, width: float, area: Box) -> Array:
+    """How far (m) the hull footprint at each of ``poses`` ((N, 3)) stays inside ``area``:
+    shape (N,), negative where a corner is outside."""
+    corners = hull_corners(poses, length, width)
+    return np.minimum.reduce([corners[..., 0].min(axis=1) - area.x_min,
+                              area.x_max - corners[..., 0].max(axis=1),
+                              corners[..., 1].min(axis=1) - area.y_min,
+                              area.y_max - corners[..., 1].max(axis=1)])
+
+
 def wrap_angle(angle: ArrayLike) -> Array:
     """Angles mapped to ``[-pi, pi)``."""
     a = np.asarray(angle, dtype=float)

@@ -28,7 +28,7 @@ import numpy as np
 from asvtraj import __version__
 from asvtraj.pipeline import PlanResult
 from asvtraj.plots import map_figure, save, states_figure, tracking_figure
-from asvtraj.world import DISCRETISATION_ALLOWANCE
+from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
 
 CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
               "tau_u", "tau_r", "F1", "F2")

@@ -49,7 +49,7 @@ from asvtraj.dynamics import (
     state_derivative,
     thrust_to_tau,
 )
-from asvtraj.geometry import hull_corners, wrap_angle
+from asvtraj.geometry import hull_area_margin, wrap_angle
 from asvtraj.scenario import Environment, Scenario, SimulationSettings
 from asvtraj.trajectory import Trajectory
 from asvtraj.vessel import Vessel
@@ -372,12 +372,7 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
         hull = world.hull_clearances(states[:, :3], v.length, v.width)
     else:
         hull = np.full(len(t), math.inf)
-    corners = hull_corners(states[:, :3], v.length, v.width)
-    a = world.area
-    area = np.minimum.reduce([corners[..., 0].min(axis=1) - a.x_min,
-                              a.x_max - corners[..., 0].max(axis=1),
-                              corners[..., 1].min(axis=1) - a.y_min,
-                              a.y_max - corners[..., 1].max(axis=1)])
+    area = hull_area_margin(states[:, :3], v.length, v.width, world.area)
     goal = scenario.goal
     on_time = int(np.searchsorted(t, plan.t_end - 1e-9))
     min_hull = float(hull.min())

@@ -26,19 +26,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from asvtraj.dynamics import Hydro, state_derivative
-from asvtraj.geometry import Box, Strip, hull_corners, wrap_angle
+from asvtraj.geometry import Box, Strip, hull_area_margin, wrap_angle
 from asvtraj.scenario import Limits, Pose
+from asvtraj.tolerances import BOUND_TOL, CORRIDOR_TOL, DRIFT_LIMIT, GOAL_TOL, HEADING_TOL
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.vessel import Vessel
 from asvtraj.world import World
-
-DRIFT_LIMIT = 0.10  # m; a plan whose forward simulation strays further is not trusted
-BOUND_TOL = 1e-3  # m/s, rad/s, N: what interpolation between knots may add to a bound
-CORRIDOR_TOL = 0.01  # m; the corridors' discretisation allowance (world.DISCRETISATION_...)
-GOAL_TOL = 1e-3
-# rad; a berth leg's heading between knots (the berth's corridor test covers 1 deg beyond the
-# bound, asvtraj.berth.HEADING_SLACK)
-HEADING_TOL = math.radians(1.0)
 
 
 @dataclass(frozen=True)
@@ -172,11 +165,8 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
                 excess["berth lane"] = max(excess["berth lane"], float(np.max(np.maximum.reduce([
                     leg.lane.along[0] - along, along - leg.lane.along[1],
                     leg.lane.across[0] - across, across - leg.lane.across[1]]))))
-        corners = hull_corners(x[:, :3], vessel.length, vessel.width).reshape(-1, 2)
-        a = world.area
-        excess["area"] = max(excess["area"], float(np.max(np.maximum.reduce([
-            a.x_min - corners[:, 0], corners[:, 0] - a.x_max, a.y_min - corners[:, 1],
-            corners[:, 1] - a.y_max]))))
+        excess["area"] = max(excess["area"], -float(np.min(hull_area_margin(
+            x[:, :3], vessel.length, vessel.width, world.area))))
     t = np.concatenate(times)
     x = np.concatenate(states)
     tau = np.concatenate(taus)

@@ -34,11 +34,13 @@ from asvtraj.geometry import (
     Cylinder,
     Obstacle,
     footprint_signed_distance,
+    hull_area_margin,
     hull_corners,
     point_signed_distance,
     segment_box,
 )
 from asvtraj.scenario import Scenario
+from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
 from asvtraj.vessel import Vessel
 
 PRISM_HEIGHT = 1000.0  # m
@@ -238,10 +240,8 @@ class World:
 
     def hull_in_area(self, pose: ArrayLike, length: float, width: float) -> float:
         """Signed margin (m) by which the hull at ``pose`` stays inside the area."""
-        corners = hull_corners(np.asarray(pose, dtype=float)[:3], length, width)[0]
-        a = self.area
-        return float(min((corners[:, 0] - a.x_min).min(), (a.x_max - corners[:, 0]).min(),
-                         (corners[:, 1] - a.y_min).min(), (a.y_max - corners[:, 1]).min()))
+        return float(hull_area_margin(np.asarray(pose, dtype=float)[:3], length, width,
+                                      self.area)[0])
 
     # -- swept discs ---------------------------------------------------------------------------
 
@@ -300,12 +300,6 @@ class World:
         x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
         query = fcl.CollisionObject(fcl.Box(length, width, _MIN_EXTENT), _transform(x, y, psi))
         return self._exact.hits(query)
-
-
-# The centre's excursion between collocation knots, where only the knots are held to the
-# corridor: at most |f_k+1 - f_k| h / 8 for the trapezoid's quadratic states (a few mm at the
-# default 40 intervals). Corridors and the planner keep this much more clearance.
-DISCRETISATION_ALLOWANCE = 0.01  # m
 
 
 def safety_radius(vessel: Vessel, margin: float) -> float:

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from asvtraj.berth import HEADING_SLACK, find_berth, holds_hull
+from asvtraj.berth import find_berth, holds_hull
 from asvtraj.geometry import (
     Box,
     Cuboid,
@@ -23,6 +23,7 @@ from asvtraj.geometry import (
 )
 from asvtraj.pipeline import plan
 from asvtraj.scenario import Pose, load_scenario
+from asvtraj.tolerances import BERTH_HEADING_SLACK as HEADING_SLACK
 from asvtraj.verify import HeldLeg, verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import BoxSpace, World, build_world, edge_radius, safety_radius
