@@ -16,7 +16,7 @@ from typing import Annotated
 
 import typer
 
-from asvtraj.errors import EXIT_PLANNING_FAILED, PlanningFailed, ScenarioError
+from asvtraj.errors import EXIT_PLANNING_FAILED, PlanningFailed, ScenarioError, Status
 
 app = typer.Typer(
     add_completion=False,
@@ -302,7 +302,7 @@ def compare(
                              progress=lambda done, total: bar.update(task, completed=done))
         write_table(rows, out, quoted, title)
         typer.echo((out / "comparison.md").read_text())
-        failed = [r for r in rows if r.get("status") != "ok"]
+        failed = [r for r in rows if r.get("status") != Status.OK]
         typer.echo(f"{len(rows) - len(failed)} of {len(rows)} runs ok; wrote "
                    f"{out / 'comparison.csv'}, {out / 'comparison.md'}, {out / 'comparison.png'}")
         if failed and strict:

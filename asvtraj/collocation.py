@@ -51,6 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.dynamics import Hydro, dynamics_function
+from asvtraj.errors import Status
 from asvtraj.geometry import Box, Strip
 from asvtraj.scenario import Limits
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
@@ -119,7 +120,7 @@ class SegmentSolution:
     """How one segment's (or, in joint mode, the whole route's) solve went."""
 
     index: int  # segment number from 1 (0: the joint NLP)
-    status: str  # "ok" or "infeasible"
+    status: Status  # ok or infeasible
     solver_status: str  # Ipopt's return status
     iterations: int
     solve_s: float
@@ -159,9 +160,9 @@ class Violation:
 class SolveFailed(Exception):
     """Raised by the solvers; the pipeline turns it into PlanningFailed."""
 
-    def __init__(self, status: str, segment: int, reason: str):
+    def __init__(self, status: Status, segment: int, reason: str):
         super().__init__(reason)
-        self.status, self.segment, self.reason = status, segment, reason
+        self.status, self.segment, self.reason = Status(status), segment, reason
 
 
 # --------------------------------------------------------------------------------------------
@@ -510,7 +511,7 @@ def _solve(nlp: _Nlp, spec: RouteSpec, e: _Ends, guesses: list[Array], label: in
         z = np.asarray(sol["x"]).ravel()
         last = (z, np.asarray(sol["g"]).ravel())
         if status in _CONVERGED:
-            return z, SegmentSolution(label, "ok", status, iterations,
+            return z, SegmentSolution(label, Status.OK, status, iterations,
                                       time.perf_counter() - started, attempt,
                                       float(sol["f"]))
         if status in give_up_on:
@@ -518,7 +519,7 @@ def _solve(nlp: _Nlp, spec: RouteSpec, e: _Ends, guesses: list[Array], label: in
     z, g = last
     worst = _worst_violation(nlp, z, g, lbx, ubx, lbg, ubg)
     raise SolveFailed(
-        "infeasible", label,
+        Status.INFEASIBLE, label,
         f"Ipopt ended with {status} after {tried} initial guess{'es' if tried > 1 else ''} "
         f"and {iterations} iterations; the most violated constraint group is "
         f"{worst.describe()}")
@@ -560,7 +561,7 @@ def _check_reachable(spec: RouteSpec) -> None:
         least = time_lower_bound(distance, spec.limits)
         if least > spec.limits.segment_time_max:
             raise SolveFailed(
-                "time_limit", i,
+                Status.TIME_LIMIT, i,
                 f"the segment is {distance:.2f} m long; within the speed limits (|u| <= "
                 f"{max(map(abs, spec.limits.surge)):g}, |v| <= "
                 f"{max(map(abs, spec.limits.sway)):g} m/s) it takes at least {least:.2f} s, "

@@ -23,7 +23,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from asvtraj.errors import ScenarioError
+from asvtraj.errors import ScenarioError, Status
 from asvtraj.pipeline import plan
 from asvtraj.report import write_run
 from asvtraj.scenario import OBJECTIVES, load_scenario
@@ -73,9 +73,9 @@ def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
         [result] = plan(s, (job.objective,), seed=job.seed, mode=job.mode)
         write_run(result, Path(out), folder=job.folder, figures=figures)
     except ScenarioError as exc:
-        return {**row, "status": "bad_input", "reason": str(exc)}
+        return {**row, "status": Status.BAD_INPUT, "reason": str(exc)}
     except Exception as exc:  # noqa: BLE001 - a broken run is a row, not a crashed batch
-        return {**row, "status": "error", "reason": f"{type(exc).__name__}: {exc}"}
+        return {**row, "status": Status.ERROR, "reason": f"{type(exc).__name__}: {exc}"}
     v = result.verification
     row.update({
         "mode": result.mode, "seed": result.seed, "status": result.status,
@@ -248,7 +248,7 @@ def write_table(rows: Sequence[dict[str, object]], out: Path, quoted: Sequence[d
             _cell(row.get("min_hull_clearance"), 2), _cell(row.get("avg_control_input"), 2),
             _cell(row.get("total_time"), 2), _cell(row.get("segment_times")),
             _cell(row.get("solve_s"), 3)]) + " |")
-    failures = [r for r in rows if r.get("status") not in ("ok", None)]
+    failures = [r for r in rows if r.get("status") not in (Status.OK, None)]
     if failures:
         lines += ["", "Failed runs:", ""]
         lines += [f"- {r['label']} ({r['objective']}): {r['status']}: {r.get('reason', '')}"
@@ -272,7 +272,7 @@ def _chart(rows, quoted, path: Path, title: str) -> None:
 
     entries = [{**q, "quoted": True} for q in quoted] + [
         {**r, "label": f"{r['label']} ({r['objective']})"} for r in rows
-        if r.get("status") == "ok"]
+        if r.get("status") == Status.OK]
     save(bar_chart(entries, title), path)
 
 

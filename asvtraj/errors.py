@@ -13,6 +13,28 @@ Neither carries a traceback to the user; the CLI prints ``str(error)`` only.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
+
+
+class Status(StrEnum):
+    """How a stage or a run ended: one closed set of words (OMPL's ``PlannerStatus``), written
+    as plain strings into ``summary.json`` and ``comparison.csv``."""
+
+    OK = "ok"
+    NO_PATH = "no_path"  # the RRT* found no path within its budget
+    INVALID_START = "invalid_start"  # the planner cannot start there, and no berth leg leads out
+    INVALID_GOAL = "invalid_goal"
+    NO_CORRIDOR = "no_corridor"  # a leg no sailing corridor can hold
+    TIME_LIMIT = "time_limit"  # a segment no boat can sail within segment_time_max
+    INFEASIBLE = "infeasible"  # Ipopt found no trajectory meeting every bound
+    VERIFICATION_FAILED = "verification_failed"  # a trajectory failed the independent checks
+    BAD_INPUT = "bad_input"  # a batch row whose scenario file is invalid
+    ERROR = "error"  # a batch row that crashed (a bug)
+
+    @property
+    def ok(self) -> bool:
+        return self is Status.OK
+
 
 EXIT_OK = 0
 EXIT_PLANNING_FAILED = 1
@@ -67,8 +89,8 @@ class PlanningFailed(Exception):
 
     exit_code = EXIT_PLANNING_FAILED
 
-    def __init__(self, status: str, reason: str, segment: int | None = None):
-        self.status = status
+    def __init__(self, status: Status, reason: str, segment: int | None = None):
+        self.status = Status(status)
         self.reason = reason
         self.segment = segment
         super().__init__(self.__str__())

@@ -18,7 +18,7 @@ import numpy as np
 from asvtraj.berth import Berth, find_berth
 from asvtraj.collocation import BackEnd, RouteSpec, SolveFailed, solve_joint, solve_sequential
 from asvtraj.corridors import corridors_for
-from asvtraj.errors import PlanningFailed
+from asvtraj.errors import PlanningFailed, Status
 from asvtraj.geometry import Box, Strip
 from asvtraj.rrtstar import RrtResult, default_step, plan_path
 from asvtraj.scenario import Scenario
@@ -90,7 +90,7 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
                 near = (f"{clearance:.2f} m from obstacles[{index}]" if index >= 0
                         else "too near the area's edge")
                 raise PlanningFailed(
-                    f"invalid_{name}",
+                    Status.INVALID_START if name == "start" else Status.INVALID_GOAL,
                     f"the {name} ({point[0]:g}, {point[1]:g}) is {near}; the planner keeps "
                     f"{radius:.2f} m (hull circumscribed radius + margin) from obstacles and "
                     f"{space.edge:.2f} m from the area's edge so the hull may turn freely, and "
@@ -105,9 +105,9 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
         rrt_goal = berths["goal"].point if "goal" in berths else goal
         rrt = plan_path(space, rrt_start, rrt_goal, settings,
                         np.random.default_rng(settings.seed))
-        if rrt.status != "ok":
+        if not rrt.status.ok:
             raise PlanningFailed(
-                "no_path", f"RRT* found no path in {rrt.iterations} iterations (seed "
+                Status.NO_PATH, f"RRT* found no path in {rrt.iterations} iterations (seed "
                 f"{settings.seed}); the goal may be walled in, or a gap may be narrower than "
                 f"{2 * radius:.2f} m. Raise planner.iterations, or widen the gap.")
         step = settings.step if settings.step is not None else default_step(limits)
@@ -137,7 +137,7 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
             if scenario.waypoints is not None:
                 key = f"waypoints[{min(i, len(scenario.waypoints) - 1)}]"
                 raise scenario.error(key, message + "; move the waypoint, or give corridors")
-            raise PlanningFailed("no_corridor", message, segment=i + 1)
+            raise PlanningFailed(Status.NO_CORRIDOR, message, segment=i + 1)
         corridors = tuple(b for b in boxes if b is not None)
     return FrontEnd(route=route, corridors=corridors, rrt=rrt, route_info=info,
                     safety_radius=radius, corridor_limits=limits,
@@ -155,7 +155,7 @@ class PlanResult:
     mode: str  # the mode that produced the answer (joint after a sequential fallback)
     model: str
     seed: int
-    status: str
+    status: Status
     reason: str | None
     failed_segment: int | None
     front: FrontEnd | None
@@ -166,7 +166,7 @@ class PlanResult:
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status.ok
 
 
 def route_spec(scenario: Scenario, front: FrontEnd, objective: str) -> RouteSpec:
@@ -288,7 +288,8 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             try:
                 back = back_end(spec, mode) if peer is None else _from_peer(spec, peer)
             except SolveFailed as exc:
-                reason = exc.reason + (_what_to_change(scenario) if exc.status == "infeasible"
+                reason = exc.reason + (_what_to_change(scenario)
+                                       if exc.status is Status.INFEASIBLE
                                        else "")
                 raise PlanningFailed(exc.status, reason, exc.segment) from None
             timings["backend_s"] = time.perf_counter() - t0
@@ -298,8 +299,8 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                            front.corridors, scenario.goal, scenario.optimizer.model,
                            held=_held_legs(front))
             timings["verify_s"] = time.perf_counter() - t1
-            status, reason = ("ok", None) if check.passed else \
-                ("verification_failed", "; ".join(check.problems))
+            status, reason = (Status.OK, None) if check.passed else \
+                (Status.VERIFICATION_FAILED, "; ".join(check.problems))
             experiment = None
             if simulate and check.passed:
                 t2 = time.perf_counter()
@@ -318,7 +319,7 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     # The rescue: the objectives share every constraint, so a trajectory planned for one is a
     # feasible start for the other's joint NLP, from which Ipopt rarely fails.
     for i, result in enumerate(results):
-        if result.status != "infeasible":
+        if result.status is not Status.INFEASIBLE:
             continue
         t0 = time.perf_counter()
         other = OTHER[result.objective]

@@ -152,7 +152,7 @@ def map_figure(result: PlanResult) -> plt.Figure:
         title += f"\ntotal {ver.total_time:.2f} s, {ver.avg_speed:.3f} m/s"
         if ver.min_hull_clearance is not None:
             title += f", hull clearance >= {ver.min_hull_clearance:.2f} m"
-    elif result.status != "ok":
+    elif not result.ok:
         title += f"\n{result.status}"
     ax.set_title(title, fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, framealpha=0.9)

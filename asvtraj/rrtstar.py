@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from asvtraj.errors import Status
 from asvtraj.geometry import Box
 from asvtraj.scenario import PlannerSettings
 
@@ -60,7 +61,7 @@ class RrtResult:
     ``iteration_s[i]`` the seconds elapsed by then (for time-to-quality benchmarks).
     """
 
-    status: str
+    status: Status
     path: NDArray[np.float64]
     cost: float
     nodes: NDArray[np.float64]
@@ -346,16 +347,16 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
     bounds = space.bounds
     gamma = rewire_gamma(estimate_free_area(space), settings.rewire_factor)
 
-    def failed(status: str) -> RrtResult:
+    def failed(status: Status) -> RrtResult:
         return RrtResult(status=status, path=np.empty((0, 2)), cost=math.inf,
                          nodes=np.empty((0, 2)), parents=np.empty(0, np.int64), iterations=0,
                          best_costs=np.empty(0), first_solution_iteration=None,
                          elapsed_s=time.perf_counter() - started, gamma=gamma)
 
     if not space.is_free(s):
-        return failed("invalid_start")
+        return failed(Status.INVALID_START)
     if not space.is_free(g):
-        return failed("invalid_goal")
+        return failed(Status.INVALID_GOAL)
 
     tree = _Tree(capacity=settings.iterations + 2)
     tree.add(s, -1, 0.0)
@@ -380,7 +381,7 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
     n = tree.n
     reached = search.goal_node >= 0
     return RrtResult(
-        status="ok" if reached else "no_path",
+        status=Status.OK if reached else Status.NO_PATH,
         path=tree.path_to(search.goal_node) if reached else np.empty((0, 2)),
         cost=search.best_cost, nodes=tree.points[:n].copy(), parents=tree.parent[:n].copy(),
         iterations=done, best_costs=best_costs[:done],
