@@ -22,7 +22,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from asvtraj.collocation import RouteSpec, solve_sequential
-from asvtraj.scenario import Scenario, load_scenario
+from asvtraj.loader import load_scenario
+from asvtraj.scenario import Scenario
 
 PAPER_TOTALS = {"min_control": 49.21, "min_acceleration": 48.12}  # s, the paper's Sec. V-B
 PAPER_SEGMENT_TIMES = {"min_control": (14.76, 10.01, 10.36, 14.07),

@@ -93,7 +93,7 @@ ScenarioArg = Annotated[Path, typer.Argument(help="Scenario file (YAML).", show_
 
 
 def _describe(path: Path) -> str:
-    from asvtraj.scenario import load_scenario
+    from asvtraj.loader import load_scenario
     from asvtraj.world import build_world, check_endpoints
 
     s = load_scenario(path)
@@ -222,9 +222,9 @@ def _run_plan(ctx: typer.Context, scenario: Path, objective: str | None, out: Pa
     _choice(objective, OBJECTIVE_CHOICES, "--objective")
     _choice(mode, MODE_CHOICES, "--mode")
     with _guard(ctx):
+        from asvtraj.loader import load_scenario
         from asvtraj.pipeline import plan as run_plan
         from asvtraj.report import write_run
-        from asvtraj.scenario import load_scenario
 
         s = load_scenario(scenario)
         objectives = ("min_control", "min_acceleration") if objective == "both" else \

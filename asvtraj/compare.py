@@ -24,9 +24,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from asvtraj.errors import ScenarioError, Status
+from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
 from asvtraj.report import write_run
-from asvtraj.scenario import OBJECTIVES, load_scenario
+from asvtraj.scenario import OBJECTIVES
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 PAPER_SCENARIOS = PACKAGE_ROOT / "scenarios"

@@ -2,7 +2,7 @@
 
 :func:`random_scenario_data` returns the plain mapping a scenario file holds (contract keys
 only), so it can be written as YAML and fed to the CLI, or validated with
-:func:`asvtraj.scenario.parse_scenario`. Obstacles are cuboids (turned by a random yaw) and
+:func:`asvtraj.loader.parse_scenario`. Obstacles are cuboids (turned by a random yaw) and
 cylinders scattered over the area; the start and the goal are drawn where the planner can
 begin, a disc of :func:`~asvtraj.world.safety_radius` clear of every obstacle, and at least
 a third of the area's side apart. Nothing guarantees that a path exists between them: some

@@ -21,7 +21,8 @@ from asvtraj.collocation import RouteSpec, _build, solve_joint, solve_sequential
 from asvtraj.errors import PlanningFailed
 from asvtraj.generate import random_scenario_data
 from asvtraj.geometry import Box
-from asvtraj.scenario import Limits, load_scenario, parse_scenario
+from asvtraj.loader import load_scenario, parse_scenario
+from asvtraj.scenario import Limits
 from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import build_world

@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from asvtraj.generate import random_scenario_data
+from asvtraj.loader import load_scenario, parse_scenario
 from asvtraj.reference import shortest_path
 from asvtraj.rrtstar import default_step, plan_path
-from asvtraj.scenario import PlannerSettings, load_scenario, parse_scenario
+from asvtraj.scenario import PlannerSettings
 from asvtraj.world import DiscSpace, build_world
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -21,8 +21,9 @@ from asvtraj.geometry import (
     hull_corners,
     swept_hull,
 )
+from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
-from asvtraj.scenario import Pose, load_scenario
+from asvtraj.scenario import Pose
 from asvtraj.tolerances import BERTH_HEADING_SLACK as HEADING_SLACK
 from asvtraj.verify import HeldLeg, verify
 from asvtraj.vessel import KINGFISHER

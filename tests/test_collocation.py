@@ -23,7 +23,8 @@ from asvtraj.collocation import (
 )
 from asvtraj.dynamics import Hydro, state_derivative
 from asvtraj.geometry import Box
-from asvtraj.scenario import Limits, load_scenario
+from asvtraj.loader import load_scenario
+from asvtraj.scenario import Limits
 from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import build_world

@@ -10,8 +10,8 @@ import pytest
 from asvtraj.corridors import check_corridor
 from asvtraj.errors import PlanningFailed, ScenarioError
 from asvtraj.geometry import footprint_signed_distance, hull_corners
+from asvtraj.loader import load_scenario
 from asvtraj.pipeline import front_end
-from asvtraj.scenario import load_scenario
 from asvtraj.world import build_world
 
 from .conftest import BASE, PAPER, PAPER_FIXED

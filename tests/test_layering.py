@@ -8,7 +8,8 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "asvtraj"
 
 RANK = {
-    "errors": 0, "vessel": 0, "tolerances": 0, "geometry": 1, "scenario": 2, "world": 3,
+    "errors": 0, "vessel": 0, "tolerances": 0, "safe_yaml": 0.5, "geometry": 1, "scenario": 2,
+    "schema": 2.2, "loader": 2.5, "world": 3,
     "rrtstar": 4, "reference": 4, "generate": 4, "waypoints": 5, "corridors": 6, "berth": 6.5,
     "dynamics": 7, "trajectory": 8,
     "collocation": 9, "calibration": 10, "verify": 10, "simulate": 11, "pipeline": 12,

@@ -7,7 +7,7 @@ import pytest
 
 from asvtraj import pipeline
 from asvtraj.collocation import SolveFailed, solve_joint
-from asvtraj.scenario import load_scenario
+from asvtraj.loader import load_scenario
 
 from .conftest import PAPER, PAPER_FIXED
 

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from asvtraj import report
 from asvtraj.cli import app
 from asvtraj.geometry import point_signed_distance
-from asvtraj.scenario import load_scenario
+from asvtraj.loader import load_scenario
 
 from .conftest import BASE, PAPER_FIXED
 from .helpers import dense_from_csv, read_csv

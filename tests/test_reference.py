@@ -7,8 +7,8 @@ import math
 import pytest
 
 from asvtraj.geometry import Box, Cylinder, point_signed_distance
+from asvtraj.loader import load_scenario
 from asvtraj.reference import shortest_path
-from asvtraj.scenario import load_scenario
 
 from .conftest import PAPER
 

@@ -22,8 +22,8 @@ from asvtraj.compare import (
     run_batch,
     write_table,
 )
+from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
-from asvtraj.scenario import load_scenario
 
 from .conftest import PAPER_FIXED, ROOT
 

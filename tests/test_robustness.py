@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 from asvtraj.cli import app
 from asvtraj.generate import random_scenario_data
 from asvtraj.geometry import Cuboid, Cylinder, footprint_signed_distance, hull_corners
-from asvtraj.scenario import load_scenario
+from asvtraj.loader import load_scenario
 
 from .conftest import BASE, PAPER
 from .helpers import dense_from_csv, read_csv

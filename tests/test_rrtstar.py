@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from asvtraj.geometry import Box, Cuboid, Cylinder, point_segment_distance
+from asvtraj.loader import load_scenario
 from asvtraj.reference import shortest_path
 from asvtraj.rrtstar import (
     _NeighbourIndex,
@@ -16,7 +17,7 @@ from asvtraj.rrtstar import (
     plan_path,
     rewire_gamma,
 )
-from asvtraj.scenario import PlannerSettings, load_scenario
+from asvtraj.scenario import PlannerSettings
 from asvtraj.world import DiscSpace, World
 
 from .conftest import PAPER

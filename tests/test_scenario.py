@@ -9,7 +9,7 @@ import pytest
 
 from asvtraj.errors import ScenarioError
 from asvtraj.geometry import Box, Cuboid, Cylinder
-from asvtraj.scenario import load_scenario, parse_scenario
+from asvtraj.loader import load_scenario, parse_scenario
 from asvtraj.vessel import KINGFISHER
 
 from .conftest import BASE, PAPER, PAPER_FIXED

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from asvtraj.geometry import Box
+from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
-from asvtraj.scenario import Environment, SimulationSettings, load_scenario
+from asvtraj.scenario import Environment, SimulationSettings
 from asvtraj.simulate import SimBoat, run_experiment, sail
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.vessel import KINGFISHER
