@@ -65,9 +65,7 @@ class Berth:
     lane: Strip | None = None  # the turned strip the centre keeps to as well, if any
 
     def as_dict(self) -> dict[str, object]:
-        lane = None if self.lane is None else {
-            "angle_deg": math.degrees(self.lane.angle), "along": list(self.lane.along),
-            "across": list(self.lane.across)}
+        lane = None if self.lane is None else self.lane.as_dict()
         return {"point": [float(v) for v in self.point], "corridor": self.corridor.as_dict(),
                 "heading_tol_deg": math.degrees(self.heading_tol), "astern": self.astern,
                 "lane": lane}

@@ -265,6 +265,10 @@ class Strip:
                                  (self.along[1] - self.along[0],
                                   self.across[1] - self.across[0]), self.angle)
 
+    def as_dict(self) -> dict[str, object]:
+        return {"angle_deg": math.degrees(self.angle), "along": list(self.along),
+                "across": list(self.across)}
+
     @staticmethod
     def around(a: ArrayLike, b: ArrayLike, half_width: float) -> Strip:
         """The strip of ``half_width`` either side of the segment ``a``-``b``, end to end."""

@@ -10,7 +10,8 @@ Nothing here trusts the optimiser:
 * **Dense sampling.** The trajectory is sampled ``per_interval`` times per interval (not only
   at knots, with the interpolation of :mod:`asvtraj.trajectory`) for the centre's distance to
   every obstacle and for the hull footprint's clearance (both FCL), the speed and thrust
-  bounds, the corridors and the area, and a berth leg's heading bound and strip.
+  bounds, the corridors and the area, and a berth leg's heading bound and strip, all read
+  from the front-end's :class:`~asvtraj.frontend.SegmentPlan` records.
 * **Metrics** (``CONTRACT.md``): path length (arc length of the centre), average speed,
   minimum obstacle distance (centre), minimum hull clearance, average control input (time
   average of sqrt(tau_u^2 + tau_r^2)).
@@ -26,7 +27,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from asvtraj.dynamics import Hydro, state_derivative
-from asvtraj.geometry import Box, Strip, hull_area_margin, wrap_angle
+from asvtraj.frontend import SegmentPlan
+from asvtraj.geometry import hull_area_margin, wrap_angle
 from asvtraj.scenario import Limits, Pose
 from asvtraj.tolerances import BOUND_TOL, CORRIDOR_TOL, DRIFT_LIMIT, GOAL_TOL, HEADING_TOL
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
@@ -105,22 +107,11 @@ def metrics_from_samples(t: np.ndarray, x: np.ndarray, tau: np.ndarray) -> dict[
             "avg_control_input": avg_control}
 
 
-@dataclass(frozen=True)
-class HeldLeg:
-    """A berth leg's extra bounds (asvtraj.berth): on ``segment`` (from 0) the heading stays
-    within ``heading_tol`` of the trajectory's own first (``at_start``) or last heading, and
-    the centre in ``lane`` when one is given."""
-
-    segment: int
-    at_start: bool
-    heading_tol: float
-    lane: Strip | None = None
-
-
 def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
-           corridors: Sequence[Box], goal: Pose, model: str = "fossen",
-           per_interval: int = 10, held: Sequence[HeldLeg] = ()) -> Verification:
-    """Run every check on ``trajectory`` (see the module docstring)."""
+           segments: Sequence[SegmentPlan], goal: Pose, model: str = "fossen",
+           per_interval: int = 10) -> Verification:
+    """Run every check on ``trajectory`` against the front-end's ``segments`` (their
+    corridors, and a berth leg's heading bound and strip; see the module docstring)."""
     hydro = Hydro.of(vessel)
     problems: list[str] = []
     drifts = []
@@ -133,7 +124,7 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
 
     excess = {"surge": -math.inf, "sway": -math.inf, "yaw_rate": -math.inf, "thrust": -math.inf,
               "corridor": -math.inf, "area": -math.inf}
-    if held:
+    if any(s.heading is not None or s.lane is not None for s in segments):
         excess.update({"berth heading": -math.inf, "berth lane": -math.inf})
     psi_first = float(trajectory.segments[0].x[0, 2])
     psi_last = float(trajectory.segments[-1].x[-1, 2])
@@ -150,21 +141,23 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
                                                                       x[:, col] - hi))))
         excess["thrust"] = max(excess["thrust"], float(np.max(np.maximum(
             vessel.thrust_min - seg.F, seg.F - vessel.thrust_max))))
-        if i < len(corridors):
-            box = corridors[i]
+        plan = segments[i] if i < len(segments) else None
+        if plan is not None:
+            box = plan.corridor
             excess["corridor"] = max(excess["corridor"], float(np.max(np.maximum.reduce([
                 box.x_min - x[:, 0], x[:, 0] - box.x_max, box.y_min - x[:, 1],
                 x[:, 1] - box.y_max]))))
-        for leg in (h for h in held if h.segment == i):
-            reference = psi_first if leg.at_start else psi_last
+        if plan is not None and plan.heading is not None:
+            reference = psi_first if plan.heading.at_start else psi_last
             excess["berth heading"] = max(excess["berth heading"], float(
-                np.max(np.abs(x[:, 2] - reference))) - leg.heading_tol)
-            if leg.lane is not None:
-                (ax, ay), (nx, ny) = leg.lane.axes
-                along, across = x[:, 0] * ax + x[:, 1] * ay, x[:, 0] * nx + x[:, 1] * ny
-                excess["berth lane"] = max(excess["berth lane"], float(np.max(np.maximum.reduce([
-                    leg.lane.along[0] - along, along - leg.lane.along[1],
-                    leg.lane.across[0] - across, across - leg.lane.across[1]]))))
+                np.max(np.abs(x[:, 2] - reference))) - plan.heading.tol)
+        if plan is not None and plan.lane is not None:
+            lane = plan.lane
+            (ax, ay), (nx, ny) = lane.axes
+            along, across = x[:, 0] * ax + x[:, 1] * ay, x[:, 0] * nx + x[:, 1] * ny
+            excess["berth lane"] = max(excess["berth lane"], float(np.max(np.maximum.reduce([
+                lane.along[0] - along, along - lane.along[1],
+                lane.across[0] - across, across - lane.across[1]]))))
         excess["area"] = max(excess["area"], -float(np.min(hull_area_margin(
             x[:, :3], vessel.length, vessel.width, world.area))))
     t = np.concatenate(times)

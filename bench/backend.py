@@ -9,20 +9,22 @@ from __future__ import annotations
 import contextlib
 import time
 from dataclasses import replace
-from types import MappingProxyType
 
 import numpy as np
 from _common import ROOT, header, median_time, write
 
-import asvtraj.collocation as collocation
 from asvtraj import pipeline
-from asvtraj.calibration import route_spec
-from asvtraj.collocation import RouteSpec, _build, solve_joint, solve_sequential
+from asvtraj.backend import solve_joint, solve_route, solve_sequential
+from asvtraj.calibration import route_problem
 from asvtraj.errors import PlanningFailed
+from asvtraj.frontend import front_end
 from asvtraj.generate import random_scenario_data
 from asvtraj.geometry import Box
 from asvtraj.loader import load_scenario, parse_scenario
+from asvtraj.problem import RouteProblem
 from asvtraj.scenario import Limits
+from asvtraj.solve import IPOPT_OPTIONS, IpoptSettings, SolveFailed
+from asvtraj.transcription import transcribe
 from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import build_world
@@ -30,61 +32,62 @@ from asvtraj.world import build_world
 
 def timed_first(fn):
     """(build time reported by the run, wall time of the first call)."""
-    _build.cache_clear()
+    transcribe.cache_clear()
     started = time.perf_counter()
     result = fn()
     return result.build_s, time.perf_counter() - started
 
 
-def zigzag(segments: int, side: float = 60.0) -> RouteSpec:
+def zigzag(segments: int, side: float = 60.0) -> RouteProblem:
     """An open 60 x 60 m map crossed in ``segments`` legs of a zigzag."""
     xs = np.linspace(5.0, side - 5.0, segments + 1)
     ys = np.where(np.arange(segments + 1) % 2 == 0, 20.0, 40.0)
     area = Box(0.0, side, 0.0, side)
-    return RouteSpec(points=np.column_stack([xs, ys]), corridors=(area,) * segments, area=area,
-                     start_heading=0.0, goal_heading=0.0, limits=Limits(), vessel=KINGFISHER)
+    return RouteProblem.through(np.column_stack([xs, ys]), (area,) * segments, area=area,
+                                start_heading=0.0, goal_heading=0.0, limits=Limits(),
+                                vessel=KINGFISHER)
 
 
-def random_routes(count: int = 16) -> list[RouteSpec]:
+def random_routes(count: int = 16) -> list[RouteProblem]:
     """The back-end problems of ``count`` seeded random scenarios (our own front-end)."""
     specs = []
     for seed in range(count):
         s = parse_scenario(random_scenario_data(np.random.default_rng(1000 + seed)))
         world = build_world(s)
         try:
-            front = pipeline.front_end(s, world)
+            front = front_end(s, world)
         except PlanningFailed:
             continue
-        specs += [pipeline.route_spec(s, front, o) for o in ("min_control", "min_acceleration")]
+        specs += [pipeline.route_problem(s, front, o)
+                  for o in ("min_control", "min_acceleration")]
     return specs
 
 
-def linear_solver_rows(specs: list[RouteSpec]) -> list[str]:
+def linear_solver_rows(specs: list[RouteProblem]) -> list[str]:
     """Back-end wall time over ``specs`` with and without MUMPS' MC64 permutation."""
     rows = ["## MUMPS permutation (the one non-default Ipopt setting), random maps", "",
             f"{len(specs)} back-end runs (both objectives, sequential with the joint fallback) "
             "of seeded random scenarios, each setting in turn in this run.", "",
             "| mumps_permuting_scaling | total s | slowest run s | fell back to joint |",
             "|---|---|---|---|"]
-    default = collocation.IPOPT_OPTIONS
     totals = {}
     for value in (7, 0):  # 7: Ipopt's default (automatic, MC64); 0: none (ours)
-        collocation.IPOPT_OPTIONS = MappingProxyType(
-            {**default, "ipopt.mumps_permuting_scaling": value})
-        _build.cache_clear()
+        settings = IpoptSettings({**IPOPT_OPTIONS, "ipopt.mumps_permuting_scaling": value})
         times, fallbacks = [], 0
         for spec in specs:
             started = time.perf_counter()
-            with contextlib.suppress(collocation.SolveFailed):
-                fallbacks += pipeline.back_end(spec, "sequential").fallback is not None
+            with contextlib.suppress(SolveFailed):
+                fallbacks += solve_route(spec, "sequential", settings).fallback is not None
             times.append(time.perf_counter() - started)
         totals[value] = sum(times)
         rows.append(f"| {value}{' (Ipopt default)' if value == 7 else ' (asvtraj)'} | "
                     f"{sum(times):.2f} | {max(times):.2f} | {fallbacks} |")
-    collocation.IPOPT_OPTIONS = default
-    _build.cache_clear()
     rows += ["", f"Ratio of totals, default / ours: {totals[7] / totals[0]:.2f}.", ""]
     return rows
+
+
+def be_segments(s):
+    return route_problem(s, "min_control").segments
 
 
 def main() -> None:
@@ -97,7 +100,7 @@ def main() -> None:
               "| objective | mode | build s | first run s | solve s (built) | target < 0.1 s |",
               "|---|---|---|---|---|---|"]
     for objective in ("min_control", "min_acceleration"):
-        spec = route_spec(s, objective)
+        spec = route_problem(s, objective)
         for mode in ("sequential", "joint"):
             if mode == "sequential":
                 build, first = timed_first(lambda spec=spec: solve_sequential(spec))
@@ -115,7 +118,7 @@ def main() -> None:
     base = None
     rows = []
     for n in (20, 40, 80, 160):
-        spec = replace(route_spec(s, "min_control"), intervals=n)
+        spec = replace(route_problem(s, "min_control"), intervals=n)
         build, _ = timed_first(lambda spec=spec: solve_sequential(spec))
         solve = median_time(lambda spec=spec: solve_sequential(spec), 3)
         rows.append((n, build, solve))
@@ -128,10 +131,10 @@ def main() -> None:
               "forward-simulation drift m |", "|---|---|---|---|---|---|"]
     world = build_world(s)
     for objective in ("min_control", "min_acceleration"):
-        fine = solve_sequential(replace(route_spec(s, objective), intervals=160))
+        fine = solve_sequential(replace(route_problem(s, objective), intervals=160))
         for n in (10, 20, 40, 80):
-            be = solve_sequential(replace(route_spec(s, objective), intervals=n))
-            drift = verify(be.trajectory, world, s.vessel, s.limits, s.corridors,
+            be = solve_sequential(replace(route_problem(s, objective), intervals=n))
+            drift = verify(be.trajectory, world, s.vessel, s.limits, be_segments(s),
                            s.goal).max_drift_m
             lines.append(f"| {objective} | {n} | {be.trajectory.duration:.3f} | "
                          f"{100 * (be.cost / fine.cost - 1):+.2f} % | "

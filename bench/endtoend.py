@@ -67,7 +67,7 @@ def main() -> None:
         prof.disable()
     text = io.StringIO()
     stats = pstats.Stats(prof, stream=text)
-    stats.sort_stats("cumulative").print_stats(r"asvtraj/(pipeline|collocation|report|plots|"
+    stats.sort_stats("cumulative").print_stats(r"asvtraj/(pipeline|backend|solve|report|plots|"
                                                r"rrtstar|waypoints|verify)\.py", 18)
     lines += ["## Profile of one in-process run (cumulative time, asvtraj functions)", "",
               "```", *[ln for ln in text.getvalue().splitlines() if ln.strip()][-22:], "```"]

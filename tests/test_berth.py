@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from asvtraj.berth import find_berth, holds_hull
+from asvtraj.frontend import HeadingHold
 from asvtraj.geometry import (
     Box,
     Cuboid,
@@ -25,7 +27,7 @@ from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
 from asvtraj.scenario import Pose
 from asvtraj.tolerances import BERTH_HEADING_SLACK as HEADING_SLACK
-from asvtraj.verify import HeldLeg, verify
+from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import BoxSpace, World, build_world, edge_radius, safety_radius
 
@@ -236,13 +238,18 @@ def test_verification_checks_a_berth_legs_heading_and_strip() -> None:
     trajectory leaves, or a strip it does not keep to, fails it."""
     scenario = load_scenario(PAPER_FIXED)
     [result] = plan(scenario, ("min_control",))
-    args = (result.back.trajectory, build_world(scenario), scenario.vessel, scenario.limits,
-            scenario.corridors, scenario.goal)
-    first = result.back.trajectory.segments[0]
+    trajectory, segments = result.back.trajectory, result.front.segments
+    first = trajectory.segments[0]
     turn = float(np.max(np.abs(first.x[:, 2] - first.x[0, 2])))
-    assert verify(*args, held=[HeldLeg(0, True, turn)]).passed
-    check = verify(*args, held=[HeldLeg(0, True, 0.5 * turn)])
-    assert not check.passed and any("berth heading" in p for p in check.problems)
+
+    def check(hold: HeadingHold, lane: Strip | None = None):
+        held = (replace(segments[0], heading=hold, lane=lane), *segments[1:])
+        return verify(trajectory, build_world(scenario), scenario.vessel, scenario.limits, held,
+                      scenario.goal)
+
+    assert check(HeadingHold(True, turn)).passed
+    failed = check(HeadingHold(True, 0.5 * turn))
+    assert not failed.passed and any("berth heading" in p for p in failed.problems)
     far = Strip(0.0, (100.0, 101.0), (100.0, 101.0))
-    check = verify(*args, held=[HeldLeg(0, True, turn, far)])
-    assert not check.passed and any("berth lane" in p for p in check.problems)
+    failed = check(HeadingHold(True, turn), far)
+    assert not failed.passed and any("berth lane" in p for p in failed.problems)

@@ -9,22 +9,21 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from asvtraj.calibration import PAPER_TOTALS, route_spec
-from asvtraj.collocation import (
-    DEFAULT_TIME_WEIGHT,
-    RouteSpec,
-    SolveFailed,
-    _build,
-    _nlp_for,
-    _solve_step,
+from asvtraj.backend import (
+    nlp_for,
     objective_value,
     solve_joint,
     solve_sequential,
+    solve_step,
 )
+from asvtraj.calibration import PAPER_TOTALS, route_problem
 from asvtraj.dynamics import Hydro, state_derivative
 from asvtraj.geometry import Box
 from asvtraj.loader import load_scenario
+from asvtraj.problem import DEFAULT_TIME_WEIGHT, RouteProblem
 from asvtraj.scenario import Limits
+from asvtraj.solve import SolveFailed
+from asvtraj.transcription import transcribe
 from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
 from asvtraj.world import build_world
@@ -37,22 +36,22 @@ def paper():
     s = load_scenario(PAPER_FIXED)
     runs = {}
     for objective in ("min_control", "min_acceleration"):
-        spec = route_spec(s, objective)
+        spec = route_problem(s, objective)
         seq = solve_sequential(spec)
         runs[objective] = (spec, seq, solve_joint(spec, warm=seq))
     return s, build_world(s), runs
 
 
-def _open_water(length: float = 30.0, time_max: float = 60.0) -> RouteSpec:
+def _open_water(length: float = 30.0, time_max: float = 60.0) -> RouteProblem:
     area = Box(-5, length + 5, -10, 10)
-    return RouteSpec(points=np.array([[0.0, 0.0], [length, 0.0]]), corridors=(area,),
-                     area=area, start_heading=0.0, goal_heading=0.0,
-                     limits=Limits(segment_time_max=time_max), vessel=KINGFISHER)
+    return RouteProblem.through([[0.0, 0.0], [length, 0.0]], (area,), area=area,
+                                start_heading=0.0, goal_heading=0.0,
+                                limits=Limits(segment_time_max=time_max), vessel=KINGFISHER)
 
 
 def test_trapezoidal_defect_at_a_hand_built_point() -> None:
     spec = replace(_open_water(), intervals=4)
-    nlp, _ = _nlp_for(spec, 1)
+    nlp, _ = nlp_for(spec, 1)
     rng = np.random.default_rng(3)
     X = rng.normal(size=(5, 6))  # noqa: N806
     F = rng.normal(size=(5, 2)) * 5  # noqa: N806
@@ -62,7 +61,7 @@ def test_trapezoidal_defect_at_a_hand_built_point() -> None:
     f = [np.array(state_derivative(h, "fossen", X[k].tolist(), F[k].tolist())) for k in range(5)]
     for k in range(4):
         by_hand = X[k + 1] - X[k] - 0.5 * (2.0 / 4) * (f[k] + f[k + 1])
-        assert g[6 * k:6 * k + 6] * nlp.x_scale == pytest.approx(by_hand, abs=1e-12)
+        assert g[6 * k:6 * k + 6] * nlp.layout.x_scale == pytest.approx(by_hand, abs=1e-12)
 
 
 def test_straight_run_settles_at_steady_surge() -> None:
@@ -125,23 +124,23 @@ def test_calibrated_weights_give_the_papers_totals(paper, objective) -> None:
 def test_forward_simulation_drift_is_small_and_second_order(paper) -> None:
     s, world, runs = paper
     spec, seq, _ = runs["min_control"]
-    check = verify(seq.trajectory, world, s.vessel, s.limits, s.corridors, s.goal)
+    check = verify(seq.trajectory, world, s.vessel, s.limits, spec.segments, s.goal)
     assert max(check.drift_m) < 0.05
     coarse = solve_sequential(replace(spec, intervals=20))
     fine = solve_sequential(replace(spec, intervals=40))
-    d_coarse = verify(coarse.trajectory, world, s.vessel, s.limits, s.corridors, s.goal).drift_m
-    d_fine = verify(fine.trajectory, world, s.vessel, s.limits, s.corridors, s.goal).drift_m
+    d_coarse = verify(coarse.trajectory, world, s.vessel, s.limits, spec.segments, s.goal).drift_m
+    d_fine = verify(fine.trajectory, world, s.vessel, s.limits, spec.segments, s.goal).drift_m
     ratios = np.array(d_coarse) / np.array(d_fine)
     assert np.all((ratios > 2.5) & (ratios < 6.0)), ratios  # trapezoid: h^2, so about 4
 
 
 def test_each_shape_is_built_once(paper) -> None:
     s, _, _ = paper
-    spec = route_spec(s, "min_control")
+    spec = route_problem(s, "min_control")
     solve_sequential(spec)
-    hits = _build.cache_info().hits
+    hits = transcribe.cache_info().hits
     again = solve_sequential(spec)
-    assert again.build_s == 0.0 and _build.cache_info().hits > hits
+    assert again.build_s == 0.0 and transcribe.cache_info().hits > hits
 
 
 def test_impossible_time_limit_fails_fast_naming_the_segment() -> None:
@@ -181,16 +180,17 @@ def test_sequential_backtracks_when_a_segment_cannot_go_on() -> None:
     """A hairpin: sail 13 m east, then come back 3 m in a corridor only 0.2 m wide. Greedy,
     the first segment (minimum acceleration) arrives at 1 m/s and the second cannot stop in
     its corridor; sequential mode then solves the two together from the start, once."""
-    spec = RouteSpec(points=np.array([[2.0, 10.0], [15.0, 10.0], [12.0, 10.0]]),
-                     corridors=(Box(1, 15.1, 9, 11), Box(11.9, 15.1, 9.9, 10.1)),
-                     area=Box(0, 30, 0, 20), start_heading=0.0, goal_heading=math.pi,
-                     limits=Limits(), vessel=KINGFISHER, objective="min_acceleration")
+    spec = RouteProblem.through([[2.0, 10.0], [15.0, 10.0], [12.0, 10.0]],
+                                (Box(1, 15.1, 9, 11), Box(11.9, 15.1, 9.9, 10.1)),
+                                area=Box(0, 30, 0, 20), start_heading=0.0,
+                                goal_heading=math.pi, limits=Limits(), vessel=KINGFISHER,
+                                objective="min_acceleration")
     start = (np.array([2.0, 10.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(2), 0.0)
-    nlp, _ = _nlp_for(spec, 1)
-    greedy = _solve_step(spec, nlp, 0, start, False)
+    nlp, _ = nlp_for(spec, 1)
+    greedy = solve_step(spec, nlp, 0, start)
     assert greedy.end[0][3] > 0.5  # it arrives fast
     with pytest.raises(SolveFailed):
-        _solve_step(spec, nlp, 1, greedy.end, False)
+        solve_step(spec, nlp, 1, greedy.end)
     back = solve_sequential(spec)
     assert back.mode == "sequential" and len(back.trajectory.segments) == 2
     assert back.solves[0] == replace(back.solves[1], index=1)  # one solve for both

@@ -9,9 +9,9 @@ import pytest
 
 from asvtraj.corridors import check_corridor
 from asvtraj.errors import PlanningFailed, ScenarioError
+from asvtraj.frontend import front_end
 from asvtraj.geometry import footprint_signed_distance, hull_corners
 from asvtraj.loader import load_scenario
-from asvtraj.pipeline import front_end
 from asvtraj.world import build_world
 
 from .conftest import BASE, PAPER, PAPER_FIXED

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import pytest
 
-from asvtraj import pipeline
-from asvtraj.collocation import SolveFailed, solve_joint
+from asvtraj import backend, pipeline
+from asvtraj.backend import solve_joint, solve_route
+from asvtraj.frontend import front_end
 from asvtraj.loader import load_scenario
+from asvtraj.solve import SolveFailed
+from asvtraj.world import build_world
 
 from .conftest import PAPER, PAPER_FIXED
 
@@ -19,7 +22,7 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def front(scenario):
-    return pipeline.front_end(scenario, pipeline.build_world(scenario))
+    return front_end(scenario, build_world(scenario))
 
 
 def _fail(*_args, **_kwargs):
@@ -27,17 +30,17 @@ def _fail(*_args, **_kwargs):
 
 
 def test_sequential_failure_falls_back_on_a_joint_solve(scenario, front, monkeypatch) -> None:
-    monkeypatch.setattr(pipeline, "solve_sequential", _fail)
-    back = pipeline.back_end(pipeline.route_spec(scenario, front, "min_control"), "sequential")
+    monkeypatch.setattr(backend, "solve_sequential", _fail)
+    back = solve_route(pipeline.route_problem(scenario, front, "min_control"), "sequential")
     assert back.mode == "joint" and "sequential failed at segment 2" in back.fallback
     assert back.trajectory.segments[-1].x[-1, :2] == pytest.approx(front.route[-1], abs=1e-6)
 
 
 def test_both_failures_are_reported_together(scenario, front, monkeypatch) -> None:
-    monkeypatch.setattr(pipeline, "solve_sequential", _fail)
-    monkeypatch.setattr(pipeline, "solve_joint", _fail)
+    monkeypatch.setattr(backend, "solve_sequential", _fail)
+    monkeypatch.setattr(backend, "solve_joint", _fail)
     with pytest.raises(SolveFailed, match="jointly failed too"):
-        pipeline.back_end(pipeline.route_spec(scenario, front, "min_control"), "sequential")
+        solve_route(pipeline.route_problem(scenario, front, "min_control"), "sequential")
 
 
 @pytest.mark.parametrize("objectives", [("min_acceleration",),
@@ -47,27 +50,27 @@ def test_a_failed_objective_is_rescued_from_the_other(scenario, monkeypatch,
     """min_acceleration's own solves all fail; its joint NLP started from the min_control
     trajectory (solved for the purpose, or reused) succeeds and is verified."""
     calls: list[str] = []
-    back_end = pipeline.back_end
+    route = backend.solve_route
 
-    def failing_for_min_acceleration(spec, mode):
+    def failing_for_min_acceleration(spec, mode, settings):
         calls.append(spec.objective)
         if spec.objective == "min_acceleration":
             raise SolveFailed("infeasible", 3, "made to fail")
-        return back_end(spec, mode)
+        return route(spec, mode, settings)
 
-    monkeypatch.setattr(pipeline, "back_end", failing_for_min_acceleration)
+    monkeypatch.setattr(backend, "solve_route", failing_for_min_acceleration)
     results = {r.objective: r for r in pipeline.plan(scenario, objectives)}
     rescued = results["min_acceleration"]
     assert rescued.ok and rescued.verification.passed and rescued.mode == "joint"
     assert "from the min_control trajectory" in rescued.back.fallback
     assert calls.count("min_control") == 1  # reused when it was planned anyway
     # The rescue is the min_acceleration optimum, not the min_control trajectory it began at.
-    spec = pipeline.route_spec(scenario, rescued.front, "min_acceleration")
+    spec = pipeline.route_problem(scenario, rescued.front, "min_acceleration")
     assert rescued.back.cost == pytest.approx(solve_joint(spec).cost, rel=1e-3)
 
 
 def test_an_objective_that_cannot_be_rescued_keeps_its_failure(scenario, monkeypatch) -> None:
-    monkeypatch.setattr(pipeline, "back_end", _fail)
+    monkeypatch.setattr(backend, "solve_route", _fail)
     [result] = pipeline.plan(scenario, ("min_acceleration",))
     assert result.status == "infeasible" and result.failed_segment == 2
     assert result.back is None and "made to fail" in result.reason

@@ -1,0 +1,445 @@
+"""Trapezoidal direct collocation: how the segments become one NLP (Betts 2010, Sec. 4.6;
+Kelly 2017). The problem itself is :mod:`asvtraj.problem`; solving is :mod:`asvtraj.solve`.
+
+Terms: a *segment* has N *intervals* and N + 1 *knots*; consecutive segments of one NLP share
+their junction knot, so states, thrusts and therefore accelerations (nu_dot = f(x, F)) are
+continuous across junctions, as the paper requires (the paper keeps nu_dot as extra state; we
+compute it from the dynamics at each knot, which is equivalent and keeps the NLP small).
+
+**The layout** (:class:`Layout`): the decision vector is z = [X, F, T], the state
+x_k = [x y psi u v r] and the thrusts F_k = [F1 F2] at every knot (knot by knot) and the
+segment times t_i in (0, T], each divided by its scale so that Ipopt sees numbers near one.
+
+**The constraints** come in named groups (:class:`ConstraintGroup`) that know their rows, their
+bounds and their label, so that the row order is written once and a failed solve is
+diagnosed by iterating the same groups:
+
+* *dynamics defect*: x_{k+1} - x_k - (h / 2) (f(x_k, F_k) + f(x_{k+1}, F_{k+1})) = 0, h = t_i / N;
+* *bound between knots*: between knots the states follow the trapezoid's quadratic
+  (:mod:`asvtraj.trajectory`), which lies in the convex hull of its three Bezier control
+  points, the two knot values and P1 = x_k + (h / 2) f_k; holding P1 to the corridor and the
+  speed limits keeps the whole interpolated trajectory inside them, not just its knots;
+* *hull inside the area*: the hull's four corners at every knot;
+* *acceleration bound* (when the limits give one);
+* *berth lane*: a berth leg's turned strip (:mod:`asvtraj.berth`), its axis a parameter.
+
+Bounds on the variables themselves (speeds, thrusts, the corridor on the centre at every
+knot, a berth leg's heading, the fixed start, segment ends and goal) are Ipopt's variable
+bounds. Everything that changes between segments and runs enters through those bounds and
+the parameters (lambda, strip axes), so one NLP is built per *shape* (hydrodynamics, model,
+objective, N, number of segments) and reused for every segment and run in the process.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.dynamics import Hydro, dynamics_function
+from asvtraj.geometry import Box, Strip
+from asvtraj.scenario import Limits
+from asvtraj.tolerances import HULL_AREA_ALLOWANCE
+from asvtraj.trajectory import SegmentTrajectory
+from asvtraj.vessel import Vessel
+
+Array = NDArray[np.float64]
+STATE_BOUND_NAMES = ("corridor (x)", "corridor (y)", "heading", "surge bound", "sway bound",
+                     "yaw-rate bound")
+
+
+@dataclass(frozen=True)
+class Shape:
+    """What fixes the NLP's structure; everything else is bounds and parameters."""
+
+    hydro: Hydro
+    model: str
+    objective: str
+    intervals: int
+    segments: int
+    hull: tuple[float, float]  # length, width
+    accel_bounds: bool
+    lanes: bool = False  # rows for turned strips (and their angles as parameters)
+
+
+@dataclass(frozen=True)
+class Window:
+    """The values that fill one NLP: the first knot, each segment's end position, the goal,
+    and each segment's corridor, heading bound and strip."""
+
+    start_state: Array  # (6,)
+    start_thrust: Array  # (2,)
+    ends: Array  # (S, 2): position at each segment's last knot
+    goal_heading: float | None  # unwrapped; None if the last segment is not the route's last
+    corridors: tuple[Box, ...]
+    headings: tuple[tuple[float, float] | None, ...] = ()  # per segment: heading bounds
+    lanes: tuple[Strip | None, ...] = ()  # per segment: turned strips
+
+    def lane(self, s: int) -> Strip | None:
+        return self.lanes[s] if s < len(self.lanes) else None
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where each variable sits in z, and its scale."""
+
+    segments: int
+    intervals: int
+    x_scale: Array  # (6,)
+    f_scale: Array  # (2,)
+    t_scale: float
+
+    @property
+    def knots(self) -> int:
+        return self.segments * self.intervals + 1
+
+    def pack(self, X: Array, F: Array, T: Array) -> Array:  # noqa: N803
+        return np.concatenate([(X / self.x_scale).ravel(), (F / self.f_scale).ravel(),
+                               np.asarray(T, float) / self.t_scale])
+
+    def unpack(self, z: Array) -> tuple[Array, Array, Array]:
+        K, S = self.knots, self.segments  # noqa: N806
+        X = z[:6 * K].reshape(K, 6) * self.x_scale  # noqa: N806
+        F = z[6 * K:8 * K].reshape(K, 2) * self.f_scale  # noqa: N806
+        T = z[8 * K:8 * K + S] * self.t_scale  # noqa: N806
+        return X, F, T
+
+    def segment_knots(self, s: int) -> slice:
+        """Knots of segment ``s`` (both ends included)."""
+        return slice(s * self.intervals, (s + 1) * self.intervals + 1)
+
+    def describe(self, i: int) -> tuple[str, int]:
+        """(name, knot or segment) of variable ``i``, for the diagnosis of a failed solve."""
+        K = self.knots  # noqa: N806
+        if i < 6 * K:
+            return STATE_BOUND_NAMES[i % 6], i // 6
+        if i < 8 * K:
+            return "thrust limit", (i - 6 * K) // 2
+        return "segment time", i - 8 * K
+
+    def bounds(self, window: Window, limits: Limits, vessel: Vessel,
+               min_segment_time: float) -> tuple[Array, Array]:
+        """Ipopt's variable bounds: speeds, thrusts, corridors, heading bounds, the fixed
+        start, segment ends and goal, and the segment times."""
+        N, S, K = self.intervals, self.segments, self.knots  # noqa: N806
+        lim, e = limits, window
+        lo_x = np.tile([-np.inf, -np.inf, -np.inf, lim.surge[0], lim.sway[0], lim.yaw_rate[0]],
+                       (K, 1))
+        hi_x = np.tile([np.inf, np.inf, np.inf, lim.surge[1], lim.sway[1], lim.yaw_rate[1]],
+                       (K, 1))
+        for s, box in enumerate(e.corridors):
+            ks = self.segment_knots(s)
+            lo_x[ks, 0] = np.maximum(lo_x[ks, 0], box.x_min)
+            hi_x[ks, 0] = np.minimum(hi_x[ks, 0], box.x_max)
+            lo_x[ks, 1] = np.maximum(lo_x[ks, 1], box.y_min)
+            hi_x[ks, 1] = np.minimum(hi_x[ks, 1], box.y_max)
+        for s, heading in enumerate(e.headings):
+            if heading is not None:
+                ks = self.segment_knots(s)
+                lo_x[ks, 2], hi_x[ks, 2] = heading
+        lo_f = np.full((K, 2), vessel.thrust_min)
+        hi_f = np.full((K, 2), vessel.thrust_max)
+        lo_x[0] = hi_x[0] = e.start_state
+        lo_f[0] = hi_f[0] = e.start_thrust
+        for s in range(S):
+            k = (s + 1) * N
+            lo_x[k, :2] = hi_x[k, :2] = e.ends[s]
+        if e.goal_heading is not None:
+            lo_x[-1, 2] = hi_x[-1, 2] = e.goal_heading
+            lo_x[-1, 3:] = hi_x[-1, 3:] = 0.0
+            lo_f[-1] = hi_f[-1] = 0.0
+        lo_t = np.full(S, min_segment_time)
+        hi_t = np.full(S, lim.segment_time_max)
+        return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)
+
+
+Bounds = Callable[[Window, Limits, Box], tuple[Array, Array]]
+
+
+@dataclass(frozen=True)
+class ConstraintGroup:
+    """Rows ``start`` .. ``stop`` of g, ``per`` rows per knot (or interval), named ``name``,
+    with their bounds for a window."""
+
+    name: str
+    start: int
+    stop: int
+    per: int
+    bounds: Bounds
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The worst-violated constraint group of a failed solve."""
+
+    group: str
+    knot: int
+    amount: float
+
+    def describe(self) -> str:
+        return f"{self.group} at knot {self.knot} (violated by {self.amount:.3g})"
+
+
+@dataclass
+class Nlp:
+    """One transcribed shape: the symbolic problem, its layout and its constraint groups."""
+
+    shape: Shape
+    layout: Layout
+    problem: dict[str, ca.SX]  # x, p, f, g: what ca.nlpsol takes
+    functions: ca.Function  # (z, p) -> (f, g), for diagnosis and tests
+    groups: tuple[ConstraintGroup, ...]
+    build_s: float = 0.0
+    solvers: dict[object, ca.Function] = field(default_factory=dict)  # per solver settings
+
+    @property
+    def knots(self) -> int:
+        return self.layout.knots
+
+    def pack(self, X: Array, F: Array, T: Array) -> Array:  # noqa: N803
+        return self.layout.pack(X, F, T)
+
+    def unpack(self, z: Array) -> tuple[Array, Array, Array]:
+        return self.layout.unpack(z)
+
+    def constraint_bounds(self, window: Window, limits: Limits,
+                          area: Box) -> tuple[Array, Array]:
+        lo, hi = zip(*(group.bounds(window, limits, area) for group in self.groups),
+                     strict=True)
+        return np.concatenate(lo), np.concatenate(hi)
+
+    def parameters(self, window: Window, weight: float) -> Array:
+        """The parameter vector: lambda, and each segment's strip axis (with lanes)."""
+        out = [weight]
+        if self.shape.lanes:
+            for s in range(self.shape.segments):
+                lane = window.lane(s)
+                out += [1.0, 0.0] if lane is None else list(lane.axes[0])
+        return np.array(out)
+
+    def worst_violation(self, z: Array, g: Array, lbx: Array, ubx: Array, lbg: Array,
+                        ubg: Array) -> Violation:
+        """The most violated constraint group at ``z`` (constraints scaled as Ipopt sees
+        them)."""
+        best = Violation("none", 0, 0.0)
+        viol_g = np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0)
+        for group in self.groups:
+            if group.stop > group.start:
+                i = int(np.argmax(viol_g[group.start:group.stop]))
+                if viol_g[group.start + i] > best.amount:
+                    best = Violation(group.name, i // group.per, float(viol_g[group.start + i]))
+        viol_x = np.maximum(lbx - z, 0.0) + np.maximum(z - ubx, 0.0)
+        i = int(np.argmax(viol_x))
+        if viol_x[i] > best.amount:
+            name, where = self.layout.describe(i)
+            best = Violation(name, where, float(viol_x[i]))
+        return best
+
+
+def scales(vessel: Vessel, area: Box) -> tuple[Array, Array, float]:
+    """Variable scales: positions by half the area's size, angles by pi, speeds by 1,
+    thrusts by the largest thrust, times by 10 s."""
+    size = max(area.width, area.height, 1.0)
+    return (np.array([size / 2, size / 2, math.pi, 1.0, 1.0, 1.0]),
+            np.full(2, max(abs(vessel.thrust_min), vessel.thrust_max)), 10.0)
+
+
+@lru_cache(maxsize=32)
+def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, ...],
+               t_scale: float) -> Nlp:
+    """Transcribe one problem shape (memoised: pure in its arguments)."""
+    started = time.perf_counter()
+    h, N, S = shape.hydro, shape.intervals, shape.segments  # noqa: N806
+    layout = Layout(S, N, np.array(x_scale), np.array(f_scale), t_scale)
+    K = layout.knots  # noqa: N806
+    xs, fs = layout.x_scale, layout.f_scale
+    Z = ca.SX.sym("z", 8 * K + S)  # noqa: N806
+    X = ca.reshape(Z[:6 * K], 6, K).T * ca.repmat(ca.DM(xs).T, K, 1)  # noqa: N806
+    F = ca.reshape(Z[6 * K:8 * K], 2, K).T * ca.repmat(ca.DM(fs).T, K, 1)  # noqa: N806
+    T = Z[8 * K:] * t_scale  # noqa: N806
+    # Parameters: lambda, then (with lanes) cos and sin of each segment's strip angle.
+    params = ca.SX.sym("p", 1 + (2 * S if shape.lanes else 0))
+    lam = params[0]
+    dyn = dynamics_function(h, shape.model)
+
+    xdot, nu_dot, tau = [], [], []
+    for k in range(K):
+        fk, ak, tk = dyn(X[k, :].T, F[k, :].T)
+        xdot.append(fk)
+        nu_dot.append(ak)
+        tau.append(tk)
+
+    g: list[ca.SX] = []
+    groups: list[ConstraintGroup] = []
+
+    def group(name: str, rows: list[ca.SX], per: int, bounds: Bounds) -> None:
+        start = sum(int(r.numel()) for r in g)
+        g.extend(rows)
+        groups.append(ConstraintGroup(name, start, start + sum(int(r.numel()) for r in rows),
+                                      per, bounds))
+
+    defects = []
+    for s in range(S):
+        dt = T[s] / N
+        for j in range(N):
+            k = s * N + j
+            d = X[k + 1, :].T - X[k, :].T - 0.5 * dt * (xdot[k] + xdot[k + 1])
+            defects.append(d / ca.DM(xs))
+    group("dynamics defect", defects, 6,
+          lambda e, lim, area: (np.zeros(6 * S * N), np.zeros(6 * S * N)))
+
+    between = []
+    for s in range(S):
+        dt = T[s] / N
+        for j in range(N):
+            k = s * N + j
+            p1 = X[k, :].T + 0.5 * dt * xdot[k]
+            between.append(ca.vertcat(p1[0], p1[1], p1[3], p1[4], p1[5]))
+
+    def between_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        lo = [np.tile([box.x_min, box.y_min, lim.surge[0], lim.sway[0], lim.yaw_rate[0]], N)
+              for box in e.corridors]
+        hi = [np.tile([box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]], N)
+              for box in e.corridors]
+        return np.concatenate(lo), np.concatenate(hi)
+
+    group("bound between knots", between, 5, between_bounds)
+
+    length, width = shape.hull
+    corners = [(sx * length / 2, sy * width / 2) for sx in (1, -1) for sy in (1, -1)]
+
+    def hull_rows(x, y, psi) -> ca.SX:
+        c, s_ = ca.cos(psi), ca.sin(psi)
+        return ca.vertcat(*[v for cx, cy in corners
+                            for v in (x + c * cx - s_ * cy, y + s_ * cx + c * cy)])
+
+    def area_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        # The corners are not polynomial in time, so no control-point argument bounds them
+        # between knots; HULL_AREA_ALLOWANCE covers their bulge in practice, and the
+        # verification samples them densely.
+        a = area.shrunk(HULL_AREA_ALLOWANCE)
+        return np.tile([a.x_min, a.y_min], 4 * K), np.tile([a.x_max, a.y_max], 4 * K)
+
+    group("hull inside the area", [hull_rows(X[k, 0], X[k, 1], X[k, 2]) for k in range(K)], 8,
+          area_bounds)
+    if shape.accel_bounds:
+        def accel_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+            big = 1e19
+            pairs = [lim.surge_accel, lim.sway_accel, lim.yaw_accel]
+            return (np.tile([p[0] if p else -big for p in pairs], K),
+                    np.tile([p[1] if p else big for p in pairs], K))
+
+        group("acceleration bound", nu_dot, 3, accel_bounds)
+    if shape.lanes:
+        # Each segment's knots and middle control points on the strip's two axes (linear in
+        # x, y, so the strip holds between knots as the corridor does).
+        rows = []
+        for s in range(S):
+            c, sn = params[1 + 2 * s], params[2 + 2 * s]
+            dt = T[s] / N
+            points = [(X[s * N + j, 0], X[s * N + j, 1]) for j in range(N + 1)]
+            points += [(X[s * N + j, 0] + 0.5 * dt * xdot[s * N + j][0],
+                        X[s * N + j, 1] + 0.5 * dt * xdot[s * N + j][1]) for j in range(N)]
+            rows += [ca.vertcat(c * x + sn * y, -sn * x + c * y) for x, y in points]
+
+        def lane_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+            lo, hi = [], []
+            for s in range(S):
+                lane = e.lane(s)
+                lo.append(np.tile([-np.inf, -np.inf] if lane is None
+                                  else [lane.along[0], lane.across[0]], 2 * N + 1))
+                hi.append(np.tile([np.inf, np.inf] if lane is None
+                                  else [lane.along[1], lane.across[1]], 2 * N + 1))
+            return np.concatenate(lo), np.concatenate(hi)
+
+        group("berth lane", rows, 2, lane_bounds)
+
+    weights = np.ones(N + 1)
+    weights[[0, -1]] = 0.5
+    cost = 0
+    for s in range(S):
+        dt = T[s] / N
+        integral = 0
+        for j in range(N + 1):
+            k = s * N + j
+            if shape.objective == "min_control":
+                running = tau[k][0] ** 2 + tau[k][1] ** 2
+            else:
+                running = ca.sumsqr(nu_dot[k])
+            integral += weights[j] * running
+        cost += dt * integral + lam * T[s] ** 3 / 3.0
+    problem = {"x": Z, "p": params, "f": cost, "g": ca.vertcat(*g)}
+    functions = ca.Function("nlp_fg", [Z, params], [cost, problem["g"]], ["z", "p"],
+                            ["f", "g"])
+    return Nlp(shape=shape, layout=layout, problem=problem, functions=functions,
+               groups=tuple(groups), build_s=time.perf_counter() - started)
+
+
+def unwrap_near(angle: float, reference: float) -> float:
+    """``angle`` plus the multiple of 2 pi that brings it nearest ``reference``."""
+    return angle + 2.0 * math.pi * round((reference - angle) / (2.0 * math.pi))
+
+
+def straight_guess(nlp: Nlp, window: Window, limits: Limits, vessel: Vessel,
+                   speed_share: float) -> Array:
+    """Straight lines at ``speed_share`` of the surge limit along each segment (the initial
+    guess)."""
+    N, S = nlp.shape.intervals, nlp.shape.segments  # noqa: N806
+    v, lim, e = vessel, limits, window
+    cruise = max(0.05, speed_share * lim.surge[1])
+    X = np.zeros((nlp.knots, 6))  # noqa: N806
+    F = np.zeros((nlp.knots, 2))  # noqa: N806
+    T = np.zeros(S)  # noqa: N806
+    here = e.start_state[:2]
+    heading = float(e.start_state[2])
+    X[0] = e.start_state
+    F[0] = e.start_thrust
+    for s in range(S):
+        end = e.ends[s]
+        d = end - here
+        dist = float(np.hypot(*d))
+        if dist > 1e-9:
+            heading = unwrap_near(math.atan2(d[1], d[0]), heading)
+        surge = lim.surge[1]
+        held = e.headings[s] if s < len(e.headings) else None
+        if held is not None:  # a berth leg: the held heading (astern if the leg is behind it)
+            heading = 0.5 * (held[0] + held[1])
+            if dist > 1e-9 and d @ (math.cos(heading), math.sin(heading)) < 0.0:
+                surge = lim.surge[0]
+        speed = max(0.05, min(cruise, abs(surge)))
+        T[s] = float(np.clip(dist / speed + 1.0, 1.0, lim.segment_time_max))
+        for j in range(1, N + 1):
+            w = j / N
+            X[s * N + j, :2] = here + w * d
+            X[s * N + j, 2] = heading
+            X[s * N + j, 3] = math.copysign(min(dist / T[s], abs(surge)), surge)
+            F[s * N + j] = 0.5 * v.damping[0] * X[s * N + j, 3]
+        here = end
+    if e.goal_heading is not None:
+        X[-1, 2] = e.goal_heading
+        X[-1, 3:] = 0.0
+        F[-1] = 0.0
+    return nlp.pack(X, F, T)
+
+
+def segment_trajectories(nlp: Nlp, z: Array, t0: float) -> list[SegmentTrajectory]:
+    """The NLP's answer ``z`` as one :class:`SegmentTrajectory` per segment, from time
+    ``t0``."""
+    X, F, T = nlp.unpack(z)  # noqa: N806
+    dyn = dynamics_function(nlp.shape.hydro, nlp.shape.model)
+    out = []
+    for s, duration in enumerate(T):
+        ks = nlp.layout.segment_knots(s)
+        xs, fs = X[ks], F[ks]
+        xdot, _, tau = dyn(xs.T, fs.T)
+        out.append(SegmentTrajectory(t=t0 + np.linspace(0.0, duration, nlp.shape.intervals + 1),
+                                     x=xs.copy(), F=fs.copy(), xdot=np.asarray(xdot).T,
+                                     tau=np.asarray(tau).T))
+        t0 += float(duration)
+    return out
