@@ -6,12 +6,15 @@ what happens when one fails (the paper's Algorithm 2 and what we add to it).
   :data:`SHORT_LEG` hull lengths, or an arrival berth leg, is solved together with the one
   before it; and when a segment cannot be sailed from where the one before ended, the two are
   solved again together, once, from where the earlier one began (backtracking).
-* **joint** (:func:`solve_joint`) solves all segments in one NLP, warm-started from the
-  sequential answer, so its cost can only be lower.
-* **fallbacks** (:func:`solve_route`): when sequential mode fails, the route is solved
-  jointly from straight-line guesses; :func:`solve_objectives` then rescues an objective whose
-  solves all failed by solving it jointly from the other objective's trajectory (the two share
-  every constraint, so that is a feasible start).
+* **joint** (:func:`solve_joint`, the default) solves all segments in one NLP. Each junction
+  the front-end chose is free within the overlap of the two corridors it joins; waypoints the
+  scenario gives stay fixed, as in the paper. It starts from a guess that follows the route
+  at the cruise speed (:func:`asvtraj.transcription.route_guess`).
+* **fallbacks** (:func:`solve_route`): when joint mode fails from its guesses, the route is
+  solved sequentially and the joint NLP again from that answer; when sequential mode fails,
+  jointly. :func:`solve_objectives` then rescues an objective whose solves all failed by
+  solving it jointly from the other objective's trajectory (the two share every constraint,
+  so that is a feasible start).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from numpy.typing import NDArray
 
 from asvtraj.dynamics import Hydro
 from asvtraj.errors import Status
+from asvtraj.frontend import SegmentPlan
 from asvtraj.problem import RouteProblem
 from asvtraj.scenario import Limits
 from asvtraj.solve import (
@@ -39,9 +43,11 @@ from asvtraj.solve import (
 )
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.transcription import (
+    TURN_SMOOTHING,
     Nlp,
     Shape,
     Window,
+    route_guess,
     scales,
     segment_trajectories,
     straight_guess,
@@ -72,16 +78,18 @@ class BackEnd:
     fallback: str | None = None  # why a sequential request was answered jointly
 
 
-def nlp_for(problem: RouteProblem, segments: int,
+def nlp_for(problem: RouteProblem, first: int, take: int,
             settings: IpoptSettings = DEFAULT_SETTINGS) -> tuple[Nlp, float]:
-    """The (possibly cached) NLP for ``segments`` segments of ``problem``, and the time spent
-    building it (and its Ipopt instance) in this call: 0 when both came from the caches."""
+    """The (possibly cached) NLP for segments ``first`` .. ``first + take - 1`` of
+    ``problem``, and the time spent building it (and its Ipopt instance) in this call: 0 when
+    both came from the caches."""
     started = time.perf_counter()
     lim = problem.limits
     accel = any(a is not None for a in (lim.surge_accel, lim.sway_accel, lim.yaw_accel))
-    shape = Shape(Hydro.of(problem.vessel), problem.model, problem.objective, problem.intervals,
-                  segments, (problem.vessel.length, problem.vessel.width), accel,
-                  any(s.lane is not None for s in problem.segments))
+    shape = Shape(Hydro.of(problem.vessel), problem.model, problem.objective,
+                  tuple(problem.intervals_of(s) for s in range(first, first + take)),
+                  (problem.vessel.length, problem.vessel.width), accel,
+                  any(s.lane is not None for s in problem.segments), problem.formulation)
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
@@ -91,16 +99,47 @@ def nlp_for(problem: RouteProblem, segments: int,
 
 
 def _bounds(problem: RouteProblem, window: Window) -> Bounds:
-    return Bounds(window, problem.limits, problem.area, problem.vessel, problem.weight)
+    return Bounds(window, problem.limits, problem.area, problem.vessel, problem.weight,
+                  problem.thrust_weight if problem.objective == "min_acceleration" else 0.0,
+                  problem.turn_s, problem.thrust_rate_s)
 
 
-def _guesses(nlp: Nlp, problem: RouteProblem, window: Window,
-             warm: Array | None = None) -> list[Array]:
-    guesses = [] if warm is None else [warm]
-    guesses += [straight_guess(nlp, window, problem.limits, problem.vessel, CRUISE_SHARE),
-                straight_guess(nlp, window, problem.limits, problem.vessel,
-                               0.5 * CRUISE_SHARE)]
-    return guesses
+def _straight_guesses(nlp: Nlp, problem: RouteProblem, window: Window,
+                      first: int) -> list[Array]:
+    ends = problem.points[first + 1:first + 1 + nlp.shape.segments]
+    return [straight_guess(nlp, window, ends, problem.limits, problem.vessel, share)
+            for share in (CRUISE_SHARE, 0.5 * CRUISE_SHARE)]
+
+
+def _route_guesses(nlp: Nlp, problem: RouteProblem, window: Window) -> list[Array]:
+    """Guesses that follow the whole route (a joint window), at the cruise speed and half."""
+    path, ends = problem.path, _arc_lengths(problem)
+    speed = problem.cruise_speed if problem.formulation == "asvtraj" \
+        else CRUISE_SHARE * problem.limits.surge[1]
+    return [route_guess(nlp, window, path, ends, problem.limits, problem.vessel, v, True)
+            for v in (speed, 0.5 * speed)]
+
+
+def _arc_lengths(problem: RouteProblem) -> Array:
+    """Arc length along the problem's path at which each segment ends (its end point lies on
+    the path, in order)."""
+    path = problem.path
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    out, leg = [], 0
+    for seg in problem.segments:
+        best = (math.inf, 0.0, leg)
+        for i in range(leg, len(path) - 1):
+            a, b = path[i], path[i + 1]
+            d = b - a
+            w = 0.0 if not d @ d else float(np.clip((seg.end - a) @ d / (d @ d), 0.0, 1.0))
+            gap = float(np.linalg.norm(a + w * d - seg.end))
+            if gap < best[0] - 1e-12:
+                best = (gap, float(cum[i] + w * (cum[i + 1] - cum[i])), i)
+            if gap < 1e-9:
+                break
+        out.append(max(best[1], out[-1] if out else 0.0))
+        leg = best[2]
+    return np.array(out)
 
 
 def time_lower_bound(distance: float, limits: Limits) -> float:
@@ -147,13 +186,30 @@ def _heading_bounds(problem: RouteProblem, segments: range,
 
 
 def _window(problem: RouteProblem, first: int, take: int, start: tuple[Array, Array, float],
-            goal: float | None) -> Window:
+            goal: float | None, free_junctions: bool = False) -> Window:
+    """The values of one NLP over segments ``first`` .. ``first + take - 1``; with
+    ``free_junctions`` only the ends the front-end fixed are held."""
     segments = problem.segments[first:first + take]
-    return Window(start[0], start[1], problem.points[first + 1:first + 1 + take], goal,
+    ends = tuple(_held_end(s) if free_junctions else np.asarray(s.end, float)
+                 for s in segments)
+    return Window(start[0], start[1], ends, goal,
                   tuple(s.corridor for s in segments),
                   _heading_bounds(problem, range(first, first + take), goal),
                   tuple(s.lane for s in segments) if any(s.lane for s in problem.segments)
-                  else ())
+                  else (), tuple(s.time_max for s in segments),
+                  tuple(problem.formulation == "asvtraj" and not s.astern for s in segments))
+
+
+def _held_end(segment: SegmentPlan) -> Array:
+    """The segment's end as the joint NLP holds it: fixed, on its gate (NaN: the free
+    coordinate), or free (both NaN)."""
+    end = np.asarray(segment.end, dtype=float)
+    if segment.end_fixed:
+        return end
+    held = np.full(2, np.nan)
+    if segment.gate is not None:
+        held[segment.gate] = end[segment.gate]
+    return held
 
 
 def _steps(problem: RouteProblem) -> list[int]:
@@ -203,12 +259,12 @@ def solve_step(problem: RouteProblem, nlp: Nlp, first: int, start: tuple[Array, 
     # After the first segment the start state is inherited: if Ipopt proves the segment
     # infeasible from it, no other guess will help (the caller backtracks).
     give_up = ("Infeasible_Problem_Detected",) if first > 0 else ()
-    z, info = solve(nlp, _bounds(problem, window), _guesses(nlp, problem, window), first + 1,
-                    settings, give_up)
+    z, info = solve(nlp, _bounds(problem, window), _straight_guesses(nlp, problem, window,
+                                                                     first),
+                    first + 1, settings, give_up)
     X, F, T = nlp.unpack(z)  # noqa: N806
-    N = problem.intervals  # noqa: N806
     return Step(first, take, start, tuple(segment_trajectories(nlp, z, t0)), info,
-                (X[take * N].copy(), F[take * N].copy(), t0 + float(T.sum())), merged)
+                (X[-1].copy(), F[-1].copy(), t0 + float(T.sum())), merged)
 
 
 def solve_sequential(problem: RouteProblem,
@@ -223,13 +279,12 @@ def solve_sequential(problem: RouteProblem,
     are the changes to the paper's algorithm; on its own waypoints neither happens.
     """
     _check_reachable(problem)
-    N = problem.intervals  # noqa: N806
     plan = _steps(problem)
     done: list[Step] = []
     start = (_start_state(problem), np.zeros(2), 0.0)
     first, k, merged, build_s = 0, 0, False, 0.0
     while k < len(plan):
-        nlp, built = nlp_for(problem, plan[k], settings)
+        nlp, built = nlp_for(problem, first, plan[k], settings)
         build_s += built  # counted even when the solve then fails
         try:
             step = solve_step(problem, nlp, first, start, merged, settings)
@@ -244,24 +299,31 @@ def solve_sequential(problem: RouteProblem,
         first, start, merged = first + step.take, step.end, False
         k += 1
     solves = tuple(replace(s.info, index=s.first + 1 + j) for s in done for j in range(s.take))
-    return BackEnd("sequential", problem.objective, problem.model, problem.weight, N,
-                   Trajectory(tuple(seg for s in done for seg in s.segments)),
+    return BackEnd("sequential", problem.objective, problem.model, problem.weight,
+                   problem.intervals, Trajectory(tuple(seg for s in done for seg in s.segments)),
                    sum(s.info.cost for s in done), solves, build_s,
                    sum(s.info.solve_s for s in done))
 
 
+def _arrival_heading(problem: RouteProblem) -> float:
+    """The goal's heading, unwrapped to the equivalent nearest the direction the route
+    arrives in (followed from the start's heading), so no plan adds a full turn."""
+    heading = float(problem.start.heading)
+    path = problem.path
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        if np.linalg.norm(b - a) > 1e-9:
+            heading = unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), heading)
+    return unwrap_near(problem.goal.heading, heading)
+
+
 def solve_joint(problem: RouteProblem, warm: BackEnd | None = None,
                 settings: IpoptSettings = DEFAULT_SETTINGS) -> BackEnd:
-    """All segments in one NLP, the waypoints as interior constraints. Warm-started from
-    ``warm`` (a sequential answer) when given, which it can then only improve on."""
+    """All segments in one NLP, each junction the front-end chose free within the overlap of
+    its two corridors, the given waypoints held. Started from ``warm`` (an answer for the same
+    segments) when given, else from guesses that follow the route."""
     _check_reachable(problem)
-    nlp, build_s = nlp_for(problem, problem.count, settings)
-    N = problem.intervals  # noqa: N806
-    heading_in = float(problem.start.heading)
-    points = problem.points
-    for a, b in zip(points[:-1], points[1:], strict=True):
-        heading_in = unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), heading_in)
-    goal = unwrap_near(problem.goal.heading, heading_in)
+    nlp, build_s = nlp_for(problem, 0, problem.count, settings)
+    goal = _arrival_heading(problem)
     z_warm = None
     if warm is not None:
         segs = warm.trajectory.segments
@@ -270,38 +332,48 @@ def solve_joint(problem: RouteProblem, warm: BackEnd | None = None,
         goal = float(X[-1, 2])
         z_warm = nlp.pack(X, F, np.array(warm.trajectory.segment_times))
     window = _window(problem, 0, problem.count, (_start_state(problem), np.zeros(2), 0.0),
-                     goal)
-    z, info = solve(nlp, _bounds(problem, window), _guesses(nlp, problem, window, z_warm), 0,
-                    settings)
-    return BackEnd("joint", problem.objective, problem.model, problem.weight, N,
-                   Trajectory(tuple(segment_trajectories(nlp, z, 0.0))), info.cost, (info,),
-                   build_s, info.solve_s)
+                     goal, free_junctions=True)
+    guesses = [z_warm] if z_warm is not None else _route_guesses(nlp, problem, window)
+    guesses += _straight_guesses(nlp, problem, window, 0)
+    z, info = solve(nlp, _bounds(problem, window), guesses, 0, settings)
+    return BackEnd("joint", problem.objective, problem.model, problem.weight,
+                   problem.intervals, Trajectory(tuple(segment_trajectories(nlp, z, 0.0))),
+                   info.cost, (info,), build_s, info.solve_s)
 
 
 def solve_route(problem: RouteProblem, mode: str,
                 settings: IpoptSettings = DEFAULT_SETTINGS) -> BackEnd:
-    """Sequential (the paper's Algorithm 2) or joint (warm-started from sequential).
-
-    Sequential is greedy: a segment may end in a state from which the next one cannot be
-    sailed (arriving fast and sideways at a short leg). Then the whole route is solved
-    jointly from straight-line guesses, and the answer says so in ``fallback``. If that
-    fails too, the sequential failure is raised, with the joint one added to its reason.
-    """
+    """``joint`` (the default) or ``sequential`` (the paper's Algorithm 2), each falling back
+    on the other (see the module docstring); the answer says so in ``fallback``. When every
+    attempt fails, the first failure is raised, with the others added to its reason."""
+    if mode == "sequential":
+        try:
+            return solve_sequential(problem, settings)
+        except SolveFailed as exc:
+            try:
+                joint = solve_joint(problem, settings=settings)
+            except SolveFailed as joint_exc:
+                raise SolveFailed(exc.status, exc.segment, f"{exc.reason}; solving all "
+                                  f"segments jointly failed too: {joint_exc.reason}") from None
+            note = f"sequential failed at segment {exc.segment} ({exc.reason}); solved jointly"
+            return replace(joint, fallback=note)
     try:
-        sequential = solve_sequential(problem, settings)
+        return solve_joint(problem, settings=settings)
     except SolveFailed as exc:
         try:
-            joint = solve_joint(problem, settings=settings)
-        except SolveFailed as joint_exc:
-            raise SolveFailed(exc.status, exc.segment, f"{exc.reason}; solving all segments "
-                              f"jointly failed too: {joint_exc.reason}") from None
-        note = f"sequential failed at segment {exc.segment} ({exc.reason}); solved jointly"
-        return replace(joint, fallback=note)
-    if mode == "sequential":
-        return sequential
-    joint = solve_joint(problem, warm=sequential, settings=settings)
-    return replace(joint, build_s=joint.build_s + sequential.build_s,
-                   solve_s=joint.solve_s + sequential.solve_s)
+            sequential = solve_sequential(problem, settings)
+        except SolveFailed as seq_exc:
+            raise SolveFailed(exc.status, exc.segment, f"{exc.reason}; solving the segments "
+                              f"one after another failed too, at segment {seq_exc.segment}: "
+                              f"{seq_exc.reason}") from None
+        note = f"the joint solve failed from its guesses ({exc.reason})"
+        try:
+            joint = solve_joint(problem, warm=sequential, settings=settings)
+        except SolveFailed:
+            return replace(sequential, fallback=note + "; the sequential answer is kept")
+        return replace(joint, fallback=note + "; solved again from the sequential answer",
+                       build_s=joint.build_s + sequential.build_s,
+                       solve_s=joint.solve_s + sequential.solve_s)
 
 
 def rescue(problem: RouteProblem, peer: BackEnd,
@@ -361,11 +433,25 @@ def solve_objectives(problems: dict[str, RouteProblem], wanted: Sequence[str], m
     return [outcomes[objective] for objective in wanted]
 
 
-def objective_value(trajectory: Trajectory, objective: str, weight: float) -> float:
-    """The objective of a trajectory, recomputed from its knots (trapezoid rule)."""
+def objective_value(trajectory: Trajectory, problem: RouteProblem) -> float:
+    """The objective of a trajectory for ``problem``, recomputed from its knots (trapezoid
+    rule; see :mod:`asvtraj.problem` for the forms)."""
     total = 0.0
     for seg in trajectory.segments:
-        running = (seg.tau ** 2).sum(axis=1) if objective == "min_control" \
+        effort = (seg.tau ** 2).sum(axis=1)
+        running = effort if problem.objective == "min_control" \
             else (seg.nu_dot ** 2).sum(axis=1)
-        total += float(np.trapezoid(running, seg.t)) + weight * seg.duration ** 3 / 3.0
+        if problem.formulation == "asvtraj":
+            if problem.objective == "min_acceleration":
+                running = running + problem.thrust_weight * effort
+            r = seg.x[:, 5]
+            turning = np.sqrt(r * r + TURN_SMOOTHING ** 2) - TURN_SMOOTHING
+            running = running + problem.weight * problem.turn_s * turning
+        if problem.formulation == "paper":
+            time_term = seg.duration ** 3 / 3.0
+        else:
+            h = np.diff(seg.t)
+            rate = float(((np.diff(seg.F, axis=0) ** 2).sum(axis=1) / h).sum())
+            time_term = seg.duration + problem.thrust_rate_s * rate
+        total += float(np.trapezoid(running, seg.t)) + problem.weight * time_term
     return total

@@ -40,10 +40,12 @@ from asvtraj.world import DiscSpace, World
 
 HEADING_TOLS_DEG = (15.0, 5.0, 1.0)  # tried in turn: the widest that fits is kept
 HEADING_STEP = math.radians(2.5)  # heading samples of the corridor test
-AHEAD_MAX = 8.0  # hull lengths: the longest straight departure (or arrival) ahead
-ASTERN_MAX = 1.0  # hull lengths: the longest astern (surge limits are small astern)
+# Hull lengths: the longest straight departure (or arrival), ahead or astern. A leg longer than
+# the boat sails within a segment's time limit is split into several segments (asvtraj.frontend).
+AHEAD_MAX = 8.0
+ASTERN_MAX = AHEAD_MAX
 SEARCH_STEP = 0.05  # m, the steps in which the leg is lengthened
-ROOM = 0.1  # m beyond the first free point, so that the planner does not start on the line
+ROOM = 0.3  # m beyond the first free point, so that the planner does not start on its edge
 LANE_WIDTHS = (0.1, 0.03)  # m either side of a leg held to a strip, tried in turn
 
 

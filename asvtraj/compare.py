@@ -133,12 +133,13 @@ def paper_jobs() -> list[Job]:
     """Our rows of the paper's table."""
     fixed, own = str(PAPER_SCENARIOS / "paper_fixed.yaml"), str(PAPER_SCENARIOS / "paper.yaml")
     jobs = []
-    for path, mode, label in ((fixed, "sequential", "asvtraj: paper's waypoints, sequential"),
-                              (fixed, "joint", "asvtraj: paper's waypoints, joint"),
-                              (own, "sequential", "asvtraj: own front-end, sequential")):
+    for path, mode, label, folder in (
+            (fixed, "sequential", "asvtraj: paper's waypoints, sequential", "sequential"),
+            (fixed, "joint", "asvtraj: paper's waypoints, joint", "joint"),
+            (own, None, "asvtraj: own front-end, defaults", "defaults")):
         for objective in OBJECTIVES:
             jobs.append(Job(path, objective, None, mode, label,
-                            f"runs/{Path(path).stem}-{mode}"))
+                            f"runs/{Path(path).stem}-{folder}"))
     return _unique_folders(jobs)
 
 

@@ -59,10 +59,11 @@ def _moored(rng: np.random.Generator, world: World, area: Box) -> dict[str, floa
 
 def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
                          obstacles: int | None = None, name: str = "random",
-                         iterations: int = 600, moored: bool = False) -> dict[str, Any]:
+                         iterations: int | None = None, moored: bool = False) -> dict[str, Any]:
     """A valid random scenario as plain data: a ``side`` x ``side`` m area (10 to 100 m when
     None) holding ``obstacles`` obstacles (about one per 100 m^2, at most 25, when None).
-    With ``moored``, the start lies alongside an obstacle (when the map has one)."""
+    With ``moored``, the start lies alongside an obstacle (when the map has one). The planner
+    runs ``iterations`` (None: its own stopping rule)."""
     if side is None:
         side = float(rng.uniform(10.0, 100.0))
     side = _r(side)
@@ -107,5 +108,6 @@ def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
         "goal": {"x": goal[0], "y": goal[1],
                  "heading_deg": round(float(rng.uniform(-180, 180)), 1)},
         "obstacles": specs,
-        "planner": {"seed": int(rng.integers(0, 2**31)), "iterations": iterations},
+        "planner": {"seed": int(rng.integers(0, 2**31)),
+                    **({} if iterations is None else {"iterations": iterations})},
     }

@@ -155,7 +155,9 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     o = spec.optimizer
     optimizer = OptimizerSettings(mode=o.mode, model=o.model, intervals=o.intervals,
                                   lambda_control=o.lambda_control,
-                                  lambda_acceleration=o.lambda_acceleration)
+                                  lambda_acceleration=o.lambda_acceleration,
+                                  formulation=o.formulation, cruise_speed=o.cruise_speed,
+                                  thrust_weight=o.thrust_weight, turn_cost_s=o.turn_cost_s)
     env = spec.environment
 
     def vector(magnitude: float, direction_deg: float) -> tuple[float, float]:

@@ -17,7 +17,7 @@ from asvtraj.frontend import FrontEnd, front_end
 from asvtraj.problem import RouteProblem
 from asvtraj.scenario import OBJECTIVES, Scenario
 from asvtraj.simulate import Experiment, run_experiment
-from asvtraj.verify import Verification, verify
+from asvtraj.verify import Quality, Verification, quality, verify
 from asvtraj.world import World, build_world, check_endpoints
 
 
@@ -39,6 +39,8 @@ class PlanResult:
     verification: Verification | None
     timings: dict[str, float]
     experiment: Experiment | None = None
+    problem: RouteProblem | None = None  # what the back-end was asked
+    quality: Quality | None = None
 
     @property
     def ok(self) -> bool:
@@ -49,10 +51,13 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteP
     """The back-end's problem for a scenario and its front-end answer."""
     o = scenario.optimizer
     weight = o.lambda_control if objective == "min_control" else o.lambda_acceleration
+    extra = {} if o.thrust_weight is None else {"thrust_weight": o.thrust_weight}
     return RouteProblem(start=scenario.start, goal=scenario.goal, segments=front.segments,
                         area=scenario.area, limits=scenario.limits, vessel=scenario.vessel,
                         model=o.model, objective=objective, time_weight=weight,
-                        intervals=o.intervals)
+                        intervals=o.intervals, formulation=o.formulation,
+                        cruise_speed=o.cruise_speed, turn_cost_s=o.turn_cost_s,
+                        route=front.route, **extra)
 
 
 def _what_to_change(scenario: Scenario) -> str:
@@ -86,8 +91,10 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     def failed(objective: str, exc: PlanningFailed, front: FrontEnd | None,
                timings: dict[str, float]) -> PlanResult:
         return PlanResult(scenario, objective, mode, scenario.optimizer.model, seed, exc.status,
-                          exc.reason, exc.segment, front, None, None, timings)
+                          exc.reason, exc.segment, front, None, None, timings,
+                          problem=problems.get(objective))
 
+    problems: dict[str, RouteProblem] = {}
     try:
         front = front_end(scenario, world, seed)
     except PlanningFailed as exc:
@@ -95,7 +102,7 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
              "total_s": time.perf_counter() - started}
         return [failed(objective, exc, None, t) for objective in objectives]
 
-    problems = {o: route_problem(scenario, front, o) for o in OBJECTIVES}
+    problems.update({o: route_problem(scenario, front, o) for o in OBJECTIVES})
     results = []
     for outcome in solve_objectives(problems, objectives, mode):
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}
@@ -122,7 +129,11 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             experiment = run_experiment(back.trajectory, scenario, world)
             timings["simulate_s"] = time.perf_counter() - t2
         timings["total_s"] = front.elapsed_s + outcome.elapsed_s + time.perf_counter() - t1
+        astern = [i for i, seg in enumerate(front.segments) if seg.astern]
+        grade = quality(back.trajectory, front.route, scenario.start.heading,
+                        scenario.goal.heading, scenario.vessel, astern)
         results.append(PlanResult(scenario, outcome.objective, back.mode,
                                   scenario.optimizer.model, seed, status, reason, None, front,
-                                  back, check, timings, experiment))
+                                  back, check, timings, experiment, problems[outcome.objective],
+                                  grade))
     return results

@@ -6,12 +6,34 @@ vessel, the model, the objective and its time weight. How it becomes an NLP is
 :mod:`asvtraj.transcription`; how that is solved, :mod:`asvtraj.solve`; in which order and
 with which fallbacks, :mod:`asvtraj.backend`.
 
-Objectives (the paper's Sec. IV-A), each integrated by the trapezoid rule:
+Objectives, each integrated by the trapezoid rule, in two formulations:
 
-    min_control:      integral (tau_u^2 + tau_r^2) dt + lambda_1 t_i^3 / 3 per segment
-    min_acceleration: integral (u_dot^2 + v_dot^2 + r_dot^2) dt + lambda_2 t_i^3 / 3
+* ``paper`` (the paper's Sec. IV-A, kept for the reproduction):
 
-(integral_0^t lambda s^2 ds = lambda t^3 / 3).
+      min_control:      integral (tau_u^2 + tau_r^2) dt + lambda_1 t_i^3 / 3 per segment
+      min_acceleration: integral (u_dot^2 + v_dot^2 + r_dot^2) dt + lambda_2 t_i^3 / 3
+
+  (integral_0^t lambda s^2 ds = lambda t^3 / 3), lambda fitted to the paper's total times. The
+  time term depends on how the route is cut: two half-segments cost a quarter of one whole.
+* ``asvtraj`` (the default):
+
+      min_control:      integral (tau_u^2 + tau_r^2) dt + lambda T
+      min_acceleration: integral (u_dot^2 + v_dot^2 + r_dot^2 + w (tau_u^2 + tau_r^2)) dt
+                        + lambda T
+
+      both + lambda (K integral |r| dt + c integral (F1_dot^2 + F2_dot^2) dt)
+
+  with T the total time, so cutting a leg in two changes nothing; a radian of turning costs
+  as much as K seconds (:data:`TURN_COST_S`) and the thrust rate a little
+  (:data:`THRUST_RATE_COST_S`). The knob is a cruise speed
+  U: in steady straight running tau_u = Xu u, so a metre at speed u costs Xu^2 u (times w)
+  and lambda / u of time, least at u = sqrt(lambda) / Xu (/ sqrt(w)); hence
+  lambda = (Xu U)^2 (times w), and the boat cruises at U where nothing else intervenes. The
+  small thrust term in minimum acceleration (:data:`THRUST_WEIGHT`) closes the paper's
+  loophole: with accelerations alone, turning at a constant yaw rate, or running at any
+  constant speed, costs nothing, so a plan may spin or wiggle for free. And the boat sails
+  ahead only (surge >= 0) except on a berth leg that backs out: with time costly, braking
+  astern into the goal would otherwise be cheaper than slowing down in time.
 """
 
 from __future__ import annotations
@@ -32,6 +54,19 @@ DEFAULT_INTERVALS = 40
 # total times: 49.21 s (min_control) and 48.12 s (min_acceleration). Recompute with
 # `python -m asvtraj.calibration`; see asvtraj/calibration.py.
 DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
+DEFAULT_CRUISE_SPEED = 1.0  # m/s (asvtraj formulation)
+# Seconds of time that a radian of turning costs (asvtraj formulation), per objective. Minimum
+# acceleration needs more: its own cost of turning on the spot (r_dot^2) is large against its
+# lambda, so at 3 s/rad it still prefers wide arcs to turning at the start and the goal.
+TURN_COST_S = {"min_control": 3.0, "min_acceleration": 10.0}
+# A thrust rate of one full thrust range per second, held for a second, costs this much time
+# (asvtraj formulation): negligible for any real manoeuvre, it damps the trapezoid rule's
+# knot-to-knot ringing of the thrusts, which would otherwise cost nothing.
+THRUST_RATE_COST_S = 1.0
+# w of asvtraj's minimum acceleration, (m/s^2)^2 per N^2: the thrust of cruising at 1 m/s
+# (20 N) costs as much as an acceleration of 0.1 m/s^2, a gentle one.
+THRUST_WEIGHT = (0.1 / 20.0) ** 2
+FORMULATIONS = ("asvtraj", "paper")
 
 Array = NDArray[np.float64]
 
@@ -48,8 +83,13 @@ class RouteProblem:
     vessel: Vessel
     model: str = "fossen"
     objective: str = "min_control"
-    time_weight: float | None = None
-    intervals: int = DEFAULT_INTERVALS
+    time_weight: float | None = None  # None: from the cruise speed (asvtraj), or calibrated
+    intervals: int = DEFAULT_INTERVALS  # per segment, where the segment does not say
+    formulation: str = "paper"
+    cruise_speed: float = DEFAULT_CRUISE_SPEED
+    thrust_weight: float = THRUST_WEIGHT
+    turn_cost_s: float | None = None  # asvtraj: s of time a radian of turning costs
+    route: Array | None = None  # the polyline the segments follow; None: through their ends
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
@@ -78,6 +118,38 @@ class RouteProblem:
         return tuple(s.corridor for s in self.segments)
 
     @property
+    def path(self) -> Array:
+        """(M, 2) the polyline the segments follow, start to goal."""
+        return self.points if self.route is None else np.asarray(self.route, dtype=float)
+
+    def intervals_of(self, s: int) -> int:
+        n = self.segments[s].intervals
+        return self.intervals if n is None else n
+
+    @property
     def weight(self) -> float:
-        return DEFAULT_TIME_WEIGHT[self.objective] if self.time_weight is None \
-            else self.time_weight
+        """The time weight lambda (see the module docstring)."""
+        if self.time_weight is not None:
+            return self.time_weight
+        if self.formulation == "paper":
+            return DEFAULT_TIME_WEIGHT[self.objective]
+        steady = (self.vessel.damping[0] * self.cruise_speed) ** 2
+        return steady if self.objective == "min_control" else self.thrust_weight * steady
+
+    @property
+    def turn_s(self) -> float:
+        """Seconds of time that a radian of turning costs (asvtraj; :data:`TURN_COST_S`)."""
+        return TURN_COST_S[self.objective] if self.turn_cost_s is None else self.turn_cost_s
+
+    @property
+    def thrust_rate_s(self) -> float:
+        """Seconds of time that 1 (N/s)^2 s of thrust rate costs (asvtraj;
+        :data:`THRUST_RATE_COST_S`)."""
+        span = self.vessel.thrust_max - self.vessel.thrust_min
+        return THRUST_RATE_COST_S / (span * span)
+
+    @property
+    def time_term(self) -> str:
+        """The time term's form, as summary.json records it."""
+        return "lambda t_i^3 / 3 per segment" if self.formulation == "paper" \
+            else "lambda T (total time)"

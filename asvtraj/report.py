@@ -34,12 +34,16 @@ CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", 
               "tau_u", "tau_r", "F1", "F2")
 
 
+SIGNIFICANT_DIGITS = 10  # of every number in summary.json, as in trajectory.csv
+
+
 def _num(value: float | None) -> float | None:
-    """JSON has no inf or NaN: those become null."""
+    """A number for JSON: rounded to :data:`SIGNIFICANT_DIGITS` (so a degree conversion or a
+    sum does not end in ...999996), and null for inf or NaN, which JSON has not."""
     if value is None:
         return None
     value = float(value)
-    return value if math.isfinite(value) else None
+    return float(f"{value:.{SIGNIFICANT_DIGITS}g}") if math.isfinite(value) else None
 
 
 def write_csv(result: PlanResult, path: Path) -> None:
@@ -82,24 +86,27 @@ def _versions() -> dict[str, str]:
 
 
 def summary(result: PlanResult) -> dict[str, object]:
-    """The ``summary.json`` mapping: the contract's keys, then ours."""
+    """The ``summary.json`` mapping: the contract's keys, then ours (docs/formats.md)."""
     s = result.scenario
     front, back, ver = result.front, result.back, result.verification
+    junctions = [] if front is None else front.junctions.tolist()
+    if back is not None:  # where the segments meet as sailed
+        junctions = [seg.x[-1, :2].tolist() for seg in back.trajectory.segments[:-1]]
     out: dict[str, object] = {
         "scenario": s.name,
         "objective": result.objective,
         "status": result.status,
         "model": result.model,
         "vessel": s.vessel.as_dict(),
-        "waypoints": [] if front is None else [[float(a), float(b)] for a, b in front.waypoints],
+        "waypoints": junctions,
         "corridors": [] if front is None else [c.as_dict() for c in front.corridors],
-        "segment_times": [] if back is None else [_num(t) for t in back.trajectory.segment_times],
-        "total_time": None if ver is None else _num(ver.total_time),
-        "path_length": None if ver is None else _num(ver.path_length),
-        "avg_speed": None if ver is None else _num(ver.avg_speed),
-        "min_obstacle_distance": None if ver is None else _num(ver.min_obstacle_distance),
-        "min_hull_clearance": None if ver is None else _num(ver.min_hull_clearance),
-        "avg_control_input": None if ver is None else _num(ver.avg_control_input),
+        "segment_times": [] if back is None else back.trajectory.segment_times,
+        "total_time": None if ver is None else ver.total_time,
+        "path_length": None if ver is None else ver.path_length,
+        "avg_speed": None if ver is None else ver.avg_speed,
+        "min_obstacle_distance": None if ver is None else ver.min_obstacle_distance,
+        "min_hull_clearance": None if ver is None else ver.min_hull_clearance,
+        "avg_control_input": None if ver is None else ver.avg_control_input,
         "timings": {k: round(float(v), 6) for k, v in result.timings.items()},
         # Ours, beyond the contract:
         "reason": result.reason,
@@ -109,6 +116,7 @@ def summary(result: PlanResult) -> dict[str, object]:
         "version": __version__,
         "versions": _versions(),
         "source": s.source,
+        "number_precision": f"{SIGNIFICANT_DIGITS} significant digits",
         "limits": {"surge": list(s.limits.surge), "sway": list(s.limits.sway),
                    "yaw_rate_deg": [math.degrees(r) for r in s.limits.yaw_rate],
                    "segment_time_max": s.limits.segment_time_max},
@@ -118,36 +126,61 @@ def summary(result: PlanResult) -> dict[str, object]:
             "given_waypoints": s.waypoints is not None,
             "given_corridors": s.corridors is not None,
             "safety_radius": front.safety_radius,
+            "route_radius": front.route_radius,
             "margin": s.planner.margin,
             "discretisation_allowance": DISCRETISATION_ALLOWANCE,
+            "route": front.route.tolist(),
             "route_length": float(np.linalg.norm(np.diff(front.route, axis=0), axis=1).sum()),
+            "junctions": front.junctions.tolist(),  # as the front-end placed them
             # Straight legs out of / into a berth (asvtraj.berth); None: not needed.
-            "departure": None if front.departure is None else _clean(front.departure.as_dict()),
-            "arrival": None if front.arrival is None else _clean(front.arrival.as_dict()),
+            "departure": None if front.departure is None else front.departure.as_dict(),
+            "arrival": None if front.arrival is None else front.arrival.as_dict(),
         }
         if front.rrt is not None:
             r = front.rrt
             out["frontend"].update({
-                "planner": s.planner.variant, "iterations": r.iterations,
-                "rrt_cost": _num(r.cost), "first_solution_iteration": r.first_solution_iteration,
+                "planner": s.planner.variant, "iterations": r.iterations, "stopped": r.stopped,
+                "iteration_cap": r.cap, "step": r.step, "rrt_cost": r.cost,
+                "first_solution_iteration": r.first_solution_iteration,
                 "tree_nodes": int(len(r.nodes)), "edge_checks": r.edge_checks,
                 "gamma": r.gamma})
+        out["segments"] = [seg.as_dict() for seg in front.segments]
+    if result.problem is not None:
+        p = result.problem
+        out["objective_function"] = {
+            "name": p.objective, "formulation": p.formulation, "time_term": p.time_term,
+            "time_weight": p.weight, "value": None if back is None else back.cost,
+            **({"cruise_speed": p.cruise_speed, "turn_cost_s_per_rad": p.turn_s,
+                "thrust_rate_cost_s": p.thrust_rate_s,
+                "thrust_weight": p.thrust_weight if p.objective == "min_acceleration"
+                else None} if p.formulation == "asvtraj" else {})}
     if back is not None:
         out["backend"] = {
             "mode": back.mode, "fallback": back.fallback, "time_weight": back.time_weight,
-            "intervals": back.intervals, "cost": _num(back.cost),
+            "intervals": back.intervals, "cost": back.cost,
             "solves": [{"segment": sv.index, "status": sv.status,
                         "solver_status": sv.solver_status, "iterations": sv.iterations,
                         "attempts": sv.attempts, "solve_s": round(sv.solve_s, 6),
-                        "cost": _num(sv.cost)} for sv in back.solves],
+                        "cost": sv.cost} for sv in back.solves],
         }
+    if result.quality is not None:
+        out["quality"] = result.quality.as_dict()
     if result.experiment is not None:
-        out["experiment"] = _clean(result.experiment.as_dict())
+        out["experiment"] = result.experiment.as_dict()
     if ver is not None:
-        v = ver.as_dict()
-        v["max_excess"] = {k: _num(x) for k, x in ver.max_excess.items()}
-        out["verification"] = {k: (_num(x) if isinstance(x, float) else x) for k, x in v.items()}
-    return out
+        out["verification"] = ver.as_dict()
+    timings = out.pop("timings")
+    out = _clean(out)
+    out["timings"] = timings
+    return {k: out[k] for k in _ORDER(out)}
+
+
+def _ORDER(out: dict[str, object]) -> list[str]:  # noqa: N802
+    """The contract's keys first, in its order, then ours."""
+    first = ["scenario", "objective", "status", "model", "vessel", "waypoints", "corridors",
+             "segment_times", "total_time", "path_length", "avg_speed",
+             "min_obstacle_distance", "min_hull_clearance", "avg_control_input", "timings"]
+    return first + [k for k in out if k not in first]
 
 
 def _clean(value: object) -> object:

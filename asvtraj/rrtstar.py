@@ -3,11 +3,19 @@ planning", Alg. 6; the paper's Algorithm 1), with the informed variant of Gammel
 
 The planner knows nothing of obstacles: it asks a :class:`FreeSpace` whether a point or a
 straight move is free, as OMPL's planners ask their state-validity checker and motion
-validator. :class:`asvtraj.world.DiscSpace` and :class:`asvtraj.world.BoxSpace` are the
-production spaces; the tests pass small fakes.
+validator. :class:`asvtraj.world.DiscSpace` (a disc whose moves sweep a capsule) is the
+production space; the tests pass small fakes.
 
 Terms: a *node* is a tree vertex (a point); an *edge* joins a node to its parent; the *cost*
 of a node is the length of its tree path from the start; an *iteration* is one sample.
+
+When to stop: with ``settings.iterations`` given, after exactly that many samples (or at the
+time budget). Otherwise RRT* runs until a solution exists and has stopped improving: less than
+:data:`SETTLED` (0.5 %) better over the last stretch of iterations (at least
+:data:`STRETCH_MIN`, and as many as the first solution took), within a cap the caller derives
+from the map (:func:`iteration_cap`) and the optional time budget. Before any sampling, the
+straight line from start to goal is tried: when it is free it is the optimum, and RRT* is not
+run at all.
 
 Neighbour queries go through :class:`_NeighbourIndex`: a scipy ``cKDTree`` over most nodes,
 rebuilt whenever the nodes added since the last build (kept in a small brute-force buffer)
@@ -36,6 +44,12 @@ from asvtraj.scenario import PlannerSettings
 REWIRE_FACTOR = 2.0
 STEP_BACKOFF = 4  # a blocked move is halved up to three times before it is given up
 GOAL_TOLERANCE = 1e-9  # m; a node this close to the goal is the goal
+SETTLED = 0.005  # a solution that improved less than this share over the stretch is final
+STRETCH_MIN = 500  # iterations: the shortest stretch the improvement is measured over
+CAP_MIN = 5_000  # iterations: the automatic cap is at least this,
+CAP_PER_CELL = 20  # plus this many per step x step cell of the sampled area,
+CAP_PER_OBSTACLE = 20  # plus this many per obstacle,
+CAP_MAX = 200_000  # and at most this
 
 
 class FreeSpace(Protocol):
@@ -73,6 +87,9 @@ class RrtResult:
     gamma: float
     edge_checks: int = 0
     iteration_s: NDArray[np.float64] = field(default_factory=lambda: np.empty(0))
+    stopped: str = "iterations"  # why: straight line | settled | iterations | cap | time budget
+    cap: int = 0  # the most iterations it was allowed
+    step: float = 0.0  # m, the longest edge it grew
 
     @property
     def edges(self) -> NDArray[np.float64]:
@@ -106,9 +123,31 @@ def estimate_free_area(space: FreeSpace, resolution: int = 20) -> float:
     return b.width * b.height * free / resolution**2
 
 
-def default_step(bounds: Box) -> float:
-    """Longest edge when the scenario gives none: a tenth of the area's diagonal."""
-    return 0.1 * math.hypot(bounds.width, bounds.height)
+def default_step(bounds: Box, obstacles: int = 0, covered: float = 0.0,
+                 radius: float = 0.0) -> float:
+    """Longest edge when the scenario gives none: a tenth of the area's diagonal, or, in
+    clutter, the mean free path of the planner's disc if that is shorter.
+
+    ``obstacles`` of total area ``covered`` (m^2) in the bounds: with n per m^2 and a mean
+    width D = 2 sqrt(covered / (n pi)), a disc of ``radius`` runs on average
+    1 / (n (D + 2 radius)) before it meets one (the free path of kinetic theory), so longer
+    moves would mostly be blocked.
+    """
+    step = 0.1 * math.hypot(bounds.width, bounds.height)
+    area = bounds.width * bounds.height
+    if obstacles and area > 0.0:
+        density = obstacles / area
+        width = 2.0 * math.sqrt(covered / (obstacles * math.pi))
+        step = min(step, 1.0 / (density * (width + 2.0 * radius)))
+    return step
+
+
+def iteration_cap(bounds: Box, step: float, obstacles: int) -> int:
+    """The most iterations the automatic rule may take: :data:`CAP_MIN`, plus
+    :data:`CAP_PER_CELL` per ``step`` x ``step`` cell of the bounds and
+    :data:`CAP_PER_OBSTACLE` per obstacle, at most :data:`CAP_MAX`."""
+    cells = bounds.width * bounds.height / max(step * step, 1e-12)
+    return int(min(CAP_MAX, CAP_MIN + CAP_PER_CELL * cells + CAP_PER_OBSTACLE * obstacles))
 
 
 class _NeighbourIndex:
@@ -337,46 +376,67 @@ class _Search:
 
 
 def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: PlannerSettings,
-              rng: np.random.Generator, stop_at_cost: float | None = None) -> RrtResult:
-    """Run RRT* from ``start`` to ``goal`` for ``settings.iterations`` samples (or until
-    ``settings.time_budget_s``, or until a path costs at most ``stop_at_cost``, as OMPL's
-    cost threshold). Deterministic for a given ``rng`` state when no time budget is set."""
+              rng: np.random.Generator, stop_at_cost: float | None = None,
+              cap: int = CAP_MIN, step: float | None = None) -> RrtResult:
+    """Run RRT* from ``start`` to ``goal`` (see the module docstring for when it stops;
+    ``cap`` bounds the automatic rule, ``stop_at_cost`` stops at a path that cheap, as OMPL's
+    cost threshold does). ``step`` (or ``settings.step``, or :func:`default_step`) is the
+    longest edge. Deterministic for a given ``rng`` state when no time budget is set."""
     started = time.perf_counter()
     s = np.asarray(start, dtype=float)[:2].copy()
     g = np.asarray(goal, dtype=float)[:2].copy()
     bounds = space.bounds
     gamma = rewire_gamma(estimate_free_area(space), settings.rewire_factor)
+    step = step if step is not None else (settings.step if settings.step is not None
+                                          else default_step(bounds))
 
-    def failed(status: Status) -> RrtResult:
-        return RrtResult(status=status, path=np.empty((0, 2)), cost=math.inf,
-                         nodes=np.empty((0, 2)), parents=np.empty(0, np.int64), iterations=0,
-                         best_costs=np.empty(0), first_solution_iteration=None,
-                         elapsed_s=time.perf_counter() - started, gamma=gamma)
+    def done(status: Status, path: NDArray[np.float64], stopped: str,
+             nodes: NDArray[np.float64], parents: NDArray[np.int64]) -> RrtResult:
+        cost = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) \
+            else math.inf
+        return RrtResult(status=status, path=path, cost=cost, nodes=nodes, parents=parents,
+                         iterations=0, best_costs=np.empty(0), first_solution_iteration=None,
+                         elapsed_s=time.perf_counter() - started, gamma=gamma, stopped=stopped,
+                         cap=0, step=step, edge_checks=1 if len(path) else 0)
 
     if not space.is_free(s):
-        return failed(Status.INVALID_START)
+        return done(Status.INVALID_START, np.empty((0, 2)), "invalid start", np.empty((0, 2)),
+                    np.empty(0, np.int64))
     if not space.is_free(g):
-        return failed(Status.INVALID_GOAL)
+        return done(Status.INVALID_GOAL, np.empty((0, 2)), "invalid goal", np.empty((0, 2)),
+                    np.empty(0, np.int64))
+    if space.segment_free(s, g):  # the straight line is free: it is the optimum
+        line = np.vstack([s, g])
+        return done(Status.OK, line, "straight line", line, np.array([-1, 0]))
 
-    tree = _Tree(capacity=settings.iterations + 2)
+    budget = settings.iterations if settings.iterations is not None else cap
+    tree = _Tree(capacity=budget + 2)
     tree.add(s, -1, 0.0)
     search = _Search(space=space, goal=g, settings=settings,
-                     sampler=_Sampler(bounds, s, g, rng),
-                     step=settings.step if settings.step is not None else default_step(bounds),
-                     gamma=gamma, tree=tree, index=_NeighbourIndex(tree.points))
-    best_costs = np.full(settings.iterations, math.inf)
-    stamps = np.zeros(settings.iterations)
+                     sampler=_Sampler(bounds, s, g, rng), step=step, gamma=gamma, tree=tree,
+                     index=_NeighbourIndex(tree.points))
+    best_costs = np.full(budget, math.inf)
+    stamps = np.zeros(budget)
     deadline = None if settings.time_budget_s is None else started + settings.time_budget_s
-    done = 0
-    for i in range(settings.iterations):
+    done_iterations, stopped = 0, "iterations" if settings.iterations is not None else "cap"
+    for i in range(budget):
         if deadline is not None and i % 32 == 0 and time.perf_counter() > deadline:
+            stopped = "time budget"
             break
         search.iterate(i + 1)
         best_costs[i] = search.best_cost
         stamps[i] = time.perf_counter() - started
-        done = i + 1
+        done_iterations = i + 1
         if stop_at_cost is not None and best_costs[i] <= stop_at_cost:
+            stopped = "cost threshold"
             break
+        if settings.iterations is None and search.first_solution is not None \
+                and i % 32 == 31:
+            stretch = max(STRETCH_MIN, search.first_solution)
+            if i + 1 - search.first_solution >= stretch \
+                    and best_costs[i - stretch] - best_costs[i] < SETTLED * best_costs[i]:
+                stopped = "settled"
+                break
 
     n = tree.n
     reached = search.goal_node >= 0
@@ -384,7 +444,7 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
         status=Status.OK if reached else Status.NO_PATH,
         path=tree.path_to(search.goal_node) if reached else np.empty((0, 2)),
         cost=search.best_cost, nodes=tree.points[:n].copy(), parents=tree.parent[:n].copy(),
-        iterations=done, best_costs=best_costs[:done],
+        iterations=done_iterations, best_costs=best_costs[:done_iterations],
         first_solution_iteration=search.first_solution,
         elapsed_s=time.perf_counter() - started, gamma=gamma, edge_checks=search.checks,
-        iteration_s=stamps[:done])
+        iteration_s=stamps[:done_iterations], stopped=stopped, cap=budget, step=step)

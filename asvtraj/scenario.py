@@ -59,8 +59,8 @@ class PlannerSettings:
     """RRT* front-end settings (``planner:``)."""
 
     seed: int = 0
-    iterations: int = 2000
-    step: float | None = None  # m; None: a tenth of the area's diagonal
+    iterations: int | None = None  # None: until the cost settles (asvtraj.rrtstar)
+    step: float | None = None  # m; None: asvtraj.rrtstar.default_step
     goal_bias: float = 0.05
     variant: str = "rrtstar"
     time_budget_s: float | None = None
@@ -70,13 +70,19 @@ class PlannerSettings:
 
 @dataclass(frozen=True)
 class OptimizerSettings:
-    """Back-end settings (``optimizer:``). ``None`` weights mean the calibrated defaults."""
+    """Back-end settings (``optimizer:``). ``None`` weights: from ``cruise_speed``
+    (``formulation: asvtraj``) or the calibrated defaults (``paper``); see
+    :mod:`asvtraj.problem`."""
 
-    mode: str = "sequential"
+    mode: str = "joint"
     model: str = "fossen"
     intervals: int = 40
     lambda_control: float | None = None
     lambda_acceleration: float | None = None
+    formulation: str = "asvtraj"  # asvtraj | paper
+    cruise_speed: float = 1.0  # m/s
+    thrust_weight: float | None = None  # asvtraj's min_acceleration; None: problem's default
+    turn_cost_s: float | None = None  # asvtraj: s of time a radian of turning costs
 
 
 @dataclass(frozen=True)

@@ -94,7 +94,7 @@ class LimitsSpec(_Spec):
 
 class PlannerSpec(_Spec):
     seed: Annotated[int, Field(ge=0, le=2**63 - 1)] = _PLANNER.seed
-    iterations: Annotated[int, Field(ge=1, le=10_000_000)] = _PLANNER.iterations
+    iterations: Annotated[int, Field(ge=1, le=10_000_000)] | None = _PLANNER.iterations
     step: Positive | None = _PLANNER.step
     goal_bias: Annotated[float, Field(ge=0.0, lt=1.0)] = _PLANNER.goal_bias
     variant: Literal["rrtstar", "informed"] = _PLANNER.variant
@@ -110,6 +110,10 @@ class OptimizerSpec(_Spec):
     lambda_control: Annotated[float, Field(ge=0.0, le=1.0e6)] | None = _OPTIMIZER.lambda_control
     lambda_acceleration: Annotated[float, Field(ge=0.0, le=1.0e6)] | None = \
         _OPTIMIZER.lambda_acceleration
+    formulation: Literal["asvtraj", "paper"] = _OPTIMIZER.formulation
+    cruise_speed: Annotated[float, Field(gt=0.0, le=100.0)] = _OPTIMIZER.cruise_speed
+    thrust_weight: Annotated[float, Field(ge=0.0, le=1.0e6)] | None = _OPTIMIZER.thrust_weight
+    turn_cost_s: Annotated[float, Field(ge=0.0, le=1.0e4)] | None = _OPTIMIZER.turn_cost_s
 
 
 class CurrentSpec(_Spec):

@@ -102,6 +102,9 @@ class Bounds:
     area: Box
     vessel: Vessel
     weight: float
+    thrust_weight: float = 0.0
+    turn_s: float = 0.0
+    rate_s: float = 0.0
 
 
 def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
@@ -114,7 +117,7 @@ def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
     lbx, ubx = nlp.layout.bounds(b.window, b.limits, b.vessel, MIN_SEGMENT_TIME)
     lbg, ubg = nlp.constraint_bounds(b.window, b.limits, b.area)
     ipopt = solver(nlp, settings)
-    params = nlp.parameters(b.window, b.weight)
+    params = nlp.parameters(b.window, b.weight, b.thrust_weight, b.turn_s, b.rate_s)
     started = time.perf_counter()
     iterations, status, last, tried = 0, "not run", None, 0
     for attempt, z0 in enumerate(guesses, start=1):

@@ -61,11 +61,22 @@ class Shape:
     hydro: Hydro
     model: str
     objective: str
-    intervals: int
-    segments: int
+    intervals: tuple[int, ...]  # per segment
     hull: tuple[float, float]  # length, width
     accel_bounds: bool
     lanes: bool = False  # rows for turned strips (and their angles as parameters)
+    formulation: str = "paper"  # paper | asvtraj: the objective's form (asvtraj.problem)
+
+    @property
+    def segments(self) -> int:
+        return len(self.intervals)
+
+    @property
+    def parameters(self) -> int:
+        """lambda; with the asvtraj formulation the thrust weight, the turn's cost in
+        seconds per radian and the thrust rate's in s per (N/s)^2; then two per strip."""
+        return (4 if self.formulation == "asvtraj" else 1) + (2 * self.segments if self.lanes
+                                                              else 0)
 
 
 @dataclass(frozen=True)
@@ -75,11 +86,17 @@ class Window:
 
     start_state: Array  # (6,)
     start_thrust: Array  # (2,)
-    ends: Array  # (S, 2): position at each segment's last knot
+    ends: tuple[Array, ...]  # per segment: its last knot's position (NaN where free)
     goal_heading: float | None  # unwrapped; None if the last segment is not the route's last
     corridors: tuple[Box, ...]
     headings: tuple[tuple[float, float] | None, ...] = ()  # per segment: heading bounds
     lanes: tuple[Strip | None, ...] = ()  # per segment: turned strips
+    times: tuple[float | None, ...] = ()  # per segment: its longest duration, s (None: T)
+    ahead: tuple[bool, ...] = ()  # per segment: sail ahead only (surge >= 0)
+
+    def surge_min(self, s: int, limits: Limits) -> float:
+        ahead = s < len(self.ahead) and self.ahead[s]
+        return max(limits.surge[0], 0.0) if ahead else limits.surge[0]
 
     def lane(self, s: int) -> Strip | None:
         return self.lanes[s] if s < len(self.lanes) else None
@@ -89,15 +106,26 @@ class Window:
 class Layout:
     """Where each variable sits in z, and its scale."""
 
-    segments: int
-    intervals: int
+    intervals: tuple[int, ...]  # per segment
     x_scale: Array  # (6,)
     f_scale: Array  # (2,)
     t_scale: float
 
     @property
+    def segments(self) -> int:
+        return len(self.intervals)
+
+    @property
+    def offsets(self) -> tuple[int, ...]:
+        """The first knot of each segment, then the last knot."""
+        out = [0]
+        for n in self.intervals:
+            out.append(out[-1] + n)
+        return tuple(out)
+
+    @property
     def knots(self) -> int:
-        return self.segments * self.intervals + 1
+        return sum(self.intervals) + 1
 
     def pack(self, X: Array, F: Array, T: Array) -> Array:  # noqa: N803
         return np.concatenate([(X / self.x_scale).ravel(), (F / self.f_scale).ravel(),
@@ -112,7 +140,8 @@ class Layout:
 
     def segment_knots(self, s: int) -> slice:
         """Knots of segment ``s`` (both ends included)."""
-        return slice(s * self.intervals, (s + 1) * self.intervals + 1)
+        first = self.offsets[s]
+        return slice(first, first + self.intervals[s] + 1)
 
     def describe(self, i: int) -> tuple[str, int]:
         """(name, knot or segment) of variable ``i``, for the diagnosis of a failed solve."""
@@ -127,7 +156,7 @@ class Layout:
                min_segment_time: float) -> tuple[Array, Array]:
         """Ipopt's variable bounds: speeds, thrusts, corridors, heading bounds, the fixed
         start, segment ends and goal, and the segment times."""
-        N, S, K = self.intervals, self.segments, self.knots  # noqa: N806
+        S, K = self.segments, self.knots  # noqa: N806
         lim, e = limits, window
         lo_x = np.tile([-np.inf, -np.inf, -np.inf, lim.surge[0], lim.sway[0], lim.yaw_rate[0]],
                        (K, 1))
@@ -135,6 +164,7 @@ class Layout:
                        (K, 1))
         for s, box in enumerate(e.corridors):
             ks = self.segment_knots(s)
+            lo_x[ks, 3] = np.maximum(lo_x[ks, 3], e.surge_min(s, lim))
             lo_x[ks, 0] = np.maximum(lo_x[ks, 0], box.x_min)
             hi_x[ks, 0] = np.minimum(hi_x[ks, 0], box.x_max)
             lo_x[ks, 1] = np.maximum(lo_x[ks, 1], box.y_min)
@@ -148,14 +178,17 @@ class Layout:
         lo_x[0] = hi_x[0] = e.start_state
         lo_f[0] = hi_f[0] = e.start_thrust
         for s in range(S):
-            k = (s + 1) * N
-            lo_x[k, :2] = hi_x[k, :2] = e.ends[s]
+            k = self.offsets[s + 1]
+            for axis in (0, 1):
+                if np.isfinite(e.ends[s][axis]):
+                    lo_x[k, axis] = hi_x[k, axis] = e.ends[s][axis]
         if e.goal_heading is not None:
             lo_x[-1, 2] = hi_x[-1, 2] = e.goal_heading
             lo_x[-1, 3:] = hi_x[-1, 3:] = 0.0
             lo_f[-1] = hi_f[-1] = 0.0
         lo_t = np.full(S, min_segment_time)
-        hi_t = np.full(S, lim.segment_time_max)
+        hi_t = np.array([lim.segment_time_max if s >= len(e.times) or e.times[s] is None
+                         else min(lim.segment_time_max, e.times[s]) for s in range(S)])
         return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)
 
 
@@ -214,9 +247,12 @@ class Nlp:
                      strict=True)
         return np.concatenate(lo), np.concatenate(hi)
 
-    def parameters(self, window: Window, weight: float) -> Array:
-        """The parameter vector: lambda, and each segment's strip axis (with lanes)."""
+    def parameters(self, window: Window, weight: float, thrust_weight: float = 0.0,
+                   turn_s: float = 0.0, rate_s: float = 0.0) -> Array:
+        """The parameter vector (see :attr:`Shape.parameters`)."""
         out = [weight]
+        if self.shape.formulation == "asvtraj":
+            out += [thrust_weight, turn_s, rate_s]
         if self.shape.lanes:
             for s in range(self.shape.segments):
                 lane = window.lane(s)
@@ -255,17 +291,20 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                t_scale: float) -> Nlp:
     """Transcribe one problem shape (memoised: pure in its arguments)."""
     started = time.perf_counter()
-    h, N, S = shape.hydro, shape.intervals, shape.segments  # noqa: N806
-    layout = Layout(S, N, np.array(x_scale), np.array(f_scale), t_scale)
-    K = layout.knots  # noqa: N806
+    h, S = shape.hydro, shape.segments  # noqa: N806
+    layout = Layout(shape.intervals, np.array(x_scale), np.array(f_scale), t_scale)
+    K, first = layout.knots, layout.offsets  # noqa: N806
+    intervals = shape.intervals
     xs, fs = layout.x_scale, layout.f_scale
     Z = ca.SX.sym("z", 8 * K + S)  # noqa: N806
     X = ca.reshape(Z[:6 * K], 6, K).T * ca.repmat(ca.DM(xs).T, K, 1)  # noqa: N806
     F = ca.reshape(Z[6 * K:8 * K], 2, K).T * ca.repmat(ca.DM(fs).T, K, 1)  # noqa: N806
     T = Z[8 * K:] * t_scale  # noqa: N806
-    # Parameters: lambda, then (with lanes) cos and sin of each segment's strip angle.
-    params = ca.SX.sym("p", 1 + (2 * S if shape.lanes else 0))
+    # Parameters: lambda, (asvtraj's min_acceleration) the thrust weight, then (with lanes)
+    # cos and sin of each segment's strip angle.
+    params = ca.SX.sym("p", shape.parameters)
     lam = params[0]
+    lanes_at = shape.parameters - 2 * S if shape.lanes else shape.parameters
     dyn = dynamics_function(h, shape.model)
 
     xdot, nu_dot, tau = [], [], []
@@ -274,6 +313,9 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         xdot.append(fk)
         nu_dot.append(ak)
         tau.append(tk)
+
+    def knots(s: int) -> range:  # the knots that start the intervals of segment s
+        return range(first[s], first[s] + intervals[s])
 
     g: list[ca.SX] = []
     groups: list[ConstraintGroup] = []
@@ -284,29 +326,29 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         groups.append(ConstraintGroup(name, start, start + sum(int(r.numel()) for r in rows),
                                       per, bounds))
 
+    total = sum(intervals)
     defects = []
     for s in range(S):
-        dt = T[s] / N
-        for j in range(N):
-            k = s * N + j
+        dt = T[s] / intervals[s]
+        for k in knots(s):
             d = X[k + 1, :].T - X[k, :].T - 0.5 * dt * (xdot[k] + xdot[k + 1])
             defects.append(d / ca.DM(xs))
     group("dynamics defect", defects, 6,
-          lambda e, lim, area: (np.zeros(6 * S * N), np.zeros(6 * S * N)))
+          lambda e, lim, area: (np.zeros(6 * total), np.zeros(6 * total)))
 
     between = []
     for s in range(S):
-        dt = T[s] / N
-        for j in range(N):
-            k = s * N + j
+        dt = T[s] / intervals[s]
+        for k in knots(s):
             p1 = X[k, :].T + 0.5 * dt * xdot[k]
             between.append(ca.vertcat(p1[0], p1[1], p1[3], p1[4], p1[5]))
 
     def between_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
-        lo = [np.tile([box.x_min, box.y_min, lim.surge[0], lim.sway[0], lim.yaw_rate[0]], N)
-              for box in e.corridors]
-        hi = [np.tile([box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]], N)
-              for box in e.corridors]
+        lo = [np.tile([box.x_min, box.y_min, e.surge_min(s, lim), lim.sway[0],
+                       lim.yaw_rate[0]], n)
+              for s, (box, n) in enumerate(zip(e.corridors, intervals, strict=True))]
+        hi = [np.tile([box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]], n)
+              for box, n in zip(e.corridors, intervals, strict=True)]
         return np.concatenate(lo), np.concatenate(hi)
 
     group("bound between knots", between, 5, between_bounds)
@@ -341,11 +383,11 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         # x, y, so the strip holds between knots as the corridor does).
         rows = []
         for s in range(S):
-            c, sn = params[1 + 2 * s], params[2 + 2 * s]
-            dt = T[s] / N
-            points = [(X[s * N + j, 0], X[s * N + j, 1]) for j in range(N + 1)]
-            points += [(X[s * N + j, 0] + 0.5 * dt * xdot[s * N + j][0],
-                        X[s * N + j, 1] + 0.5 * dt * xdot[s * N + j][1]) for j in range(N)]
+            c, sn = params[lanes_at + 2 * s], params[lanes_at + 2 * s + 1]
+            dt = T[s] / intervals[s]
+            points = [(X[k, 0], X[k, 1]) for k in range(first[s], first[s + 1] + 1)]
+            points += [(X[k, 0] + 0.5 * dt * xdot[k][0], X[k, 1] + 0.5 * dt * xdot[k][1])
+                       for k in knots(s)]
             rows += [ca.vertcat(c * x + sn * y, -sn * x + c * y) for x, y in points]
 
         def lane_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
@@ -353,27 +395,29 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
             for s in range(S):
                 lane = e.lane(s)
                 lo.append(np.tile([-np.inf, -np.inf] if lane is None
-                                  else [lane.along[0], lane.across[0]], 2 * N + 1))
+                                  else [lane.along[0], lane.across[0]], 2 * intervals[s] + 1))
                 hi.append(np.tile([np.inf, np.inf] if lane is None
-                                  else [lane.along[1], lane.across[1]], 2 * N + 1))
+                                  else [lane.along[1], lane.across[1]], 2 * intervals[s] + 1))
             return np.concatenate(lo), np.concatenate(hi)
 
         group("berth lane", rows, 2, lane_bounds)
 
-    weights = np.ones(N + 1)
-    weights[[0, -1]] = 0.5
     cost = 0
     for s in range(S):
-        dt = T[s] / N
+        n = intervals[s]
+        dt = T[s] / n
+        weights = np.ones(n + 1)
+        weights[[0, -1]] = 0.5
         integral = 0
-        for j in range(N + 1):
-            k = s * N + j
-            if shape.objective == "min_control":
-                running = tau[k][0] ** 2 + tau[k][1] ** 2
-            else:
-                running = ca.sumsqr(nu_dot[k])
-            integral += weights[j] * running
-        cost += dt * integral + lam * T[s] ** 3 / 3.0
+        for j, k in enumerate(range(first[s], first[s + 1] + 1)):
+            integral += weights[j] * _running_cost(shape, X[k, 5], tau[k], nu_dot[k], params)
+        if shape.formulation == "paper":
+            cost += dt * integral + lam * T[s] ** 3 / 3.0
+            continue
+        # asvtraj: lambda times (time + the thrust rate's cost), the rate by finite
+        # differences, integral F_dot^2 dt = sum (dF)^2 / h.
+        rate = sum(ca.sumsqr(F[k + 1, :] - F[k, :]) for k in knots(s)) / dt
+        cost += dt * integral + lam * (T[s] + rate * params[3])
     problem = {"x": Z, "p": params, "f": cost, "g": ca.vertcat(*g)}
     functions = ca.Function("nlp_fg", [Z, params], [cost, problem["g"]], ["z", "p"],
                             ["f", "g"])
@@ -381,16 +425,30 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                groups=tuple(groups), build_s=time.perf_counter() - started)
 
 
+TURN_SMOOTHING = 0.01  # rad/s: |r| is taken as sqrt(r^2 + e^2) - e, smooth for Ipopt
+
+
+def _running_cost(shape: Shape, r: ca.SX, tau: ca.SX, nu_dot: ca.SX, params: ca.SX) -> ca.SX:
+    """The objective's integrand at one knot (asvtraj.problem gives the forms)."""
+    effort = tau[0] ** 2 + tau[1] ** 2
+    if shape.formulation == "paper":
+        return effort if shape.objective == "min_control" else ca.sumsqr(nu_dot)
+    running = effort if shape.objective == "min_control" else \
+        ca.sumsqr(nu_dot) + params[1] * effort
+    turning = ca.sqrt(r * r + TURN_SMOOTHING ** 2) - TURN_SMOOTHING
+    return running + params[0] * params[2] * turning
+
+
 def unwrap_near(angle: float, reference: float) -> float:
     """``angle`` plus the multiple of 2 pi that brings it nearest ``reference``."""
     return angle + 2.0 * math.pi * round((reference - angle) / (2.0 * math.pi))
 
 
-def straight_guess(nlp: Nlp, window: Window, limits: Limits, vessel: Vessel,
-                   speed_share: float) -> Array:
-    """Straight lines at ``speed_share`` of the surge limit along each segment (the initial
-    guess)."""
-    N, S = nlp.shape.intervals, nlp.shape.segments  # noqa: N806
+def straight_guess(nlp: Nlp, window: Window, waypoints: Array, limits: Limits,
+                   vessel: Vessel, speed_share: float) -> Array:
+    """Straight lines at ``speed_share`` of the surge limit from each segment's start to its
+    end on the route (``waypoints``, (S, 2)): the initial guess."""
+    S = nlp.shape.segments  # noqa: N806
     v, lim, e = vessel, limits, window
     cruise = max(0.05, speed_share * lim.surge[1])
     X = np.zeros((nlp.knots, 6))  # noqa: N806
@@ -400,8 +458,10 @@ def straight_guess(nlp: Nlp, window: Window, limits: Limits, vessel: Vessel,
     heading = float(e.start_state[2])
     X[0] = e.start_state
     F[0] = e.start_thrust
+    first = nlp.layout.offsets
     for s in range(S):
-        end = e.ends[s]
+        n = nlp.shape.intervals[s]
+        end = waypoints[s]
         d = end - here
         dist = float(np.hypot(*d))
         if dist > 1e-9:
@@ -414,17 +474,92 @@ def straight_guess(nlp: Nlp, window: Window, limits: Limits, vessel: Vessel,
                 surge = lim.surge[0]
         speed = max(0.05, min(cruise, abs(surge)))
         T[s] = float(np.clip(dist / speed + 1.0, 1.0, lim.segment_time_max))
-        for j in range(1, N + 1):
-            w = j / N
-            X[s * N + j, :2] = here + w * d
-            X[s * N + j, 2] = heading
-            X[s * N + j, 3] = math.copysign(min(dist / T[s], abs(surge)), surge)
-            F[s * N + j] = 0.5 * v.damping[0] * X[s * N + j, 3]
+        for j in range(1, n + 1):
+            k = first[s] + j
+            X[k, :2] = here + (j / n) * d
+            X[k, 2] = heading
+            X[k, 3] = math.copysign(min(dist / T[s], abs(surge)), surge)
+            F[k] = 0.5 * v.damping[0] * X[k, 3]
         here = end
     if e.goal_heading is not None:
         X[-1, 2] = e.goal_heading
         X[-1, 3:] = 0.0
         F[-1] = 0.0
+    return nlp.pack(X, F, T)
+
+
+GUESS_ACCEL = 0.2  # m/s^2: the route-following guess speeds up and slows down at this rate
+GUESS_BLEND = 1.0  # m: over this distance the guess turns from the start heading to the route's
+
+
+def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limits,
+                vessel: Vessel, speed: float, at_rest_end: bool) -> Array:
+    """An initial guess that follows the route: positions along the polyline ``path`` ((M, 2),
+    from the window's start), each segment ending at arc length ``ends[s]``; the heading along
+    the route (smoothed over corners, blended from the start's heading and into the goal's);
+    a speed that rises from the start state's at :data:`GUESS_ACCEL` to ``speed`` and, with
+    ``at_rest_end``, falls to rest at the end; yaw rate and thrusts from that motion."""
+    p = np.asarray(path, dtype=float)
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    total = float(cum[-1])
+
+    def at(s: Array) -> Array:
+        s = np.clip(s, 0.0, total)
+        return np.column_stack([np.interp(s, cum, p[:, 0]), np.interp(s, cum, p[:, 1])])
+
+    # Arc length of every knot, spread evenly within each segment.
+    first = nlp.layout.offsets
+    s_knot = np.zeros(nlp.knots)
+    begin = 0.0
+    for s in range(nlp.shape.segments):
+        n = nlp.shape.intervals[s]
+        s_knot[first[s]:first[s + 1] + 1] = np.linspace(begin, ends[s], n + 1)
+        begin = ends[s]
+    # Speed along the route: from the start state's, capped, to rest at the end.
+    v0 = float(np.hypot(window.start_state[3], window.start_state[4]))
+    speed = max(min(speed, limits.surge[1]), 0.05)
+    ramp_in = np.sqrt(v0 * v0 + 2.0 * GUESS_ACCEL * s_knot)
+    ramp_out = np.sqrt(2.0 * GUESS_ACCEL * (total - s_knot)) if at_rest_end else np.inf
+    v = np.maximum(np.minimum(np.minimum(ramp_in, ramp_out), speed), 0.02)
+    # Times: the arc over the mean of the speeds at an interval's ends.
+    ds = np.diff(s_knot)
+    dt = np.where(ds > 0.0, 2.0 * ds / (v[:-1] + v[1:]), 0.0)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    T = np.array([max(t[first[s + 1]] - t[first[s]], 0.05)  # noqa: N806
+                  for s in range(nlp.shape.segments)])
+    T = np.minimum(T, limits.segment_time_max)  # noqa: N806
+    # Heading: the route's direction smoothed over +-GUESS_BLEND, unwrapped from the start's.
+    ahead, behind = at(s_knot + GUESS_BLEND), at(s_knot - GUESS_BLEND)
+    direction = np.arctan2(ahead[:, 1] - behind[:, 1], ahead[:, 0] - behind[:, 0])
+    psi = np.unwrap(np.concatenate([[window.start_state[2]], direction]))[1:]
+    psi0 = float(window.start_state[2])
+    psi = psi + (psi0 - psi[0]) * np.exp(-s_knot / GUESS_BLEND)
+    u = v.copy()
+    for s, held in enumerate(window.headings):
+        if held is not None:  # a berth leg holds its heading, and may run astern
+            ks = slice(first[s], first[s + 1] + 1)
+            centre = 0.5 * (held[0] + held[1])
+            step = at(s_knot[ks] + 1e-3) - at(s_knot[ks])
+            astern = float(np.sum(step @ (math.cos(centre), math.sin(centre)))) < 0.0
+            psi[ks] = centre
+            u[ks] = -np.minimum(v[ks], abs(limits.surge[0])) if astern else v[ks]
+    if window.goal_heading is not None:
+        tail = np.exp(-(total - s_knot) / GUESS_BLEND)
+        psi = psi + (window.goal_heading - psi[-1]) * tail
+        u[-1] = 0.0
+    r = np.gradient(psi, t) if len(t) > 1 else np.zeros_like(psi)
+    r = np.clip(r, limits.yaw_rate[0], limits.yaw_rate[1])
+    X = np.column_stack([at(s_knot), psi, u, np.zeros_like(u), r])  # noqa: N806
+    X[0] = window.start_state
+    accel = np.gradient(u, t) if len(t) > 1 else np.zeros_like(u)
+    tau_u = vessel.damping[0] * u + vessel.mass * accel
+    tau_r = vessel.damping[2] * r
+    F = np.clip(np.column_stack([0.5 * (tau_u + tau_r / vessel.half_beam_b),  # noqa: N806
+                                 0.5 * (tau_u - tau_r / vessel.half_beam_b)]),
+                vessel.thrust_min, vessel.thrust_max)
+    F[0] = window.start_thrust
+    if window.goal_heading is not None:
+        X[-1, 2], X[-1, 3:], F[-1] = window.goal_heading, 0.0, 0.0
     return nlp.pack(X, F, T)
 
 
@@ -438,8 +573,8 @@ def segment_trajectories(nlp: Nlp, z: Array, t0: float) -> list[SegmentTrajector
         ks = nlp.layout.segment_knots(s)
         xs, fs = X[ks], F[ks]
         xdot, _, tau = dyn(xs.T, fs.T)
-        out.append(SegmentTrajectory(t=t0 + np.linspace(0.0, duration, nlp.shape.intervals + 1),
-                                     x=xs.copy(), F=fs.copy(), xdot=np.asarray(xdot).T,
-                                     tau=np.asarray(tau).T))
+        out.append(SegmentTrajectory(
+            t=t0 + np.linspace(0.0, duration, nlp.shape.intervals[s] + 1), x=xs.copy(),
+            F=fs.copy(), xdot=np.asarray(xdot).T, tau=np.asarray(tau).T))
         t0 += float(duration)
     return out

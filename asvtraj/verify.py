@@ -107,6 +107,71 @@ def metrics_from_samples(t: np.ndarray, x: np.ndarray, tau: np.ndarray) -> dict[
             "avg_control_input": avg_control}
 
 
+SPEED_SAMPLES_S = 0.05  # s between the time-uniform samples of the quality figures
+ASTERN_SPEED = 0.01  # m/s: sailing astern faster than this is a reversal
+THRUST_DEADBAND = 0.05  # of the thrust range: a thruster reverses when it crosses this band
+
+
+@dataclass(frozen=True)
+class Quality:
+    """Whether a plan is one a boat should sail (issue-level figures, in summary.json):
+    how much it turns against its route, how slow it gets underway, whether it backs up, how
+    often a thruster reverses."""
+
+    turning_deg: float  # integral of |r| dt
+    route_turning_deg: float  # the route's own: start heading, its legs, goal heading
+    median_speed: float  # m/s, speed through the water, over time
+    least_speed_underway: float  # m/s, between first reaching the median and last leaving it
+    reversals: int  # spells sailing astern (u < -ASTERN_SPEED) outside astern berth legs
+    thrust_reversals: int  # times a thruster swung across the dead band, both thrusters
+
+    def as_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def route_turning(route: np.ndarray, start_heading: float, goal_heading: float) -> float:
+    """How much (rad) a boat turns that follows ``route`` from ``start_heading`` and ends at
+    the nearest equivalent of ``goal_heading``: the sum of the turns between its legs."""
+    headings = [start_heading]
+    for a, b in zip(route[:-1], route[1:], strict=True):
+        if np.linalg.norm(b - a) > 1e-9:
+            d = math.atan2(b[1] - a[1], b[0] - a[0])
+            headings.append(headings[-1] + float(wrap_angle(d - headings[-1])))
+    headings.append(headings[-1] + float(wrap_angle(goal_heading - headings[-1])))
+    return float(np.abs(np.diff(headings)).sum())
+
+
+def quality(trajectory: Trajectory, route: np.ndarray, start_heading: float,
+            goal_heading: float, vessel: Vessel,
+            astern_segments: Sequence[int] = ()) -> Quality:
+    """The :class:`Quality` figures of ``trajectory`` against its ``route`` ((M, 2))."""
+    t = np.arange(trajectory.t_start, trajectory.t_end, SPEED_SAMPLES_S)
+    t = np.append(t, trajectory.t_end)
+    x, F, _ = trajectory.sample(t)  # noqa: N806
+    turning = float(np.trapezoid(np.abs(x[:, 5]), t))
+    speed = np.hypot(x[:, 3], x[:, 4])
+    median = float(np.median(speed))
+    above = np.nonzero(speed >= median)[0]
+    underway = speed[above[0]:above[-1] + 1] if above.size else speed
+    ends = np.cumsum([0.0, *trajectory.segment_times]) + trajectory.t_start
+    astern = np.zeros(len(t), dtype=bool)
+    for s in astern_segments:
+        astern |= (t >= ends[s]) & (t <= ends[s + 1])
+    backing = (x[:, 3] < -ASTERN_SPEED) & ~astern
+    reversals = int(np.count_nonzero(np.diff(backing.astype(int)) == 1) + backing[0])
+    band = THRUST_DEADBAND * (vessel.thrust_max - vessel.thrust_min)
+    flips = 0
+    for k in (0, 1):
+        side = np.where(F[:, k] > band, 1, np.where(F[:, k] < -band, -1, 0))
+        side = side[side != 0]
+        flips += int(np.count_nonzero(np.diff(side) != 0))
+    return Quality(turning_deg=math.degrees(turning),
+                   route_turning_deg=math.degrees(route_turning(route, start_heading,
+                                                                goal_heading)),
+                   median_speed=median, least_speed_underway=float(underway.min()),
+                   reversals=reversals, thrust_reversals=flips)
+
+
 def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
            segments: Sequence[SegmentPlan], goal: Pose, model: str = "fossen",
            per_interval: int = 10) -> Verification:

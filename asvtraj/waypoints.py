@@ -1,36 +1,34 @@
-"""From an RRT* path to the few waypoints the back-end sails through.
+"""From an RRT* path to the route: the taut polyline of its homotopy.
 
-Terms: the *route* is the polyline start -> waypoints -> goal; a *leg* is one of its straight
-pieces (a back-end *segment* follows one leg).
+Terms: the *route* is the polyline start -> vertices -> goal; a *leg* is one of its straight
+pieces. The route's vertices are not points the boat must pass: the back-end holds it to the
+corridors grown around the route (:mod:`asvtraj.corridors`), and the route is their skeleton.
 
-The rule, applied in this order (OMPL keeps the same steps in ``PathSimplifier``, apart from
-its planners):
+The steps (OMPL keeps the same kind in ``PathSimplifier``, apart from its planners):
 
 1. **Shortcut.** From each kept vertex, jump to the farthest later vertex of the RRT* path that
    it can reach in one free move; repeat from there. The RRT* tree's detours go; the turning
    points stay.
 2. **Tighten.** Pattern search on every interior vertex: try moves in eight directions, keep a
    move when both legs it touches stay free and the route gets shorter, halve the step when
-   nothing helps, stop at ``tighten_tol``. Every few rounds a vertex is dropped if the leg
-   that replaces it is free. This pulls the route taut against the obstacles. Then two
-   neighbouring waypoints are merged where that lengthens the route by less than
-   :data:`WAYPOINT_GAIN`, and corner steps are added where they shorten it by more (up to
-   :data:`MAX_WAYPOINTS`), each followed by tightening again.
-3. **Drop short legs.** A leg shorter than ``min_leg`` (default: half the hull length) does not
-   matter to a boat of that size; one of its ends is removed if the merged leg is free.
-4. **Split slow legs.** A leg that the boat cannot sail within ``segment_time_max`` at full
-   thrust and the speed limit, accelerating from rest (:func:`min_leg_time`), is cut into the
-   fewest equal legs that it can.
+   nothing helps, stop at ``tol``. Every few rounds a vertex is dropped if the leg that
+   replaces it is free. This pulls the route taut against the obstacles, each vertex resting
+   against one, without leaving its homotopy class (every move is small and checked).
+3. **Refine.** Round an obstacle the taut string is an arc; a polyline with one vertex there
+   is longer by 2 R tan(a / 2) - R a (a the arc's angle; 0.36 m for a right angle at
+   R = 0.9 m). So each vertex is *chamfered* (replaced by two points along its legs, pulled
+   taut again, locally), then every leg is split at its middle and the whole route
+   tightened again, each while that shortens the route by more than :data:`REFINE_GAIN`;
+   doubling the vertices round an arc quarters its excess.
 
-Every move the route keeps is checked through the same ``FreeSpace`` the planner used, so the
-route keeps whatever guarantee that space gives (with :class:`asvtraj.world.BoxSpace`: every
-leg's bounding box is clear, so a sailing corridor can hold it).
+Every move the route keeps is checked through the ``FreeSpace`` the planner used (a disc swept
+along each leg, :class:`asvtraj.world.DiscSpace`), so the route keeps its guarantee.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,10 +37,8 @@ from numpy.typing import ArrayLike, NDArray
 from asvtraj.geometry import polyline_length
 from asvtraj.rrtstar import FreeSpace
 
-# A waypoint must earn its place: one is added only if the route gets this much shorter, and
-# two are merged into one if the route gets less than this much longer (m).
-WAYPOINT_GAIN = 0.02
-MAX_WAYPOINTS = 5  # corner steps are added only up to this many waypoints
+REFINE_GAIN = 0.005  # m: a chamfer is kept only if it shortens the route by more than this
+REFINE_ROUNDS = 4  # chamfer passes at most (each can quarter an arc's excess)
 
 _DIRECTIONS = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
                        dtype=float) / np.array([1, 1, 1, 1, math.sqrt(2), math.sqrt(2),
@@ -51,15 +47,15 @@ _DIRECTIONS = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 
 
 @dataclass(frozen=True)
 class Route:
-    """``points`` (K + 2, 2): start, the K waypoints, goal. ``rrt_length`` is the input's."""
+    """``points`` (K + 2, 2): start, the K interior vertices, goal. ``rrt_length`` is the
+    length of the RRT* path it came from."""
 
     points: NDArray[np.float64]
     rrt_length: float
-    splits: int = 0  # legs added by step 4
 
     @property
     def waypoints(self) -> NDArray[np.float64]:
-        """(K, 2) interior points only."""
+        """(K, 2) interior vertices only."""
         return self.points[1:-1]
 
     @property
@@ -90,8 +86,6 @@ def min_leg_time(distance: float, speed_max: float, accel_max_force: float, mass
         t_cap = -tau * math.log(1.0 - speed_max / u_ss)
         if covered(t_cap) <= distance:
             return t_cap + (distance - covered(t_cap)) / speed_max
-    else:
-        t_cap = math.inf
     lo, hi = 0.0, 1.0
     while covered(hi) < distance:
         hi *= 2.0
@@ -128,14 +122,13 @@ def _legs_free(space: FreeSpace, a: NDArray, x: NDArray, b: NDArray) -> bool:
     return space.is_free(x) and space.segment_free(a, x) and space.segment_free(x, b)
 
 
-def _drop_vertices(p: list[NDArray], space: FreeSpace, min_leg: float = 0.0) -> bool:
-    """Remove interior vertices whose neighbours see each other; with ``min_leg`` only those
-    beside a leg shorter than it. Returns whether anything was removed."""
+def _drop_vertices(p: list[NDArray], space: FreeSpace) -> bool:
+    """Remove interior vertices whose neighbours see each other. Returns whether anything
+    was removed."""
     changed = False
     i = 1
     while i < len(p) - 1:
-        short = min(math.dist(p[i], p[i - 1]), math.dist(p[i + 1], p[i]))
-        if (min_leg <= 0.0 or short < min_leg) and space.segment_free(p[i - 1], p[i + 1]):
+        if space.segment_free(p[i - 1], p[i + 1]):
             del p[i]
             changed = True
         else:
@@ -143,131 +136,121 @@ def _drop_vertices(p: list[NDArray], space: FreeSpace, min_leg: float = 0.0) -> 
     return changed
 
 
-def tighten(points: ArrayLike, space: FreeSpace, step: float, tol: float = 1e-3,
-            rounds: int = 200) -> NDArray[np.float64]:
-    """Step 2: pattern search on the interior vertices (see the module docstring)."""
-    p = [np.array(q, dtype=float) for q in np.asarray(points, dtype=float).reshape(-1, 2)]
+def _pattern_search(p: list[NDArray], space: FreeSpace, step: float, tol: float,
+                    indices: Sequence[int] | None, rounds: int) -> None:
+    """Step 2's pattern search on the vertices ``indices`` of ``p`` (all interior ones when
+    None, dropping redundant ones every fourth round), in place."""
     h = step
     for round_ in range(rounds):
         improved = False
-        for i in range(1, len(p) - 1):
+        for i in (range(1, len(p) - 1) if indices is None else indices):
             a, b = p[i - 1], p[i + 1]
             here = math.dist(p[i], a) + math.dist(b, p[i])
-            best, best_len = None, here - 1e-12
             trial = p[i] + h * _DIRECTIONS
             lengths = np.hypot(*(trial - a).T) + np.hypot(*(b - trial).T)
-            for x, length in zip(trial, lengths, strict=True):
-                if length < best_len and _legs_free(space, a, x, b):
-                    best, best_len = x, float(length)
-            if best is not None:
-                p[i] = best
-                improved = True
-        if round_ % 4 == 3 and _drop_vertices(p, space):
+            for k in np.argsort(lengths):  # the shortest free move, checked in that order
+                if lengths[k] >= here - 1e-12:
+                    break
+                if _legs_free(space, a, trial[k], b):
+                    p[i] = trial[k]
+                    improved = True
+                    break
+        if indices is None and round_ % 4 == 3 and _drop_vertices(p, space):
             improved = True
         if not improved:
             if h <= tol:
                 break
             h *= 0.5
+
+
+def tighten(points: ArrayLike, space: FreeSpace, step: float, tol: float = 1e-3,
+            rounds: int = 200) -> NDArray[np.float64]:
+    """Step 2: pattern search on the interior vertices (see the module docstring)."""
+    p = [np.array(q, dtype=float) for q in np.asarray(points, dtype=float).reshape(-1, 2)]
+    _pattern_search(p, space, step, tol, None, rounds)
     _drop_vertices(p, space)
     return np.array(p)
 
 
-def insert_vertices(points: ArrayLike, space: FreeSpace, step: float, tol: float,
-                    gain: float, max_vertices: int) -> NDArray[np.float64]:
-    """Step 2b: add a vertex where it shortens the route by more than ``gain``.
-
-    Candidates are each leg split at its midpoint and each interior vertex chamfered (replaced
-    by two points a quarter of the way along its legs), each tightened again; the best is kept
-    and the search repeats. This lets a route whose legs must keep their bounding boxes clear
-    step round an obstacle's corner instead of cutting wide of it.
-    """
-    best = np.asarray(points, dtype=float).reshape(-1, 2)
-    best_len = polyline_length(best)
-    while len(best) < max_vertices:
-        candidates = [np.insert(best, i + 1, 0.5 * (best[i] + best[i + 1]), axis=0)
-                      for i in range(len(best) - 1)]
-        for i in range(1, len(best) - 1):
-            v, d_in, d_out = best[i], best[i] - best[i - 1], best[i + 1] - best[i]
-            # Chamfers: along the legs, and axis-aligned (back along one axis, on along the
-            # other), the shape of a box-feasible step round a corner.
-            pairs = [(v - 0.25 * d_in, v + 0.25 * d_out)]
-            for k in (0, 1):
-                back = np.zeros(2)
-                back[k] = -0.25 * step * np.sign(d_in[k])
-                on = np.zeros(2)
-                on[1 - k] = 0.25 * step * np.sign(d_out[1 - k])
-                pairs.append((v + back, v + on))
-            candidates += [np.vstack([best[:i], a, b, best[i + 1:]]) for a, b in pairs]
-        found = None
-        for trial in candidates:
-            if not route_free(trial, space):
-                continue  # a chamfer may cut into an obstacle; a split never does
-            trial = tighten(trial, space, step, tol)
-            length = polyline_length(trial)
-            if len(trial) <= max_vertices and length < best_len - gain:
-                found, best_len = trial, length
-        if found is None:
+def refine(points: ArrayLike, space: FreeSpace, step: float, tol: float = 1e-3,
+           gain: float = REFINE_GAIN, rounds: int = REFINE_ROUNDS) -> NDArray[np.float64]:
+    """Step 3 (see the module docstring): chamfer the vertices, then split the legs, each
+    while that shortens the route by more than ``gain``."""
+    p = [np.array(q, dtype=float) for q in np.asarray(points, dtype=float).reshape(-1, 2)]
+    for _ in range(rounds):
+        accepted = False
+        i = 1
+        while i < len(p) - 1:
+            trial = _chamfer(p, i, space, step, tol)
+            if trial is not None and \
+                    polyline_length(np.array(p)) - polyline_length(np.array(trial)) > gain:
+                p, accepted = trial, True
+                i += 2
+            else:
+                i += 1
+        if not accepted:
             break
-        best = found
-    return best
-
-
-def merge_vertices(points: ArrayLike, space: FreeSpace, step: float, tol: float,
-                   cost: float) -> NDArray[np.float64]:
-    """Step 2c: replace two neighbouring waypoints by one where that costs less than ``cost``
-    of route length. Candidates for the one are either point, their midpoint and the two
-    corners of their bounding box; each is tightened again. The cheapest merge is kept and
-    the search repeats."""
-    best = np.asarray(points, dtype=float).reshape(-1, 2)
-    while len(best) > 3:
-        length = polyline_length(best)
-        found, found_len = None, length + cost
-        for i in range(1, len(best) - 2):
-            a, b = best[i], best[i + 1]
-            for v in (a, b, 0.5 * (a + b), np.array([a[0], b[1]]), np.array([b[0], a[1]])):
-                trial = np.vstack([best[:i], v, best[i + 2:]])
-                if not route_free(trial, space):
-                    continue
-                trial = tighten(trial, space, step, tol)
-                if polyline_length(trial) < found_len:
-                    found, found_len = trial, polyline_length(trial)
-        if found is None:
+    route = tighten(np.array(p), space, min(step, 0.1), tol)
+    # Vertices that rest against an obstacle cannot be chamfered (the chord would cut into
+    # it); a new vertex in the middle of each leg lets the pattern search walk the old ones
+    # round the obstacle instead.
+    for _ in range(rounds):
+        split = [route[0]]
+        for a, b in zip(route[:-1], route[1:], strict=True):
+            split += [0.5 * (a + b), b]
+        trial = tighten(np.array(split), space, min(step, 0.1), tol)
+        if polyline_length(route) - polyline_length(trial) <= gain:
             break
-        best = found
-    return best
+        route = trial
+    return route
 
 
-def split_slow_legs(points: ArrayLike, leg_time: Callable[[float], float],
-                    time_max: float) -> tuple[NDArray[np.float64], int]:
-    """Step 4: cut each leg into the fewest equal pieces sailable within ``time_max``. The
-    pieces of a free leg are free in either space (their moves, or boxes, lie within it)."""
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    out = [p[0]]
-    added = 0
-    for a, b in zip(p[:-1], p[1:], strict=True):
-        length = float(np.linalg.norm(b - a))
-        pieces = 1
-        while leg_time(length / pieces) > time_max and pieces < 10_000:
-            pieces += 1
-        for k in range(1, pieces):
-            out.append(a + (b - a) * k / pieces)
-        added += pieces - 1
-        out.append(b)
-    return np.array(out), added
+def _chamfer(p: list[NDArray], i: int, space: FreeSpace, step: float,
+             tol: float) -> list[NDArray] | None:
+    """Vertex ``i`` replaced by two points along its legs, as far out as the chord between
+    them stays free (at most a third of the shorter leg), then pulled taut: the route, or
+    None when no chamfer is free."""
+    v, a, b = p[i], p[i - 1], p[i + 1]
+    longest = min(math.dist(v, a), math.dist(v, b)) / 3.0
+    if longest < tol:
+        return None
+    ua, ub = (a - v) / math.dist(v, a), (b - v) / math.dist(v, b)
+
+    def free(arm: float) -> bool:
+        first, second = v + arm * ua, v + arm * ub
+        return space.is_free(first) and space.is_free(second) and \
+            space.segment_free(first, second)
+
+    lo, hi = 0.0, longest
+    if not free(tol):
+        return None
+    if free(hi):
+        lo = hi
+    else:
+        lo = tol
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if free(mid) else (lo, mid)
+    trial = [*p[:i], v + lo * ua, v + lo * ub, *p[i + 1:]]
+    _pattern_search(trial, space, min(step, lo), tol, (i, i + 1), 64)
+    return trial
 
 
 def extract_route(path: ArrayLike, space: FreeSpace, *, tighten_step: float,
-                  min_leg: float, leg_time: Callable[[float], float], time_max: float,
                   tighten_tol: float = 1e-3) -> Route:
-    """Steps 1-4 on an RRT* path (N, 2), start -> goal."""
+    """Steps 1-3 on an RRT* path (N, 2), start -> goal."""
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     rrt_length = polyline_length(p)
     route = shortcut(p, space)
     route = tighten(route, space, tighten_step, tighten_tol)
-    route = merge_vertices(route, space, tighten_step, tighten_tol, cost=WAYPOINT_GAIN)
-    route = insert_vertices(route, space, tighten_step, tighten_tol, gain=WAYPOINT_GAIN,
-                            max_vertices=max(len(route), MAX_WAYPOINTS + 2))
-    pts = [np.array(q) for q in route]
-    _drop_vertices(pts, space, min_leg=min_leg)
-    route, added = split_slow_legs(np.array(pts), leg_time, time_max)
-    return Route(points=route, rrt_length=rrt_length, splits=added)
+    route = refine(route, space, tighten_step, tighten_tol)
+    return Route(points=route, rrt_length=rrt_length)
+
+
+def split_evenly(length: float, leg_time, time_max: float) -> int:
+    """The fewest equal pieces a stretch of ``length`` (m) must be cut into so that each can
+    be sailed from rest within ``time_max`` (``leg_time(distance)`` is the shortest time)."""
+    pieces = 1
+    while leg_time(length / pieces) > time_max and pieces < 10_000:
+        pieces += 1
+    return pieces

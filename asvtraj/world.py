@@ -1,21 +1,30 @@
 """The collision world: every FCL object lives here, and only plain floats and bools leave.
 
-Obstacles are vertical prisms, so the world is modelled in 3-D with every query shape (a
-point, the hull, a capsule, a box) lying in the water plane z = 0. Cuboids are FCL boxes of
-height :data:`PRISM_HEIGHT` standing on that plane, tall so that FCL's penetration depth is
-always found sideways, never through the top; cylinders are spheres on the plane (see
-:func:`_disc`).
+Obstacles are vertical prisms standing on the water plane, and every query shape (a point, a
+disc, a capsule swept by a disc, a box, the hull) lies in that plane, z = 0. What the
+queries meet is therefore each prism's base, the obstacle's footprint: triangulated, every
+obstacle's footprint goes into **one** FCL BVH model, so a query is one call into FCL's C++
+(no Python callback per candidate pair) and its cost grows with the logarithm of the number
+of obstacles. Because the footprint is a filled region, a query shape lying wholly inside an
+obstacle touches it too.
 
-Queries (all exact up to FCL's tolerances; the tests hold them to 1e-6 of
-:mod:`asvtraj.geometry`):
+Cuboids are exact in the mesh; a cylinder is its circumscribed regular polygon of
+:data:`CIRCLE_SIDES` sides, slightly larger than the disc. So the mesh answers only the broad
+question (which obstacles may matter), conservatively: whatever it says is clear is clear.
+The answer for every obstacle it names is then settled by the exact formulas of
+:mod:`asvtraj.geometry` (the tests hold the two to 1e-9 of each other).
 
-* :meth:`World.clearance` -- signed distance from a point to the nearest obstacle surface;
+Queries:
+
+* :meth:`World.clearance`, :meth:`World.nearest` -- signed distance from a point to the
+  nearest obstacle surface (negative inside);
 * :meth:`World.hull_clearance` -- the same for the hull footprint at a pose;
-* :meth:`World.disc_free`, :meth:`World.capsule_free`, :meth:`World.box_free` -- whether a disc
-  of a given radius, placed at a point / swept along a segment / swept over a box, is clear.
+* :meth:`World.disc_free`, :meth:`World.capsule_free`, :meth:`World.box_free`,
+  :meth:`World.polygon_free` -- whether a disc of a given radius, placed at a point / swept
+  along a segment / swept over a box or a convex polygon, stays clear (touching is not).
 
-:class:`DiscSpace` and :class:`BoxSpace` wrap a world and a radius into the small
-``FreeSpace`` interface the RRT* planner asks its questions through.
+:class:`DiscSpace` wraps a world and a radius into the small ``FreeSpace`` interface the RRT*
+planner asks its questions through.
 """
 
 from __future__ import annotations
@@ -27,26 +36,27 @@ from functools import cached_property
 
 import fcl
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.geometry import (
     Box,
     Cylinder,
     Obstacle,
+    box_corners,
     footprint_signed_distance,
     hull_area_margin,
     hull_corners,
     point_signed_distance,
-    segment_box,
 )
 from asvtraj.scenario import Scenario
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
 from asvtraj.vessel import Vessel
 
-PRISM_HEIGHT = 1000.0  # m
-_DIRECT_LIMIT = 64  # objects: below this, bounding boxes in Python beat FCL's broad phase
-_POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one (radius added back)
-_MIN_EXTENT = 1e-9  # m; FCL boxes may not be flat
+CIRCLE_SIDES = 32  # sides of the polygon that stands for a cylinder in the mesh
+_EPS = 1e-7  # m; broad-phase queries are grown by this, so FCL's tolerance hides no contact
+_POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one
+_HEIGHT = 1.0  # m; query boxes reach this far above and below the water plane
+_MAX_CONTACTS = 1_000_000
 
 
 def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
@@ -57,117 +67,47 @@ def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
     return fcl.Transform(rot, np.array([x, y, 0.0]))
 
 
-Bounds = tuple[float, float, float, float]  # x_min, x_max, y_min, y_max
-
-
-def _box_bounds(cx: float, cy: float, sx: float, sy: float, yaw: float) -> Bounds:
-    hx = 0.5 * (abs(math.cos(yaw)) * sx + abs(math.sin(yaw)) * sy)
-    hy = 0.5 * (abs(math.sin(yaw)) * sx + abs(math.cos(yaw)) * sy)
-    return (cx - hx, cx + hx, cy - hy, cy + hy)
-
-
-def _shapes(obstacle: Obstacle, inflation: float) -> list[tuple[fcl.CollisionGeometry,
-                                                                fcl.Transform, Bounds]]:
-    """FCL shapes whose union is ``obstacle`` grown by ``inflation`` (its Minkowski sum with
-    a disc), each with its bounding box in the plane. A grown rectangle is exactly two crossed
-    boxes plus a disc at each corner."""
-    cx, cy = obstacle.center
+def footprint_outline(obstacle: Obstacle) -> NDArray[np.float64]:
+    """(K, 2) anticlockwise outline of the obstacle's footprint in the mesh: a cuboid's
+    corners, or the regular polygon circumscribing a cylinder's disc."""
     if isinstance(obstacle, Cylinder):
-        r = obstacle.radius + inflation
-        return [(_disc(r), _transform(cx, cy), (cx - r, cx + r, cy - r, cy + r))]
-    sx, sy = obstacle.size
-    yaw = obstacle.yaw
-    if inflation <= 0.0:
-        return [(fcl.Box(sx, sy, PRISM_HEIGHT), _transform(cx, cy, yaw),
-                 _box_bounds(cx, cy, sx, sy, yaw))]
-    grown = 2 * inflation
-    parts = [
-        (fcl.Box(sx + grown, sy, PRISM_HEIGHT), _transform(cx, cy, yaw),
-         _box_bounds(cx, cy, sx + grown, sy, yaw)),
-        (fcl.Box(sx, sy + grown, PRISM_HEIGHT), _transform(cx, cy, yaw),
-         _box_bounds(cx, cy, sx, sy + grown, yaw)),
-    ]
-    for x, y in obstacle.corners:
-        x, y = float(x), float(y)
-        parts.append((_disc(inflation), _transform(x, y),
-                      (x - inflation, x + inflation, y - inflation, y + inflation)))
-    return parts
+        k = np.arange(CIRCLE_SIDES)
+        r = obstacle.radius / math.cos(math.pi / CIRCLE_SIDES)
+        theta = 2.0 * math.pi * k / CIRCLE_SIDES
+        return np.asarray(obstacle.center) + r * np.column_stack([np.cos(theta),
+                                                                 np.sin(theta)])
+    return obstacle.corners
 
 
-def _disc(radius: float) -> fcl.CollisionGeometry:
-    """A disc in the water plane, as FCL's sphere on the same centre.
-
-    Every query shape lies in the plane z = 0, where the sphere's cross-section is the disc,
-    so distances and contacts are the disc's. FCL's sphere-box and sphere-sphere routines are
-    closed-form, where its cylinder goes through GJK (errors of a few 1e-6 m)."""
-    return fcl.Sphere(radius)
+def _sphere(x: float, y: float, radius: float) -> fcl.CollisionObject:
+    return fcl.CollisionObject(fcl.Sphere(max(radius, _POINT_RADIUS)), _transform(x, y))
 
 
-class _Layer:
-    """One broad-phase manager over a set of FCL objects, each tagged with its obstacle."""
+def _capsule(a: ArrayLike, b: ArrayLike, radius: float) -> fcl.CollisionObject:
+    """A disc of ``radius`` swept along ``a``-``b``: an FCL capsule lying in the water plane,
+    its axis (FCL's local z) turned onto the segment by the rotation with columns
+    (-dy, dx, 0), (0, 0, 1), (dx, dy, 0)."""
+    ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+    length = math.hypot(bx - ax, by - ay)
+    if length < 1e-12:
+        return _sphere(ax, ay, radius)
+    dx, dy = (bx - ax) / length, (by - ay) / length
+    tf = fcl.Transform(np.array(((-dy, 0.0, dx), (dx, 0.0, dy), (0.0, 1.0, 0.0))),
+                       np.array((0.5 * (ax + bx), 0.5 * (ay + by), 0.0)))
+    return fcl.CollisionObject(fcl.Capsule(max(radius, _POINT_RADIUS), length), tf)
 
-    def __init__(self, obstacles: Sequence[Obstacle], inflation: float):
-        self.objects: list[fcl.CollisionObject] = []
-        self.bounds: list[Bounds] = []
-        self.owner: dict[int, int] = {}  # id(geometry) -> obstacle index (FCL hands back
-        # the very Python geometry object in its results)
-        self._geometries: list[fcl.CollisionGeometry] = []  # keeps the ids above alive
-        for index, obstacle in enumerate(obstacles):
-            for geom, tf, bounds in _shapes(obstacle, inflation):
-                self.owner[id(geom)] = index
-                self._geometries.append(geom)
-                self.objects.append(fcl.CollisionObject(geom, tf))
-                self.bounds.append(bounds)
-        self.manager = fcl.DynamicAABBTreeCollisionManager()
-        if self.objects:
-            self.manager.registerObjects(self.objects)
-        self.manager.setup()
-        self._request = fcl.CollisionRequest()
 
-    def collides(self, query: fcl.CollisionObject, bounds: Bounds | None = None) -> bool:
-        """Whether ``query`` overlaps any object. With the query's plane ``bounds`` and a
-        small layer, candidates are filtered by bounding box and tested pair by pair: the
-        broad-phase manager calls back into Python for every candidate pair, which costs more
-        than it saves below about :data:`_DIRECT_LIMIT` objects."""
-        if not self.objects:
-            return False
-        if bounds is not None and len(self.objects) <= _DIRECT_LIMIT:
-            x0, x1, y0, y1 = bounds
-            for obj, (a0, a1, b0, b1) in zip(self.objects, self.bounds, strict=True):
-                if a0 <= x1 and x0 <= a1 and b0 <= y1 and y0 <= b1:
-                    result = fcl.CollisionResult()
-                    fcl.collide(query, obj, self._request, result)
-                    if result.is_collision:
-                        return True
-            return False
-        data = fcl.CollisionData()
-        self.manager.collide(query, data, fcl.defaultCollisionCallback)
-        return bool(data.result.is_collision)
-
-    def hits(self, query: fcl.CollisionObject) -> list[int]:
-        """Indices of the obstacles ``query`` overlaps, sorted."""
-        if not self.objects:
-            return []
-        data = fcl.CollisionData(request=fcl.CollisionRequest(num_max_contacts=100_000))
-        self.manager.collide(query, data, fcl.defaultCollisionCallback)
-        found = set()
-        for contact in data.result.contacts:
-            for geom in (contact.o1, contact.o2):
-                if id(geom) in self.owner:
-                    found.add(self.owner[id(geom)])
-        return sorted(found)
-
-    def distance(self, query: fcl.CollisionObject) -> tuple[float, int]:
-        """Unsigned distance to the nearest object (<= 0 when overlapping) and its obstacle."""
-        data = fcl.DistanceData()
-        self.manager.distance(query, data, fcl.defaultDistanceCallback)
-        result = data.result
-        index = self.owner.get(id(result.o1), self.owner.get(id(result.o2), -1))
-        return float(result.min_distance), index
+def _box(cx: float, cy: float, sx: float, sy: float, yaw: float = 0.0,
+         flat: bool = False) -> fcl.CollisionObject:
+    """A box in the water plane. FCL's box-triangle *collision* is reliable only for a box
+    that reaches above and below the plane, its *distance* only for a flat one."""
+    return fcl.CollisionObject(fcl.Box(max(sx, _POINT_RADIUS), max(sy, _POINT_RADIUS),
+                                       _POINT_RADIUS if flat else _HEIGHT),
+                               _transform(cx, cy, yaw))
 
 
 class World:
-    """FCL collision world for a set of obstacles inside an area.
+    """The collision world of a set of obstacles inside an area (see the module docstring).
 
     The area is not an obstacle: queries about it are plain box arithmetic (:attr:`area`).
     """
@@ -175,63 +115,124 @@ class World:
     def __init__(self, obstacles: Sequence[Obstacle], area: Box):
         self.obstacles: tuple[Obstacle, ...] = tuple(obstacles)
         self.area = area
-        self._exact = _Layer(self.obstacles, 0.0)
-        self._grown: dict[float, _Layer] = {}
+        vertices, triangles, owner = [], [], []
+        for index, obstacle in enumerate(self.obstacles):
+            outline = footprint_outline(obstacle)
+            base = len(vertices)
+            vertices.extend((float(x), float(y), 0.0) for x, y in outline)
+            for k in range(1, len(outline) - 1):  # a fan: every outline here is convex
+                triangles.append((base, base + k, base + k + 1))
+                owner.append(index)
+        self._owner = np.array(owner, dtype=np.int64)
+        self._mesh: fcl.CollisionObject | None = None
+        if triangles:
+            model = fcl.BVHModel()
+            model.beginModel(len(vertices), len(triangles))
+            model.addSubModel(np.array(vertices), np.array(triangles))
+            model.endModel()
+            self._mesh = fcl.CollisionObject(model, fcl.Transform())
+        # How much further from the disc a cylinder's polygon may reach (m).
+        self._slack = max((o.radius * (1.0 / math.cos(math.pi / CIRCLE_SIDES) - 1.0)
+                           for o in self.obstacles if isinstance(o, Cylinder)), default=0.0)
+        self._is_cylinder = [isinstance(o, Cylinder) for o in self.obstacles]
+        self._request = fcl.CollisionRequest(num_max_contacts=_MAX_CONTACTS)
+        self._first = fcl.CollisionRequest(num_max_contacts=1)
+        self.queries = 0  # FCL calls made, for the benchmarks
 
-    def _layer(self, inflation: float) -> _Layer:
-        if inflation <= 0.0:
-            return self._exact
-        if inflation not in self._grown:
-            self._grown[inflation] = _Layer(self.obstacles, inflation)
-        return self._grown[inflation]
+    # -- the broad phase ------------------------------------------------------------------
 
-    # -- signed distances ---------------------------------------------------------------------
-    # FCL finds the nearest obstacle and the distance when apart. When the query overlaps an
-    # obstacle, the depth comes from the exact formulas in `geometry`: FCL's EPA answers
-    # sphere-in-box with the sphere's radius instead of the depth, and can fail to return for
-    # concentric spheres.
+    def _touching(self, query: fcl.CollisionObject, everything: bool = True) -> list[int]:
+        """Obstacles whose mesh footprint ``query`` touches, sorted; with ``everything``
+        false, at most one (the first FCL finds), which answers "is anything there?"."""
+        if self._mesh is None:
+            return []
+        self.queries += 1
+        result = fcl.CollisionResult()
+        request = self._request if everything else self._first
+        if not fcl.collide(query, self._mesh, request, result):
+            return []
+        return sorted({int(self._owner[c.b1]) for c in result.contacts})
 
-    def _signed(self, query: fcl.CollisionObject,
-                depth: Callable[[Obstacle], float]) -> tuple[int, float]:
-        if not self.obstacles:
-            return -1, math.inf
-        distance, index = self._exact.distance(query)
-        if distance > 0.0:
+    def _meets(self, queries: Sequence[fcl.CollisionObject],
+               near_cylinder: Callable[[Cylinder], bool]) -> bool:
+        """Whether the union of ``queries`` (shapes that hold the question's exact region,
+        conservatively by no more than :data:`_EPS`) meets an obstacle. A cuboid's footprint
+        is exact in the mesh, so touching it settles the question; a cylinder's polygon is
+        larger than its disc, so ``near_cylinder`` settles that."""
+        for query in queries:
+            first = self._touching(query, everything=False)
+            if not first:
+                continue
+            if not self._is_cylinder[first[0]]:
+                return True
+            for i in self._touching(query):
+                if not self._is_cylinder[i] or near_cylinder(self.obstacles[i]):
+                    return True
+        return False
+
+    def _mesh_distance(self, query: fcl.CollisionObject) -> tuple[float, int]:
+        """The distance (m) from ``query`` to the mesh (<= 0 when it touches it), a lower
+        bound on its distance to every obstacle, and the obstacle that is nearest in the mesh."""
+        self.queries += 1
+        result = fcl.DistanceResult()
+        distance = fcl.distance(query, self._mesh, fcl.DistanceRequest(), result)
+        return float(distance), int(self._owner[result.b1]) if result.b1 >= 0 else -1
+
+    def _nearest(self, query: fcl.CollisionObject, grown: Callable[[float], fcl.CollisionObject],
+                 exact_of: Callable[[Obstacle], float], offset: float = 0.0) -> tuple[int, float]:
+        """(obstacle, signed distance) of the obstacle nearest ``query`` (``offset`` larger than
+        the question's shape), ``grown(d)`` being the shape grown by ``d`` (conservatively) and
+        ``exact_of`` its exact signed distance to one obstacle. The mesh's distance is exact
+        for a cuboid it names as nearest when well apart; every other obstacle within reach of
+        the nearest is settled by ``exact_of``."""
+        distance, index = self._mesh_distance(query)
+        distance += offset
+        if distance > _EPS and self._slack == 0.0:
             return index, distance
-        best, best_index = 0.0, index
-        for hit in self._exact.hits(query):
-            d = depth(self.obstacles[hit])
+        reach = max(distance, 0.0) + self._slack + 2.0 * _EPS
+        best, best_index = math.inf, -1
+        for i in self._touching(grown(reach)):
+            d = distance if (i == index and distance > _EPS and not self._is_cylinder[i]) \
+                else exact_of(self.obstacles[i])
             if d < best:
-                best, best_index = d, hit
+                best, best_index = d, i
         return best_index, best
+
+    # -- signed distances -----------------------------------------------------------------
+
+    def nearest(self, point: ArrayLike) -> tuple[int, float]:
+        """``(obstacle index, signed distance)`` of the obstacle nearest ``point`` ((-1, inf)
+        with no obstacles)."""
+        if self._mesh is None:
+            return -1, math.inf
+        x, y = (float(v) for v in np.asarray(point, dtype=float)[:2])
+        return self._nearest(_sphere(x, y, _POINT_RADIUS),
+                             lambda d: _sphere(x, y, d + _POINT_RADIUS),
+                             lambda o: float(point_signed_distance(o, [(x, y)])[0]),
+                             _POINT_RADIUS)
 
     def clearance(self, point: ArrayLike) -> float:
         """Signed distance (m) from ``point`` to the nearest obstacle surface; inf if none."""
         return self.nearest(point)[1]
-
-    def nearest(self, point: ArrayLike) -> tuple[int, float]:
-        """``(obstacle index, signed distance)`` of the obstacle nearest ``point``."""
-        x, y = (float(v) for v in np.asarray(point, dtype=float)[:2])
-        query = fcl.CollisionObject(fcl.Sphere(_POINT_RADIUS), _transform(x, y))
-        index, distance = self._signed(
-            query, lambda o: float(point_signed_distance(o, [(x, y)])[0]))
-        return index, distance + (_POINT_RADIUS if distance > 0.0 else 0.0)
 
     def clearances(self, points: ArrayLike) -> np.ndarray:
         """:meth:`clearance` of each of ``points`` ((N, 2)): shape (N,)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         return np.array([self.clearance(q) for q in p])
 
+    def hull_nearest(self, pose: ArrayLike, length: float, width: float) -> tuple[int, float]:
+        """``(obstacle index, signed distance)`` of the obstacle nearest the hull at ``pose``."""
+        if self._mesh is None:
+            return -1, math.inf
+        x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
+        corners = hull_corners([(x, y, psi)], length, width)[0]
+        return self._nearest(_box(x, y, length, width, psi, flat=True),
+                             lambda d: _box(x, y, length + 2 * d, width + 2 * d, psi),
+                             lambda o: footprint_signed_distance(o, corners))
+
     def hull_clearance(self, pose: ArrayLike, length: float, width: float) -> float:
         """Signed distance (m) from the hull footprint at ``pose`` (x, y, psi) to the obstacles."""
         return self.hull_nearest(pose, length, width)[1]
-
-    def hull_nearest(self, pose: ArrayLike, length: float, width: float) -> tuple[int, float]:
-        """``(obstacle index, signed distance)`` of the obstacle nearest the hull at ``pose``."""
-        x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
-        query = fcl.CollisionObject(fcl.Box(length, width, _MIN_EXTENT), _transform(x, y, psi))
-        corners = hull_corners([(x, y, psi)], length, width)[0]
-        return self._signed(query, lambda o: footprint_signed_distance(o, corners))
 
     def hull_clearances(self, poses: ArrayLike, length: float, width: float) -> np.ndarray:
         """:meth:`hull_clearance` of each of ``poses`` ((N, 3)): shape (N,)."""
@@ -243,63 +244,113 @@ class World:
         return float(hull_area_margin(np.asarray(pose, dtype=float)[:3], length, width,
                                       self.area)[0])
 
-    # -- swept discs ---------------------------------------------------------------------------
+    def hull_hits(self, pose: ArrayLike, length: float, width: float) -> list[int]:
+        """Obstacles (indices) the hull footprint at ``pose`` overlaps or touches."""
+        x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
+        corners = hull_corners([(x, y, psi)], length, width)[0]
+        candidates = self._touching(_box(x, y, length + 4 * _EPS, width + 4 * _EPS, psi))
+        return [i for i in candidates
+                if footprint_signed_distance(self.obstacles[i], corners) <= 0.0]
+
+    # -- swept discs ------------------------------------------------------------------------
 
     def disc_free(self, point: ArrayLike, radius: float) -> bool:
         """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is not)."""
-        x, y, r = float(point[0]), float(point[1]), max(radius, _POINT_RADIUS)
-        query = fcl.CollisionObject(fcl.Sphere(r), _transform(x, y))
-        return not self._exact.collides(query, (x - r, x + r, y - r, y + r))
+        x, y = float(point[0]), float(point[1])
+        return not self._meets([_sphere(x, y, radius + _EPS)],
+                               lambda o: math.hypot(x - o.center[0], y - o.center[1])
+                               <= o.radius + radius)
 
     def capsule_free(self, a: ArrayLike, b: ArrayLike, radius: float) -> bool:
-        """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing.
-
-        The swept disc is an FCL capsule lying in the water plane: its axis, FCL's local z, is
-        turned onto the segment by the rotation with columns (-dy, dx, 0), (0, 0, 1), (dx, dy, 0).
-        """
+        """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing."""
         ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
-        length = math.hypot(bx - ax, by - ay)
-        if length < 1e-12:
-            return self.disc_free((ax, ay), radius)
-        dx, dy = (bx - ax) / length, (by - ay) / length
-        r = max(radius, _POINT_RADIUS)
-        tf = fcl.Transform(np.array(((-dy, 0.0, dx), (dx, 0.0, dy), (0.0, 1.0, 0.0))),
-                           np.array((0.5 * (ax + bx), 0.5 * (ay + by), 0.0)))
-        query = fcl.CollisionObject(fcl.Capsule(r, length), tf)
-        bounds = (min(ax, bx) - r, max(ax, bx) + r, min(ay, by) - r, max(ay, by) + r)
-        return not self._exact.collides(query, bounds)
+        return not self._meets([_capsule((ax, ay), (bx, by), radius + _EPS)],
+                               lambda o: _segment_point_distance(ax, ay, bx, by, *o.center)
+                               <= o.radius + radius)
 
     def box_free(self, box: Box, radius: float) -> bool:
         """True when a disc of ``radius`` anywhere in ``box`` meets no obstacle.
 
-        Checked as the box against the obstacles grown by ``radius`` (exact Minkowski sums).
-        """
-        return not self._layer(radius).collides(self._box_object(box),
-                                                (box.x_min, box.x_max, box.y_min, box.y_max))
+        The box grown by ``radius`` (its Minkowski sum with the disc) is exactly two crossed
+        boxes and a disc at each corner."""
+        cx, cy = box.center
+        w, h, r = box.width, box.height, radius + _EPS
+        parts = [_box(cx, cy, w + 2 * r, h), _box(cx, cy, w, h + 2 * r)]
+        parts += [_sphere(x, y, r) for x in (box.x_min, box.x_max) for y in (box.y_min,
+                                                                            box.y_max)]
+        return not self._meets(parts, lambda o: _box_point_distance(box, *o.center)
+                               <= o.radius + radius)
+
+    def _box_candidates(self, box: Box, radius: float) -> list[int]:
+        cx, cy = box.center
+        grow = 2.0 * (radius + _EPS)
+        return self._touching(_box(cx, cy, box.width + grow, box.height + grow))
 
     def box_hits(self, box: Box, radius: float) -> list[int]:
         """Obstacles (indices) that a disc of ``radius`` somewhere in ``box`` would meet."""
-        return self._layer(radius).hits(self._box_object(box))
-
-    @staticmethod
-    def _box_object(box: Box) -> fcl.CollisionObject:
-        cx, cy = box.center
-        geom = fcl.Box(max(box.width, _MIN_EXTENT), max(box.height, _MIN_EXTENT), _MIN_EXTENT)
-        return fcl.CollisionObject(geom, _transform(cx, cy))
+        corners = box_corners(box)
+        return [i for i in self._box_candidates(box, radius)
+                if footprint_signed_distance(self.obstacles[i], corners) <= radius]
 
     def polygon_free(self, corners: ArrayLike, clearance: float) -> bool:
         """True when the convex polygon ``corners`` ((K, 2), in order) keeps more than
-        ``clearance`` (> 0) from every obstacle: FCL's broad phase finds the obstacles near
-        its bounding box, :func:`~asvtraj.geometry.footprint_signed_distance` settles each."""
+        ``clearance`` from every obstacle."""
         c = np.asarray(corners, dtype=float).reshape(-1, 2)
         return all(footprint_signed_distance(self.obstacles[i], c) > clearance
-                   for i in self.box_hits(Box.around(c), clearance))
+                   for i in self._box_candidates(Box.around(c), clearance))
 
-    def hull_hits(self, pose: ArrayLike, length: float, width: float) -> list[int]:
-        """Obstacles (indices) the hull footprint at ``pose`` overlaps or touches."""
-        x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
-        query = fcl.CollisionObject(fcl.Box(length, width, _MIN_EXTENT), _transform(x, y, psi))
-        return self._exact.hits(query)
+    def gaps(self, below: float, edge_below: float | None = None) -> list[
+            tuple[float, int, int, tuple[float, float]]]:
+        """The gaps narrower than ``below`` (m) between two obstacles, and narrower than
+        ``edge_below`` between an obstacle and the area's edge (j = -1), as (width, i, j,
+        (x, y) near the gap), narrowest first. Touching or overlapping obstacles leave no gap."""
+        edge_below = below if edge_below is None else edge_below
+        found = []
+        for i, o in enumerate(self.obstacles):
+            outline = footprint_outline(o)
+            box = Box.around(outline)
+            for j in self._box_candidates(box, max(below, edge_below)):
+                if j <= i:
+                    continue
+                other = self.obstacles[j]
+                if isinstance(o, Cylinder) and isinstance(other, Cylinder):
+                    width = math.dist(o.center, other.center) - o.radius - other.radius
+                elif isinstance(o, Cylinder):
+                    width = footprint_signed_distance(o, other.corners)
+                else:
+                    width = footprint_signed_distance(other, o.corners)
+                if 0.0 < width < below:
+                    where = tuple(0.5 * (np.asarray(o.center) + np.asarray(other.center)))
+                    found.append((float(width), i, j, (float(where[0]), float(where[1]))))
+            a = self.area
+            if isinstance(o, Cylinder):
+                reach = (o.center[0] - o.radius, o.center[0] + o.radius,
+                         o.center[1] - o.radius, o.center[1] + o.radius)
+            else:
+                reach = (box.x_min, box.x_max, box.y_min, box.y_max)
+            for width, where in ((reach[0] - a.x_min, (a.x_min, o.center[1])),
+                                 (a.x_max - reach[1], (a.x_max, o.center[1])),
+                                 (reach[2] - a.y_min, (o.center[0], a.y_min)),
+                                 (a.y_max - reach[3], (o.center[0], a.y_max))):
+                if 0.0 < width < edge_below:
+                    found.append((float(width), i, -1, (float(where[0]), float(where[1]))))
+        return sorted(found)
+
+
+def _segment_point_distance(ax: float, ay: float, bx: float, by: float, px: float,
+                            py: float) -> float:
+    """Distance from (px, py) to the segment a-b (scalar arithmetic, for the hot path)."""
+    dx, dy = bx - ax, by - ay
+    denom = dx * dx + dy * dy
+    t = 0.0 if denom == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / denom))
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+def _box_point_distance(box: Box, px: float, py: float) -> float:
+    """Signed distance from (px, py) to an axis-aligned box (negative inside)."""
+    qx = max(box.x_min - px, px - box.x_max)
+    qy = max(box.y_min - py, py - box.y_max)
+    return math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
 
 
 def safety_radius(vessel: Vessel, margin: float) -> float:
@@ -341,17 +392,6 @@ class DiscSpace:
     def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
         return (self._inside(a) and self._inside(b)
                 and self.world.capsule_free(a, b, self.radius))
-
-
-@dataclass(frozen=True)
-class BoxSpace(DiscSpace):
-    """Free space where a move is valid only if the disc is clear anywhere in the move's
-    bounding box: exactly the condition for a sailing corridor to hold the move."""
-
-    def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
-        if not (self._inside(a) and self._inside(b)):
-            return False
-        return self.world.box_free(segment_box(a, b), self.radius)
 
 
 def build_world(scenario: Scenario) -> World:

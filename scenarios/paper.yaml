@@ -17,5 +17,5 @@ limits:
   sway: [-1.0, 1.0]
   yaw_rate_deg: [-30, 30]
   segment_time_max: 35
-planner: {seed: 0, iterations: 2000}
+planner: {seed: 0}
 objective: min_control

@@ -23,3 +23,7 @@ corridors:
   - {x_min: 7.2, x_max: 12.5}
   - {y_max: 4}
 objective: min_control
+# The paper's own back-end: segment after segment (its Algorithm 2), its objectives with the
+# per-segment time term lambda t_i^3 / 3 (asvtraj's defaults are the joint mode and the
+# asvtraj formulation, see the README).
+optimizer: {mode: sequential, formulation: paper}

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from asvtraj.berth import find_berth, holds_hull
-from asvtraj.frontend import HeadingHold
+from asvtraj.frontend import ROUTE_SLACK, HeadingHold
 from asvtraj.geometry import (
     Box,
     Cuboid,
@@ -29,7 +29,7 @@ from asvtraj.scenario import Pose
 from asvtraj.tolerances import BERTH_HEADING_SLACK as HEADING_SLACK
 from asvtraj.verify import verify
 from asvtraj.vessel import KINGFISHER
-from asvtraj.world import BoxSpace, World, build_world, edge_radius, safety_radius
+from asvtraj.world import DiscSpace, World, build_world, edge_radius, safety_radius
 
 from .conftest import BASE, PAPER_FIXED
 from .helpers import dense_from_csv, read_csv
@@ -38,8 +38,10 @@ PIER = Cuboid((4.7, 8.0), (5.0, 4.0), 0.0)  # the paper's left cuboid: top face 
 AREA = Box(0.0, 20.0, 0.0, 20.0)
 
 
-def _space(world: World) -> BoxSpace:
-    return BoxSpace(world, safety_radius(KINGFISHER, 0.0), edge_radius(KINGFISHER, 0.0))
+def _space(world: World) -> DiscSpace:
+    """The planner's space (asvtraj.frontend)."""
+    return DiscSpace(world, safety_radius(KINGFISHER, 0.0) + ROUTE_SLACK,
+                     edge_radius(KINGFISHER, 0.0))
 
 
 def test_swept_hull_is_the_union_of_the_footprints() -> None:
@@ -145,13 +147,18 @@ def test_plans_out_of_and_into_berths(case, write, cli, tmp_path) -> None:
         assert berth is not None and summary["min_hull_clearance"] > 0.0
         assert summary["verification"]["max_excess"]["berth heading"] <= math.radians(1.0)
         _, data = read_csv(folder / "trajectory.csv")
-        segment = 1 if key == "departure" else int(data[-1, 0])
-        rows = data[data[:, 0] == segment]
-        pose = summary["waypoints"][0] if key == "departure" else summary["waypoints"][-1]
-        assert pose == pytest.approx(berth["point"])
+        held = [i + 1 for i, seg in enumerate(summary["segments"]) if seg["heading"]]
+        assert held and (held[0] == 1 if key == "departure"
+                         else held[-1] == len(summary["segments"]))
+        rows = data[np.isin(data[:, 0], held)]
         target = data[0, 4] if key == "departure" else data[-1, 4]
         tol = math.radians(berth["heading_tol_deg"]) + 1e-6
         assert np.all(np.abs(rows[:, 4] - target) <= tol)  # the heading is held
+        # The berth leg meets the rest of the route inside the berth's corridor.
+        box = berth["corridor"]
+        meet = summary["waypoints"][held[-1] - 1 if key == "departure" else held[0] - 2]
+        assert box["x_min"] - 1e-6 <= meet[0] <= box["x_max"] + 1e-6
+        assert box["y_min"] - 1e-6 <= meet[1] <= box["y_max"] + 1e-6
         # An independent dense look at the hull along the whole trajectory.
         _, x, _ = dense_from_csv(data)
         corners = hull_corners(x[:, :3], 1.35, 0.98)
@@ -253,3 +260,32 @@ def test_verification_checks_a_berth_legs_heading_and_strip() -> None:
     far = Strip(0.0, (100.0, 101.0), (100.0, 101.0))
     failed = check(HeadingHold(True, turn), far)
     assert not failed.passed and any("berth lane" in p for p in failed.problems)
+
+
+def test_a_boat_moored_bow_in_backs_out_as_far_as_the_slip_needs(write, cli, tmp_path) -> None:
+    """Bow-in in a slip 1.6 m wide and 5 m deep: the disc of the planner is free only some
+    4 m astern, far beyond one hull length; the boat backs out along the slip, slowly (the
+    surge limit astern is 0.1 m/s), over as many segments as that takes."""
+    path = write("""\
+name: slip
+area: {x: [0, 30], y: [0, 30]}
+start: {x: 10, y: 24.9, heading_deg: 90}
+goal: {x: 25, y: 5, heading_deg: 0}
+obstacles:
+  - {type: cuboid, center: [10, 26.5], size: [6, 1.6]}
+  - {type: cuboid, center: [8.7, 23.0], size: [1.0, 5.5]}
+  - {type: cuboid, center: [11.3, 23.0], size: [1.0, 5.5]}
+""")
+    result = cli("plan", path, "--out", tmp_path / "out", "--no-figures")
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "out" / "slip" / "min_control" / "summary.json")
+                         .read_text())
+    departure = summary["frontend"]["departure"]
+    assert departure["astern"]
+    assert math.dist(departure["point"], (10, 24.9)) > 2 * KINGFISHER.length
+    astern = [seg for seg in summary["segments"] if seg["astern"]]
+    assert len(astern) >= 2  # 0.1 m/s astern: the leg takes longer than one segment may
+    _, data = read_csv(tmp_path / "out" / "slip" / "min_control" / "trajectory.csv")
+    rows = data[data[:, 0] <= len(astern)]
+    assert np.all(rows[:, 5] <= 1e-6)  # surge: astern (or still) all along the leg
+    assert np.all(np.abs(rows[:, 4] - math.pi / 2) <= math.radians(15) + 1e-6)

@@ -51,7 +51,7 @@ def _open_water(length: float = 30.0, time_max: float = 60.0) -> RouteProblem:
 
 def test_trapezoidal_defect_at_a_hand_built_point() -> None:
     spec = replace(_open_water(), intervals=4)
-    nlp, _ = nlp_for(spec, 1)
+    nlp, _ = nlp_for(spec, 0, 1)
     rng = np.random.default_rng(3)
     X = rng.normal(size=(5, 6))  # noqa: N806
     F = rng.normal(size=(5, 2)) * 5  # noqa: N806
@@ -102,8 +102,7 @@ def test_paper_waypoints_solve_with_continuous_junctions(paper, objective) -> No
             assert np.all(np.abs(seg.x[:, 5]) <= math.pi / 6 + 1e-6)
             assert np.all(seg.F >= -12 - 1e-6) and np.all(seg.F <= 20 + 1e-6)
             assert seg.duration <= 35 + 1e-9
-        assert be.cost == pytest.approx(objective_value(be.trajectory, objective,
-                                                        be.time_weight), rel=1e-9)
+        assert be.cost == pytest.approx(objective_value(be.trajectory, spec), rel=1e-9)
 
 
 @pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
@@ -186,7 +185,7 @@ def test_sequential_backtracks_when_a_segment_cannot_go_on() -> None:
                                 goal_heading=math.pi, limits=Limits(), vessel=KINGFISHER,
                                 objective="min_acceleration")
     start = (np.array([2.0, 10.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(2), 0.0)
-    nlp, _ = nlp_for(spec, 1)
+    nlp, _ = nlp_for(spec, 0, 1)
     greedy = solve_step(spec, nlp, 0, start)
     assert greedy.end[0][3] > 0.5  # it arrives fast
     with pytest.raises(SolveFailed):

@@ -1,4 +1,5 @@
-"""The front-end on the paper's map: the issue's acceptance checks, for ten seeds."""
+"""The front-end: routes taut to their homotopy's optimum, box chains that hold them and keep
+the hull clear, straight lines taken at once, and failures that say what was measured."""
 
 from __future__ import annotations
 
@@ -7,38 +8,17 @@ import math
 import numpy as np
 import pytest
 
-from asvtraj.corridors import check_corridor
+from asvtraj.corridors import Polyline
 from asvtraj.errors import PlanningFailed, ScenarioError
-from asvtraj.frontend import front_end
+from asvtraj.frontend import ROUTE_SLACK, front_end
 from asvtraj.geometry import footprint_signed_distance, hull_corners
-from asvtraj.loader import load_scenario
+from asvtraj.loader import load_scenario, parse_scenario
+from asvtraj.reference import shortest_path
 from asvtraj.world import build_world
 
 from .conftest import BASE, PAPER, PAPER_FIXED
 
-LOWER_BOUND = 21.79  # exact shortest path for a disc of the half-beam, 0.49 m
-
-
-def hull_clear_along(route: np.ndarray, obstacles, length: float, width: float,
-                     spacing: float = 0.05) -> float:
-    """Smallest exact hull clearance sailing the route bow first, turning in place at each
-    waypoint (independent of FCL)."""
-    worst = math.inf
-    headings = np.arctan2(*np.diff(route, axis=0)[:, ::-1].T)
-    poses = []
-    for (a, b), psi in zip(zip(route[:-1], route[1:], strict=True), headings, strict=True):
-        n = max(2, int(np.linalg.norm(b - a) / spacing) + 1)
-        for t in np.linspace(0.0, 1.0, n):
-            p = a + t * (b - a)
-            poses.append((p[0], p[1], psi))
-    for i in range(1, len(route) - 1):
-        turn = (headings[i] - headings[i - 1] + np.pi) % (2 * np.pi) - np.pi
-        for t in np.linspace(0.0, 1.0, 12):
-            poses.append((route[i][0], route[i][1], headings[i - 1] + t * turn))
-    for corners in hull_corners(poses, length, width):
-        for o in obstacles:
-            worst = min(worst, footprint_signed_distance(o, corners))
-    return worst
+PAPER_OPTIMUM = 22.13  # m: the exact shortest path for the planner's disc (0.844 m)
 
 
 @pytest.fixture(scope="module")
@@ -48,29 +28,121 @@ def paper_runs():
     return s, world, [front_end(s, world, seed=seed) for seed in range(10)]
 
 
-def test_ten_seeds_give_short_hull_safe_routes(paper_runs) -> None:
+def _route_length(fe) -> float:
+    return float(np.linalg.norm(np.diff(fe.route, axis=0), axis=1).sum())
+
+
+def test_paper_routes_are_within_half_a_percent_of_the_optimum(paper_runs) -> None:
     s, world, runs = paper_runs
+    optimum = shortest_path(s.obstacles, s.area, s.start.xy, s.goal.xy,
+                            runs[0].safety_radius).length
+    assert optimum == pytest.approx(PAPER_OPTIMUM, abs=0.005)
     for seed, fe in enumerate(runs):
-        length = float(np.linalg.norm(np.diff(fe.route, axis=0), axis=1).sum())
-        assert 2 <= len(fe.waypoints) <= 5, (seed, fe.waypoints)
-        assert length <= 1.03 * LOWER_BOUND, (seed, length)
-        assert length >= LOWER_BOUND
-        assert hull_clear_along(fe.route, s.obstacles, s.vessel.length, s.vessel.width) >= 0.0
+        assert optimum - 1e-6 <= _route_length(fe) <= 1.005 * optimum, seed
 
 
-def test_every_corridor_passes_the_check(paper_runs) -> None:
+def _check_segments(s, world, fe) -> None:
+    """Every box clear for the planner's disc and inside the limits; the route between two
+    junctions inside its box; each junction in both boxes it joins; the last segment ends at
+    the goal."""
+    line = Polyline(fe.route)
+    ends = [np.array(s.start.xy), *[seg.end for seg in fe.segments]]
+    for i, seg in enumerate(fe.segments):
+        box = seg.corridor
+        assert world.box_hits(box, fe.safety_radius * (1 - 1e-9)) == [], i
+        assert fe.corridor_limits.contains_box(box, 1e-9), i
+        a, b = (_arc(line, p) for p in (ends[i], ends[i + 1]))
+        assert box.contains(line.piece(a, b), 1e-9), i
+        if i + 1 < len(fe.segments):
+            assert fe.segments[i + 1].corridor.contains(seg.end, 1e-9), i
+    assert fe.segments[-1].end == pytest.approx(s.goal.xy)
+    assert fe.segments[-1].end_fixed
+
+
+def _arc(line: Polyline, point) -> float:
+    """Arc length of the route point nearest ``point`` (projected onto each leg)."""
+    a, b = line.points[:-1], line.points[1:]
+    d = b - a
+    w = np.clip(np.einsum("ij,ij->i", point - a, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+    gaps = np.linalg.norm(a + w[:, None] * d - point, axis=1)
+    k = int(np.argmin(gaps))
+    return float(line.cumulative[k] + w[k] * np.linalg.norm(d[k]))
+
+
+def test_every_box_of_every_chain_is_hull_safe(paper_runs) -> None:
     s, world, runs = paper_runs
     for fe in runs:
-        assert len(fe.corridors) == len(fe.route) - 1
-        for box, a, b in zip(fe.corridors, fe.route[:-1], fe.route[1:], strict=True):
-            assert check_corridor(box, a, b, world, fe.safety_radius, fe.corridor_limits) == []
+        _check_segments(s, world, fe)
+    # ... and, independently of the world, the hull at any heading anywhere in a box is clear.
+    rng = np.random.default_rng(0)
+    for seg in runs[0].segments:
+        box = seg.corridor
+        centres = np.column_stack([rng.uniform(box.x_min, box.x_max, 60),
+                                   rng.uniform(box.y_min, box.y_max, 60),
+                                   rng.uniform(-math.pi, math.pi, 60)])
+        for corners in hull_corners(centres, s.vessel.length, s.vessel.width):
+            for o in s.obstacles:
+                assert footprint_signed_distance(o, corners) >= -1e-9
 
 
-def test_same_seed_same_waypoints(paper_runs) -> None:
+def test_junctions_closer_than_a_hull_length_are_box_changes(paper_runs) -> None:
+    """Every junction is where the corridor changes, unless it is a time-limit cut of one
+    box's stretch, and those are far apart."""
+    s, world, runs = paper_runs
+    for fe in runs:
+        segs = fe.segments
+        for i in range(len(segs) - 1):
+            if segs[i].corridor == segs[i + 1].corridor:  # a cut within one box
+                before = segs[i - 1].end if i > 0 else np.array(s.start.xy)
+                assert np.linalg.norm(segs[i].end - before) >= s.vessel.length
+
+
+def test_the_route_keeps_its_slack_beyond_the_corridor_radius(paper_runs) -> None:
+    s, world, runs = paper_runs
+    for fe in runs:
+        assert fe.route_radius == pytest.approx(fe.safety_radius + ROUTE_SLACK)
+        for a, b in zip(fe.route[:-1], fe.route[1:], strict=True):
+            assert world.capsule_free(a, b, fe.route_radius * (1 - 1e-9))
+
+
+def test_same_seed_same_route(paper_runs) -> None:
     s, world, runs = paper_runs
     again = front_end(s, world, seed=3)
     np.testing.assert_array_equal(again.route, runs[3].route)
-    assert not np.array_equal(runs[3].route, runs[4].route)
+    assert [seg.corridor for seg in again.segments] == [seg.corridor for seg in
+                                                          runs[3].segments]
+
+
+def test_the_rrt_stops_when_its_cost_has_settled(paper_runs) -> None:
+    _, _, runs = paper_runs
+    for fe in runs:
+        r = fe.rrt
+        assert r.stopped == "settled" and r.iterations < r.cap
+        stretch = max(500, r.first_solution_iteration)
+        assert r.best_costs[-1 - stretch] - r.best_costs[-1] < 0.005 * r.best_costs[-1]
+
+
+def test_a_free_straight_line_is_taken_at_once(write) -> None:
+    s = load_scenario(write(BASE + "obstacles: [{type: cylinder, center: [15, 15], "
+                                   "radius: 1}]\n"))
+    fe = front_end(s, build_world(s))
+    assert fe.rrt.stopped == "straight line" and fe.rrt.iterations == 0
+    np.testing.assert_allclose(fe.route, [s.start.xy, s.goal.xy])
+
+
+def test_a_straight_channel_plans_for_every_seed() -> None:
+    """A 50 m channel 2.5 m wide between two walls, start and goal on its centre line."""
+    data = {"name": "channel", "area": {"x": [0, 60], "y": [0, 20]},
+            "start": {"x": 5, "y": 10, "heading_deg": 0},
+            "goal": {"x": 55, "y": 10, "heading_deg": 0},
+            "obstacles": [{"type": "cuboid", "center": [30, 12.25 + 2], "size": [50, 4]},
+                          {"type": "cuboid", "center": [30, 7.75 - 2], "size": [50, 4]}]}
+    s = parse_scenario(data)
+    world = build_world(s)
+    for seed in range(10):
+        fe = front_end(s, world, seed=seed)
+        assert fe.rrt.status.ok
+        _check_segments(s, world, fe)
 
 
 def test_given_waypoints_and_corridors_skip_the_front_end() -> None:
@@ -79,18 +151,29 @@ def test_given_waypoints_and_corridors_skip_the_front_end() -> None:
     assert fe.rrt is None
     np.testing.assert_array_equal(fe.waypoints, [(8, 10), (10, 5), (12, 3)])
     assert fe.corridors == s.corridors
+    assert all(seg.end_fixed and seg.intervals == 40 for seg in fe.segments)
+
+
+def test_given_waypoints_get_chains_with_the_waypoints_held(write) -> None:
+    s = load_scenario(write(BASE + "obstacles: [{type: cuboid, center: [4.7, 8], "
+                                   "size: [5, 4]}]\nwaypoints: [[9, 11]]\n"))
+    world = build_world(s)
+    fe = front_end(s, world)
+    fixed = [seg.end for seg in fe.segments if seg.end_fixed]
+    np.testing.assert_allclose(fixed, [(9, 11), s.goal.xy])
+    _check_segments(s, world, fe)
 
 
 def test_given_waypoints_without_a_possible_corridor_is_bad_input(write) -> None:
     text = BASE + "obstacles: [{type: cuboid, center: [4.7, 8], size: [5, 4]}]\n" \
-        "waypoints: [[8, 10]]\n"
+        "waypoints: [[7.5, 10.2]]\n"
     s = load_scenario(write(text))
     with pytest.raises(ScenarioError) as info:
         front_end(s, build_world(s))
     assert info.value.key == "waypoints[0]" and "no sailing corridor" in str(info.value)
 
 
-def test_walled_in_goal_fails_with_no_path(write) -> None:
+def test_walled_in_goal_fails_with_what_was_measured(write) -> None:
     text = BASE.replace("x: 18, y: 1", "x: 15, y: 5") + """planner: {iterations: 400}
 obstacles:
   - {type: cuboid, center: [15, 8], size: [6, 1]}
@@ -101,4 +184,6 @@ obstacles:
     s = load_scenario(write(text))
     with pytest.raises(PlanningFailed) as info:
         front_end(s, build_world(s))
-    assert info.value.status == "no_path" and "400 iterations" in info.value.reason
+    reason = info.value.reason
+    assert info.value.status == "no_path" and "400 iterations" in reason
+    assert "came within" in reason and "of the goal" in reason and "gap" in reason

@@ -12,7 +12,7 @@ from asvtraj.loader import load_scenario
 from asvtraj.solve import SolveFailed
 from asvtraj.world import build_world
 
-from .conftest import PAPER, PAPER_FIXED
+from .conftest import PAPER_FIXED
 
 
 @pytest.fixture(scope="module")
@@ -77,14 +77,15 @@ def test_an_objective_that_cannot_be_rescued_keeps_its_failure(scenario, monkeyp
     assert "limits.segment_time_max = 35 s" in result.reason  # what the user can change
 
 
-def test_a_time_limit_too_short_to_turn_is_infeasible_and_says_what_to_raise(tmp_path,
-                                                                             cli) -> None:
-    """4 s per segment passes the straight-line check (each leg is short enough), but the
-    boat cannot also turn onto the first leg in time: Ipopt proves it, and the message names
-    the limits to raise."""
+def test_a_time_limit_too_short_to_speed_up_is_infeasible_and_says_what_to_raise(tmp_path,
+                                                                                 cli) -> None:
+    """5 s per segment passes the straight-line check on the paper's waypoints (the longest
+    leg, 7.8 m, takes 3.96 s at the speed limits), but not the dynamics: from rest the boat
+    needs some 6 s for it. Ipopt proves it, and the message names the limits to raise."""
     path = tmp_path / "hurried.yaml"
-    path.write_text(PAPER.read_text().replace("segment_time_max: 35", "segment_time_max: 4"))
+    path.write_text(PAPER_FIXED.read_text().replace("segment_time_max: 35",
+                                                    "segment_time_max: 5"))
     result = cli("plan", path, "--out", tmp_path / "out", "--no-figures")
     assert result.exit_code == 1 and "infeasible" in result.stderr
     message = " ".join(result.stderr.split())
-    assert "limits.segment_time_max = 4 s" in message and "Raise a limit" in message
+    assert "limits.segment_time_max = 5 s" in message and "Raise a limit" in message

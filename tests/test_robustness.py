@@ -18,13 +18,15 @@ from asvtraj.cli import app
 from asvtraj.generate import random_scenario_data
 from asvtraj.geometry import Cuboid, Cylinder, footprint_signed_distance, hull_corners
 from asvtraj.loader import load_scenario
+from asvtraj.reference import shortest_path
+from asvtraj.world import safety_radius
 
 from .conftest import BASE, PAPER
 from .helpers import dense_from_csv, read_csv
 
 STATUS_WORDS = {"no_path", "invalid_start", "invalid_goal", "no_corridor", "infeasible",
                 "time_limit", "verification_failed"}
-RANDOM_OUTCOMES: list[str] = []
+RANDOM_OUTCOMES: list[tuple[str, bool]] = []  # status, and whether the planner's disc connects
 MOORED_OUTCOMES: list[str] = []
 
 
@@ -111,7 +113,7 @@ def _independent_check(folder, scenario) -> None:
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2**32 - 1))
 def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, seed) -> None:
-    data = random_scenario_data(np.random.default_rng(seed), iterations=300, name="random")
+    data = random_scenario_data(np.random.default_rng(seed), name="random")
     folder = tmp_path_factory.mktemp("random")
     path = folder / "random.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -121,7 +123,10 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
     assert result.exit_code in (0, 1), result.output  # never bad input, never a crash
     run = folder / "out" / "random" / objective
     summary = json.loads((run / "summary.json").read_text())
-    RANDOM_OUTCOMES.append(summary["status"])
+    s = load_scenario(path)
+    optimum = shortest_path(s.obstacles, s.area, s.start.xy, s.goal.xy,
+                            safety_radius(s.vessel, s.planner.margin))
+    RANDOM_OUTCOMES.append((summary["status"], math.isfinite(optimum.length)))
     if result.exit_code == 0:
         assert summary["status"] == "ok"
         _independent_check(run, load_scenario(path))
@@ -137,8 +142,7 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
 def test_random_moored_starts_leave_safely_or_fail_cleanly(tmp_path_factory, seed) -> None:
     """Starts alongside an obstacle, nearer than the planner's disc, at random headings:
     a berth leg out (asvtraj.berth) and a verified plan, or invalid_start and exit 1."""
-    data = random_scenario_data(np.random.default_rng(seed), iterations=300, name="moored",
-                                moored=True)
+    data = random_scenario_data(np.random.default_rng(seed), name="moored", moored=True)
     folder = tmp_path_factory.mktemp("moored")
     path = folder / "moored.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -161,14 +165,19 @@ def test_moored_starts_often_get_out() -> None:
     assert MOORED_OUTCOMES.count("ok") >= 0.3 * len(MOORED_OUTCOMES)
 
 
-def test_random_scenarios_mostly_succeed() -> None:
+def test_random_scenarios_plan_where_the_planners_disc_can_pass() -> None:
+    """Of the random maps whose start and goal a disc of the planner's radius connects (the
+    exact tangent graph says so), at least 98 % plan (each verified above)."""
     # Runs after the property test above (same module, file order) and reads its outcomes.
     if not RANDOM_OUTCOMES:
         pytest.skip("the random-scenario test did not run")
-    ok = RANDOM_OUTCOMES.count("ok") / len(RANDOM_OUTCOMES)
-    print(f"random scenarios: {len(RANDOM_OUTCOMES)} runs, {ok:.0%} ok, outcomes "
-          f"{ {s: RANDOM_OUTCOMES.count(s) for s in sorted(set(RANDOM_OUTCOMES))} }")
-    assert len(RANDOM_OUTCOMES) >= 100 and ok >= 0.75
+    connected = [status for status, passable in RANDOM_OUTCOMES if passable]
+    ok = connected.count("ok") / len(connected)
+    statuses = [status for status, _ in RANDOM_OUTCOMES]
+    print(f"random scenarios: {len(RANDOM_OUTCOMES)} runs, {len(connected)} connected for the "
+          f"planner's disc, {ok:.0%} of those ok; outcomes "
+          f"{ {s: statuses.count(s) for s in sorted(set(statuses))} }")
+    assert len(RANDOM_OUTCOMES) >= 100 and len(connected) >= 80 and ok >= 0.98
 
 
 def test_same_seed_gives_byte_identical_outputs(tmp_path) -> None:

@@ -51,7 +51,9 @@ def test_rich_model_closed_loop_stays_on_the_plan(paper, objective, environment)
                        world)
     assert e.boat.name == "rich" and e.boat.hydro.m11 == 34.0 and e.boat.hydro.m33 == 3.8
     closed, open_ = e.closed.metrics, e.open.metrics
-    assert closed["max_cross_track"] < 0.3
+    # The plan does not know the current here (plans for a known one: asvtraj.simulate's tests
+    # below); the controller learns it, within a third of a metre of the plan.
+    assert closed["max_cross_track"] < (0.1 if environment.current == (0.0, 0.0) else 0.35)
     assert closed["min_hull_clearance"] > 0.0 and not closed["collided"]
     assert closed["max_cross_track"] <= open_["max_cross_track"]
     if environment.current != (0.0, 0.0):

@@ -1,4 +1,4 @@
-"""Waypoint extraction rules: shortcut, tighten, drop short legs, split slow legs."""
+"""The route: shortcut, tightened and refined to the taut string of its homotopy."""
 
 from __future__ import annotations
 
@@ -7,16 +7,18 @@ import math
 import numpy as np
 import pytest
 
-from asvtraj.geometry import Box, Cuboid, polyline_length
+from asvtraj.geometry import Box, Cuboid, Cylinder, polyline_length
+from asvtraj.reference import shortest_path
 from asvtraj.waypoints import (
     extract_route,
     min_leg_time,
+    refine,
     route_free,
     shortcut,
-    split_slow_legs,
+    split_evenly,
     tighten,
 )
-from asvtraj.world import BoxSpace, DiscSpace, World
+from asvtraj.world import DiscSpace, World
 
 
 def test_min_leg_time_against_the_closed_form() -> None:
@@ -31,13 +33,9 @@ def test_min_leg_time_against_the_closed_form() -> None:
     assert min_leg_time(0.0, 1.7, 40.0, 29.0, 20.0) == 0.0
 
 
-def test_split_slow_legs_uses_the_fewest_pieces() -> None:
-    def leg_time(d: float) -> float:
-        return d  # 1 m/s
-
-    points, added = split_slow_legs([(0, 0), (25, 0), (25, 5)], leg_time, 10.0)
-    assert added == 2  # 25 m needs 3 legs of <= 10 s; the 5 m leg none
-    np.testing.assert_allclose(points, [(0, 0), (25 / 3, 0), (50 / 3, 0), (25, 0), (25, 5)])
+def test_split_evenly_uses_the_fewest_pieces() -> None:
+    assert split_evenly(25.0, lambda d: d, 10.0) == 3  # 1 m/s: 25 m in pieces of <= 10 s
+    assert split_evenly(5.0, lambda d: d, 10.0) == 1
 
 
 def _l_world() -> tuple[World, list[tuple[float, float]]]:
@@ -56,25 +54,28 @@ def test_shortcut_keeps_the_turn_and_drops_the_detours() -> None:
     assert polyline_length(out) < polyline_length(zigzag)
 
 
-def test_tighten_pulls_the_route_taut_and_keeps_it_free() -> None:
+def test_tighten_and_refine_pull_the_route_taut_and_keep_it_free() -> None:
     world, zigzag = _l_world()
-    for space in (DiscSpace(world, 0.5), BoxSpace(world, 0.5)):
-        start = shortcut(zigzag, space)
-        out = tighten(start, space, 0.5)
-        assert route_free(out, space)
-        assert polyline_length(out) <= polyline_length(start)
+    space = DiscSpace(world, 0.5)
+    start = shortcut(zigzag, space)
+    taut = tighten(start, space, 0.5)
+    assert route_free(taut, space) and polyline_length(taut) <= polyline_length(start)
+    finer = refine(taut, space, 0.5)
+    assert route_free(finer, space) and polyline_length(finer) <= polyline_length(taut)
 
 
-def test_extract_route_end_to_end_on_a_fake_l() -> None:
-    world, zigzag = _l_world()
-    space = BoxSpace(world, 0.5)
-    route = extract_route(zigzag, space, tighten_step=0.5, min_leg=0.6, leg_time=lambda d: d,
-                          time_max=100.0)
+@pytest.mark.parametrize("obstacle", [Cuboid((5, 5), (4, 4), 0.3), Cylinder((5, 5), 2.0)],
+                         ids=["turned cuboid", "cylinder"])
+def test_the_route_reaches_the_optimum_of_its_homotopy(obstacle) -> None:
+    """Round one obstacle the taut string is known exactly (the tangent graph); a route that
+    starts as a wide detour ends within 0.5 % of it."""
+    area, radius = Box(0, 10, 4, 10), 0.6  # the obstacle closes the way below
+    world = World([obstacle], area)
+    space = DiscSpace(world, radius)
+    detour = [(1, 5), (1.5, 9.2), (8.5, 9.2), (9, 5)]  # over the top
+    optimum = shortest_path([obstacle], area, (1, 5), (9, 5), radius)
+    route = extract_route(detour, space, tighten_step=0.5)
+    np.testing.assert_allclose(route.points[[0, -1]], [(1, 5), (9, 5)])
     assert route_free(route.points, space)
-    np.testing.assert_allclose(route.points[0], (1, 1))
-    np.testing.assert_allclose(route.points[-1], (11, 1))
-    # Box-feasible around the obstacle [2, 8]^2 grown by 0.5: no shorter than going via the
-    # corner (8.5, 8.5)'s L-shaped steps would allow, and far shorter than the input.
-    assert route.length < polyline_length(zigzag)
-    legs = np.linalg.norm(np.diff(route.points, axis=0), axis=1)
-    assert np.all(legs > 0)
+    assert optimum.length - 1e-6 <= route.length <= 1.005 * optimum.length
+    assert np.all(route.points[1:-1, 1] > 5.0)  # it stayed on its side of the obstacle

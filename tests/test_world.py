@@ -19,7 +19,7 @@ from asvtraj.geometry import (
     point_signed_distance,
     rectangle_corners,
 )
-from asvtraj.world import BoxSpace, DiscSpace, World
+from asvtraj.world import DiscSpace, World
 
 TOL = 1e-6
 AREA = Box(-20, 20, -20, 20)
@@ -103,17 +103,17 @@ def test_box_hits_names_the_obstacles() -> None:
     assert w.box_hits(Box(10, 11, 10, 11), 0.5) == []
 
 
-def test_free_spaces_respect_bounds_and_radius() -> None:
+def test_free_space_respects_bounds_and_radius() -> None:
     w = World([Cylinder((5.0, 5.0), 1.0)], Box(0, 10, 0, 10))
-    disc, box = DiscSpace(w, 0.5), BoxSpace(w, 0.5)
+    disc = DiscSpace(w, 0.5)
     assert disc.bounds == Box(0.5, 9.5, 0.5, 9.5)
     assert not disc.is_free((0.2, 5.0))  # disc would leave the area
     assert not disc.is_free((6.4, 5.0)) and disc.is_free((6.6, 5.0))
     # A diagonal move past the cylinder: the capsule clears it, its bounding box does not.
     a, b = (4.0, 8.5), (8.5, 4.0)
     assert disc.segment_free(a, b)
-    assert not box.segment_free(a, b)
-    assert box.segment_free((1.0, 8.0), (9.0, 8.0))
+    assert not w.box_free(Box(4.0, 8.5, 4.0, 8.5), 0.5)
+    assert not disc.segment_free((1.0, 5.0), (9.0, 5.0))
 
 
 def test_hull_in_area() -> None:
