@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -30,6 +31,7 @@ from numpy.typing import NDArray
 from asvtraj.dynamics import Hydro
 from asvtraj.errors import Status
 from asvtraj.frontend import SegmentPlan
+from asvtraj.integrate import forward_drift
 from asvtraj.problem import RouteProblem
 from asvtraj.scenario import Limits
 from asvtraj.solve import (
@@ -41,11 +43,13 @@ from asvtraj.solve import (
     solve,
     solver,
 )
+from asvtraj.tolerances import HULL_AREA_ALLOWANCE
 from asvtraj.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.transcription import (
     TURN_SMOOTHING,
     Nlp,
     Shape,
+    Weights,
     Window,
     route_guess,
     scales,
@@ -86,10 +90,14 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
     started = time.perf_counter()
     lim = problem.limits
     accel = any(a is not None for a in (lim.surge_accel, lim.sway_accel, lim.yaw_accel))
+    window = range(first, first + take)
+    reach = problem.area.shrunk(problem.vessel.circumscribed_radius + HULL_AREA_ALLOWANCE)
+    near = tuple(not reach.contains_box(problem.segments[s].corridor) for s in window)
     shape = Shape(Hydro.of(problem.vessel), problem.model, problem.objective,
-                  tuple(problem.intervals_of(s) for s in range(first, first + take)),
+                  tuple(problem.intervals_of(s) for s in window),
                   (problem.vessel.length, problem.vessel.width), accel,
-                  any(s.lane is not None for s in problem.segments), problem.formulation)
+                  any(s.lane is not None for s in problem.segments), problem.formulation,
+                  None if all(near) else near)
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
@@ -99,9 +107,13 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
 
 
 def _bounds(problem: RouteProblem, window: Window) -> Bounds:
-    return Bounds(window, problem.limits, problem.area, problem.vessel, problem.weight,
-                  problem.thrust_weight if problem.objective == "min_acceleration" else 0.0,
-                  problem.turn_s, problem.thrust_rate_s)
+    if problem.formulation == "paper":
+        weights = Weights(problem.weight)
+    else:
+        weights = Weights(problem.weight, problem.thrust_weight if problem.objective ==
+                          "min_acceleration" else 0.0, problem.turn_s, problem.thrust_rate_s,
+                          problem.weight * problem.time_scale)
+    return Bounds(window, problem.limits, problem.area, problem.vessel, weights)
 
 
 def _straight_guesses(nlp: Nlp, problem: RouteProblem, window: Window,
@@ -196,7 +208,7 @@ def _window(problem: RouteProblem, first: int, take: int, start: tuple[Array, Ar
                   tuple(s.corridor for s in segments),
                   _heading_bounds(problem, range(first, first + take), goal),
                   tuple(s.lane for s in segments) if any(s.lane for s in problem.segments)
-                  else (), tuple(s.time_max for s in segments),
+                  else (),
                   tuple(problem.formulation == "asvtraj" and not s.astern for s in segments))
 
 
@@ -316,29 +328,84 @@ def _arrival_heading(problem: RouteProblem) -> float:
     return unwrap_near(problem.goal.heading, heading)
 
 
-def solve_joint(problem: RouteProblem, warm: BackEnd | None = None,
-                settings: IpoptSettings = DEFAULT_SETTINGS) -> BackEnd:
+def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
+                settings: IpoptSettings = DEFAULT_SETTINGS, refined: bool = True) -> BackEnd:
     """All segments in one NLP, each junction the front-end chose free within the overlap of
-    its two corridors, the given waypoints held. Started from ``warm`` (an answer for the same
-    segments) when given, else from guesses that follow the route."""
+    its two corridors, the given waypoints held. Started from ``warm`` (a trajectory of the
+    same segments) when given, else from guesses that follow the route; with ``refined``,
+    then refined where its intervals came out long (:func:`refine`)."""
     _check_reachable(problem)
     nlp, build_s = nlp_for(problem, 0, problem.count, settings)
     goal = _arrival_heading(problem)
     z_warm = None
     if warm is not None:
-        segs = warm.trajectory.segments
+        warm = _resampled(warm, [problem.intervals_of(s) for s in range(problem.count)])
+        segs = warm.segments
         X = np.vstack([segs[0].x] + [s.x[1:] for s in segs[1:]])  # noqa: N806
         F = np.vstack([segs[0].F] + [s.F[1:] for s in segs[1:]])  # noqa: N806
         goal = float(X[-1, 2])
-        z_warm = nlp.pack(X, F, np.array(warm.trajectory.segment_times))
+        z_warm = nlp.pack(X, F, np.array(warm.segment_times))
     window = _window(problem, 0, problem.count, (_start_state(problem), np.zeros(2), 0.0),
                      goal, free_junctions=True)
     guesses = [z_warm] if z_warm is not None else _route_guesses(nlp, problem, window)
     guesses += _straight_guesses(nlp, problem, window, 0)
     z, info = solve(nlp, _bounds(problem, window), guesses, 0, settings)
-    return BackEnd("joint", problem.objective, problem.model, problem.weight,
+    back = BackEnd("joint", problem.objective, problem.model, problem.weight,
                    problem.intervals, Trajectory(tuple(segment_trajectories(nlp, z, 0.0))),
                    info.cost, (info,), build_s, info.solve_s)
+    return refine(problem, back, settings) if refined else back
+
+
+REFINE_DRIFT = 0.02  # m: a segment whose forward simulation strays further is refined,
+REFINE_TO = 0.005  # m: for about this (the trapezoid rule's error goes with h^2)
+REFINE_ROUNDS = 2
+
+
+def refine(problem: RouteProblem, back: BackEnd,
+           settings: IpoptSettings = DEFAULT_SETTINGS) -> BackEnd:
+    """Mesh refinement (Betts 2010, Sec. 4.7). The front-end gives each segment its intervals
+    before anyone knows how long the boat will spend in it, and with free junctions it may
+    spend much longer than its share of route suggests, on intervals too long for the
+    dynamics. So each segment is integrated again (:func:`asvtraj.integrate.forward_drift`,
+    what the verification does); one that strays more than :data:`REFINE_DRIFT` from the plan
+    gets sqrt(drift / :data:`REFINE_TO`) times its intervals, and the route is solved again
+    from the answer resampled on the new grid; at most :data:`REFINE_ROUNDS` times. The
+    paper's sequential mode is never refined."""
+    hydro = Hydro.of(problem.vessel)
+    for _ in range(REFINE_ROUNDS):
+        segs = back.trajectory.segments
+        drift = [forward_drift(seg, hydro, problem.model)[0] for seg in segs]
+        if max(drift) <= REFINE_DRIFT:
+            break
+        plans = list(problem.segments)
+        for s, d in enumerate(drift):
+            if d > REFINE_DRIFT:
+                n = len(segs[s].t) - 1
+                plans[s] = replace(plans[s], intervals=math.ceil(
+                    n * math.sqrt(min(d, 1e3) / REFINE_TO)))
+        problem = replace(problem, segments=tuple(plans))
+        try:
+            finer = solve_joint(problem, back.trajectory, settings, refined=False)
+        except SolveFailed:
+            break  # keep the coarser answer; the verification judges it
+        back = replace(finer, fallback=back.fallback, solves=back.solves + finer.solves,
+                       build_s=back.build_s + finer.build_s,
+                       solve_s=back.solve_s + finer.solve_s)
+    return back
+
+
+def _resampled(trajectory: Trajectory, intervals: Sequence[int]) -> Trajectory:
+    """``trajectory`` sampled on a grid of ``intervals[s]`` equal intervals per segment (an
+    initial guess: the derivatives are left out)."""
+    out = []
+    for seg, n in zip(trajectory.segments, intervals, strict=True):
+        if len(seg.t) == n + 1:
+            out.append(seg)
+            continue
+        t = np.linspace(seg.t[0], seg.t[-1], n + 1)
+        x, F, tau = seg.sample(t)  # noqa: N806
+        out.append(SegmentTrajectory(t=t, x=x, F=F, xdot=np.zeros_like(x), tau=tau))
+    return Trajectory(tuple(out))
 
 
 def solve_route(problem: RouteProblem, mode: str,
@@ -368,7 +435,7 @@ def solve_route(problem: RouteProblem, mode: str,
                               f"{seq_exc.reason}") from None
         note = f"the joint solve failed from its guesses ({exc.reason})"
         try:
-            joint = solve_joint(problem, warm=sequential, settings=settings)
+            joint = solve_joint(problem, warm=sequential.trajectory, settings=settings)
         except SolveFailed:
             return replace(sequential, fallback=note + "; the sequential answer is kept")
         return replace(joint, fallback=note + "; solved again from the sequential answer",
@@ -380,7 +447,7 @@ def rescue(problem: RouteProblem, peer: BackEnd,
            settings: IpoptSettings = DEFAULT_SETTINGS) -> BackEnd:
     """``problem`` solved jointly from ``peer``, a trajectory of the same route planned for
     the other objective."""
-    joint = solve_joint(problem, warm=peer, settings=settings)
+    joint = solve_joint(problem, warm=peer.trajectory, settings=settings)
     return replace(joint, fallback=f"sequential and joint solves failed; solved jointly from "
                    f"the {peer.objective} trajectory")
 
@@ -396,20 +463,29 @@ class Outcome:
     elapsed_s: float
 
 
+def attempt(problem: RouteProblem, mode: str,
+            settings: IpoptSettings = DEFAULT_SETTINGS) -> Outcome:
+    """:func:`solve_route`, its failure caught (for a worker process)."""
+    started = time.perf_counter()
+    try:
+        back, failure = solve_route(problem, mode, settings), None
+    except SolveFailed as exc:
+        back, failure = None, exc
+    return Outcome(problem.objective, back, failure, time.perf_counter() - started)
+
+
 def solve_objectives(problems: dict[str, RouteProblem], wanted: Sequence[str], mode: str,
-                     settings: IpoptSettings = DEFAULT_SETTINGS) -> list[Outcome]:
-    """Solve ``problems[objective]`` for each objective in ``wanted``; one whose solves end
-    ``infeasible`` is tried once more, jointly, from the other objective's trajectory (solved
-    for the purpose when it was not wanted). ``problems`` holds both objectives' problems of
-    the same route."""
-    outcomes: dict[str, Outcome] = {}
-    for objective in wanted:
-        started = time.perf_counter()
-        try:
-            back, failure = solve_route(problems[objective], mode, settings), None
-        except SolveFailed as exc:
-            back, failure = None, exc
-        outcomes[objective] = Outcome(objective, back, failure, time.perf_counter() - started)
+                     settings: IpoptSettings = DEFAULT_SETTINGS,
+                     executor: Executor | None = None) -> list[Outcome]:
+    """Solve ``problems[objective]`` for each objective in ``wanted`` (on ``executor``'s
+    workers at once, when given); one whose solves end ``infeasible`` is tried once more,
+    jointly, from the other objective's trajectory (solved for the purpose when it was not
+    wanted). ``problems`` holds both objectives' problems of the same route."""
+    if executor is not None and len(wanted) > 1:
+        futures = [executor.submit(attempt, problems[o], mode, settings) for o in wanted]
+        outcomes = {o: f.result() for o, f in zip(wanted, futures, strict=True)}
+    else:
+        outcomes = {o: attempt(problems[o], mode, settings) for o in wanted}
     for objective in wanted:
         outcome = outcomes[objective]
         if outcome.failure is None or outcome.failure.status is not Status.INFEASIBLE:

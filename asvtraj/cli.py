@@ -10,13 +10,25 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from importlib.metadata import version as _dist_version
 from pathlib import Path
 from typing import Annotated
 
 import typer
+import typer.core
 
-from asvtraj.errors import EXIT_PLANNING_FAILED, PlanningFailed, ScenarioError, Status
+from asvtraj.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_PLANNING_FAILED,
+    PlanningFailed,
+    ScenarioError,
+    Status,
+)
+
+# Typer prints each argument's Python type beside its metavar ("SCENARIO.yaml <path>",
+# "<list[Path]>"); the metavars here say what to give, so the help shows them alone.
+typer.core.TyperArgument.display_type_rich = lambda self, ctx: None
 
 app = typer.Typer(
     add_completion=False,
@@ -61,9 +73,10 @@ def _err(text: str) -> None:
 
 
 @contextmanager
-def _guard(ctx: typer.Context) -> Iterator[None]:
-    """Turn our exceptions into exit statuses; hide tracebacks unless --debug."""
-    debug = bool((ctx.obj or {}).get("debug"))
+def _guard(ctx: typer.Context, debug: bool = False) -> Iterator[None]:
+    """Turn our exceptions into exit statuses; hide tracebacks unless --debug (given before
+    the command or after it)."""
+    debug = debug or bool((ctx.obj or {}).get("debug"))
     try:
         yield
     except typer.Exit:
@@ -89,7 +102,9 @@ def _guard(ctx: typer.Context) -> Iterator[None]:
         raise typer.Exit(EXIT_INTERNAL) from None
 
 
-ScenarioArg = Annotated[Path, typer.Argument(help="Scenario file (YAML).", show_default=False)]
+ScenarioArg = Annotated[Path, typer.Argument(help="Scenario file (YAML).", show_default=False,
+                                             metavar="SCENARIO.yaml")]
+DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")]
 
 
 def _describe(path: Path) -> str:
@@ -135,9 +150,9 @@ def _describe(path: Path) -> str:
 
 
 @app.command()
-def validate(ctx: typer.Context, scenario: ScenarioArg) -> None:
+def validate(ctx: typer.Context, scenario: ScenarioArg, debug: DebugOpt = False) -> None:
     """Check a scenario file and describe it; exit 2 with the reason if it is wrong."""
-    with _guard(ctx):
+    with _guard(ctx, debug):
         typer.echo(_describe(scenario))
         typer.echo("ok")
 
@@ -157,30 +172,56 @@ def _fmt(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-def headline_table(results) -> str:
-    """The short table `plan` prints at the end."""
+def headline_table(results, out: Path | None = None) -> str:
+    """The short table `plan` prints at the end: the figures of each objective, its status
+    word, and where its files went."""
     rows = [("objective", "status", "total s", "avg m/s", "min obst m", "min hull m",
-             "avg ctrl N", "segments", "solve s")]
+             "avg ctrl N", "segments", "solve s", "folder")]
     for r in results:
         v = r.verification
-        rows.append((r.objective, r.status, _fmt(v and v.total_time, 2),
+        folder = "-" if out is None else str(Path(out) / r.scenario.name / r.objective)
+        rows.append((r.objective, str(r.status), _fmt(v and v.total_time, 2),
                      _fmt(v and v.avg_speed, 4), _fmt(v and v.min_obstacle_distance),
                      _fmt(v and v.min_hull_clearance), _fmt(v and v.avg_control_input, 2),
                      "-" if r.back is None else str(len(r.back.trajectory.segments)),
-                     _fmt(r.timings.get("solve_s"))))
+                     _fmt(r.timings.get("solve_s")), folder))
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
                      for row in rows)
 
 
 ObjectiveOpt = Annotated[str | None, typer.Option(
-    help="min_control, min_acceleration or both (default: the scenario's).")]
-OutOpt = Annotated[Path, typer.Option(help="Output folder.")]
-SeedOpt = Annotated[int | None, typer.Option(min=0, help="RRT* seed (default: the "
-                                                 "scenario's).")]
+    metavar="OBJECTIVE", help="min_control, min_acceleration or both (default: the "
+                              "scenario's).")]
+OutOpt = Annotated[Path, typer.Option(metavar="DIR", help="Output folder.")]
+SeedOpt = Annotated[int | None, typer.Option(min=0, metavar="N", help="RRT* seed (default: "
+                                                                  "the scenario's).")]
 ModeOpt = Annotated[str | None, typer.Option(
-    help="sequential (the paper's) or joint (default: the scenario's).")]
+    metavar="MODE", help="joint (all segments at once) or sequential (the paper's "
+                         "Algorithm 2); default: the scenario's.")]
 FiguresOpt = Annotated[bool, typer.Option("--figures/--no-figures", help="Write the PNGs.")]
+IterationsOpt = Annotated[int | None, typer.Option(
+    min=1, metavar="N", help="RRT* iterations, exactly (default: until its cost settles).")]
+TimeBudgetOpt = Annotated[float | None, typer.Option(
+    "--time-budget", min=0.001, metavar="S",
+    help="Stop the RRT* after S seconds (makes runs machine-dependent).")]
+WorkersOpt = Annotated[int | None, typer.Option(
+    min=1, metavar="N", help="Processes for the objectives (default: as many as pay).")]
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What `plan` and `simulate` were asked, beyond the scenario."""
+
+    objective: str | None
+    out: Path
+    seed: int | None
+    mode: str | None
+    figures: bool
+    simulate: bool
+    iterations: int | None
+    time_budget: float | None
+    workers: int | None
 
 
 @app.command()
@@ -194,10 +235,15 @@ def plan(
     figures: FiguresOpt = True,
     simulate: Annotated[bool, typer.Option(
         "--simulate", help="Also sail the plan on the simulated boat (see `simulate`).")] = False,
+    iterations: IterationsOpt = None,
+    time_budget: TimeBudgetOpt = None,
+    workers: WorkersOpt = None,
+    debug: DebugOpt = False,
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
     map.png, states.png)."""
-    _run_plan(ctx, scenario, objective, out, seed, mode, figures, simulate)
+    _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, simulate, iterations,
+                                  time_budget, workers), debug)
 
 
 @app.command(name="simulate")
@@ -209,31 +255,36 @@ def simulate_command(
     seed: SeedOpt = None,
     mode: ModeOpt = None,
     figures: FiguresOpt = True,
+    iterations: IterationsOpt = None,
+    time_budget: TimeBudgetOpt = None,
+    workers: WorkersOpt = None,
+    debug: DebugOpt = False,
 ) -> None:
     """Plan, then sail the plan on a richer simulated boat (added mass, thruster lag, the
     scenario's `environment:` current and wind) with a tracking controller, and replay its
     thrusts open loop. Adds experiment.csv, open_loop.csv, tracking.png and an `experiment`
     block in summary.json to the plan's files."""
-    _run_plan(ctx, scenario, objective, out, seed, mode, figures, True)
+    _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
+                                  time_budget, workers), debug)
 
 
-def _run_plan(ctx: typer.Context, scenario: Path, objective: str | None, out: Path,
-              seed: int | None, mode: str | None, figures: bool, simulate: bool) -> None:
-    _choice(objective, OBJECTIVE_CHOICES, "--objective")
-    _choice(mode, MODE_CHOICES, "--mode")
-    with _guard(ctx):
+def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> None:
+    _choice(run.objective, OBJECTIVE_CHOICES, "--objective")
+    _choice(run.mode, MODE_CHOICES, "--mode")
+    with _guard(ctx, debug):
         from asvtraj.loader import load_scenario
         from asvtraj.pipeline import plan as run_plan
+        from asvtraj.pipeline import with_budget
         from asvtraj.report import write_run
 
-        s = load_scenario(scenario)
-        objectives = ("min_control", "min_acceleration") if objective == "both" else \
-            ((objective,) if objective else None)
-        results = run_plan(s, objectives, seed=seed, mode=mode, simulate=simulate)
+        s = with_budget(load_scenario(scenario), run.iterations, run.time_budget)
+        objectives = ("min_control", "min_acceleration") if run.objective == "both" else \
+            ((run.objective,) if run.objective else None)
+        results = run_plan(s, objectives, seed=run.seed, mode=run.mode, simulate=run.simulate,
+                           workers=run.workers)
         for r in results:
-            folder = write_run(r, out, figures=figures)
-            typer.echo(f"wrote {folder}")
-        typer.echo(headline_table(results))
+            write_run(r, run.out, figures=run.figures)
+        typer.echo(headline_table(results, run.out))
         for r in results:
             if r.experiment is not None:
                 c, o = r.experiment.closed.metrics, r.experiment.open.metrics
@@ -257,23 +308,33 @@ def _run_plan(ctx: typer.Context, scenario: Path, objective: str | None, out: Pa
 def compare(
     ctx: typer.Context,
     scenarios: Annotated[list[Path] | None, typer.Argument(
-        help="Scenario files; none: the paper's scenario and table.", show_default=False)] = None,
+        help="Scenario files; none: the paper's scenario and table.", show_default=False,
+        metavar="SCENARIO.yaml")] = None,
     out: OutOpt = Path("results"),
-    seeds: Annotated[int, typer.Option(min=1, help="Seeds per scenario (the scenario's seed, "
-                                               "+1, +2, ...).")] = 1,
-    workers: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 1,
+    seeds: Annotated[int, typer.Option(min=1, metavar="N", help="Seeds per scenario (the "
+                                       "scenario's seed, +1, +2, ...).")] = 1,
+    workers: Annotated[int, typer.Option(min=1, metavar="N", help="Worker processes.")] = 1,
+    objective: ObjectiveOpt = None,
     mode: ModeOpt = None,
+    simulate: Annotated[bool, typer.Option(
+        "--simulate", help="Also sail every plan on the simulated boat.")] = False,
+    iterations: IterationsOpt = None,
+    time_budget: TimeBudgetOpt = None,
     strict: Annotated[bool, typer.Option(help="Exit 1 if any run failed.")] = False,
     figures: FiguresOpt = True,
     executor: Annotated[str, typer.Option(
+        metavar="EXECUTOR",
         help="process (a local pool of --workers) or dask (pip install 'asvtraj[dask]').")
     ] = "process",
     scheduler: Annotated[str | None, typer.Option(
-        help="Dask scheduler address (tcp://host:8786); none: a local Dask cluster of "
-             "--workers processes.")] = None,
+        metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786); none: a local Dask "
+                                "cluster of --workers processes.")] = None,
+    debug: DebugOpt = False,
 ) -> None:
     """Run scenarios x objectives x seeds and write comparison.csv / .md / .png; with no
-    scenario, the paper's Table I beside ours."""
+    scenario, the paper's Table I beside ours. Exit 2 if a scenario file is invalid (after
+    running the others); with --strict, exit 1 if a plan failed."""
+    _choice(objective, OBJECTIVE_CHOICES, "--objective")
     _choice(mode, MODE_CHOICES, "--mode")
     _choice(executor, ("process", "dask"), "--executor")
     if scheduler is not None and executor != "dask":
@@ -284,13 +345,18 @@ def compare(
         except ImportError:
             raise typer.BadParameter("needs the dask extra: pip install 'asvtraj[dask]'",
                                      param_hint="--executor") from None
-    with _guard(ctx):
+    with _guard(ctx, debug):
         from rich.progress import Progress
 
         from asvtraj.compare import PAPER_ROWS, batch_jobs, paper_jobs, run_batch, write_table
+        from asvtraj.scenario import OBJECTIVES
 
+        options = {"iterations": iterations, "time_budget_s": time_budget,
+                   "simulate": simulate}
+        objectives = OBJECTIVES if objective in (None, "both") else (objective,)
         if scenarios:
-            jobs, quoted, title = batch_jobs(scenarios, seeds, mode=mode), (), \
+            jobs, quoted, title = batch_jobs(scenarios, seeds, objectives, mode=mode,
+                                             **options), (), \
                 f"asvtraj comparison: {len(scenarios)} scenarios x {seeds} seeds"
         else:
             jobs, quoted, title = paper_jobs(), PAPER_ROWS, \
@@ -305,5 +371,11 @@ def compare(
         failed = [r for r in rows if r.get("status") != Status.OK]
         typer.echo(f"{len(rows) - len(failed)} of {len(rows)} runs ok; wrote "
                    f"{out / 'comparison.csv'}, {out / 'comparison.md'}, {out / 'comparison.png'}")
+        bad = sorted({r["scenario"] for r in rows if r.get("status") == Status.BAD_INPUT})
+        if bad:
+            for r in rows:
+                if r.get("status") == Status.BAD_INPUT and r["objective"] == rows[0]["objective"]:
+                    _err(f"error: {r['reason']}")
+            raise typer.Exit(EXIT_BAD_INPUT)
         if failed and strict:
             raise typer.Exit(EXIT_PLANNING_FAILED)

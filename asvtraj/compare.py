@@ -16,18 +16,18 @@ from __future__ import annotations
 
 import csv
 import math
-import multiprocessing
 import re
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from asvtraj.errors import ScenarioError, Status
 from asvtraj.loader import load_scenario
-from asvtraj.pipeline import plan
+from asvtraj.pipeline import plan, with_budget
 from asvtraj.report import write_run
 from asvtraj.scenario import OBJECTIVES
+from asvtraj.workers import pool as worker_pool
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 PAPER_SCENARIOS = PACKAGE_ROOT / "scenarios"
@@ -53,7 +53,8 @@ TIMING_COLUMNS = ("solve_s", "total_s")
 
 @dataclass(frozen=True)
 class Job:
-    """One run: a scenario file, an objective, a seed, a mode (None: the scenario's)."""
+    """One run: a scenario file, an objective, a seed, a mode (None: the scenario's), the
+    RRT*'s budget (None: the scenario's) and whether to sail the plan on the simulator."""
 
     path: str
     objective: str
@@ -61,6 +62,9 @@ class Job:
     mode: str | None
     label: str
     folder: str  # relative to the batch's output folder
+    iterations: int | None = None
+    time_budget_s: float | None = None
+    simulate: bool = False
 
 
 def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
@@ -69,9 +73,10 @@ def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
                               "objective": job.objective, "mode": job.mode or "",
                               "seed": job.seed, "folder": job.folder}
     try:
-        s = load_scenario(job.path)
+        s = with_budget(load_scenario(job.path), job.iterations, job.time_budget_s)
         row["scenario"] = s.name
-        [result] = plan(s, (job.objective,), seed=job.seed, mode=job.mode)
+        [result] = plan(s, (job.objective,), seed=job.seed, mode=job.mode,
+                        simulate=job.simulate)
         write_run(result, Path(out), folder=job.folder, figures=figures)
     except ScenarioError as exc:
         return {**row, "status": Status.BAD_INPUT, "reason": str(exc)}
@@ -117,15 +122,16 @@ def _identity(path: str) -> tuple[str, int]:
 
 
 def batch_jobs(paths: Sequence[str | Path], seeds: int, objectives: Sequence[str] = OBJECTIVES,
-               mode: str | None = None) -> list[Job]:
-    """scenarios x objectives x seeds; seed k of a scenario is its planner seed + k."""
+               mode: str | None = None, **options: object) -> list[Job]:
+    """scenarios x objectives x seeds; seed k of a scenario is its planner seed + k.
+    ``options`` (iterations, time_budget_s, simulate) go to every job."""
     jobs = []
     for path in paths:
         name, base = _identity(str(path))
         for k in range(seeds):
             for objective in objectives:
                 jobs.append(Job(str(path), objective, base + k, mode, f"{name} seed {base + k}",
-                                f"runs/{name}-seed{base + k}"))
+                                f"runs/{name}-seed{base + k}", **options))
     return _unique_folders(jobs)
 
 
@@ -146,17 +152,6 @@ def paper_jobs() -> list[Job]:
 EXECUTORS = ("process", "dask")
 
 
-def _context() -> multiprocessing.context.BaseContext:
-    """Workers are forked from a server process that has imported asvtraj once (so each
-    starts in milliseconds, not the second the imports take), or spawned where there is no
-    fork server (Windows). Never forked from this process: its threads and state stay here."""
-    if "forkserver" not in multiprocessing.get_all_start_methods():
-        return multiprocessing.get_context("spawn")
-    context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(["asvtraj.compare"])
-    return context
-
-
 def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
               progress: Callable[[int, int], None] | None = None,
               figures: bool = True, executor: str = "process",
@@ -174,7 +169,7 @@ def run_batch(jobs: Sequence[Job], out: Path, workers: int = 1,
             if progress:
                 progress(i + 1, len(jobs))
     else:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=_context()) as pool:
+        with worker_pool(workers, ["asvtraj.compare"]) as pool:
             futures = {pool.submit(run_job, job, str(out), figures): i
                        for i, job in enumerate(jobs)}
             for done, future in enumerate(as_completed(futures), start=1):

@@ -58,15 +58,14 @@ LEG_TIME_SHARE = 0.8
 CRUISE_TIME_SHARE = 0.5
 TIGHTEN_STEP = 0.5  # m, first pattern-search step when pulling the route taut
 ROUTE_SLACK = 0.05  # m the route keeps beyond the corridors' radius (see the docstring)
-INTERVAL_SPACING = 0.2  # m of route per collocation interval in a segment the front-end made,
-MIN_INTERVALS = 4  # at least this many intervals, and at most optimizer.intervals;
-# and it may last at most this long per interval. Its junctions are free, so the boat may
-# spend longer in a box than its share of route suggests; the bound keeps every interval short
-# enough for the trapezoid rule (drift grows with the square of the interval's length).
-INTERVAL_TIME_MAX = 1.0  # s
-# The first and the last segment get the time (and intervals) to turn on the spot between the
-# start's heading and the route's, or the route's and the goal's: at half the yaw-rate limit,
-# plus this long to start and stop turning.
+INTERVAL_SPACING = 0.5  # m of route per collocation interval in a segment the front-end made,
+MIN_INTERVALS = 4  # at least this many intervals, and at most optimizer.intervals. It is a
+# first guess: the back-end refines any segment whose intervals come out too long
+# (asvtraj.backend.refine).
+INTERVAL_GUESS_S = 0.5  # s per interval where a segment's duration can be foreseen
+# The first and the last segment get the intervals to turn on the spot between the start's
+# heading and the route's, or the route's and the goal's: at half the yaw-rate limit, plus
+# this long to start and stop turning.
 PIVOT_EXTRA_S = 4.0
 
 Array = NDArray[np.float64]
@@ -91,10 +90,9 @@ class SegmentPlan:
     (for the time limit) ends on a *gate* instead: the line through ``end`` on which the
     coordinate ``gate`` (0: x, 1: y) is held, across the route; else the junction could slide
     along the route with nothing to choose between its places, and Ipopt would wander.
-    ``intervals`` is its number of collocation intervals (None: the optimizer's setting) and
-    ``time_max`` the longest it may last. ``lane`` is a turned strip the centre must keep to
-    as well as the ``corridor``; ``heading`` a heading bound (both for berth legs,
-    :mod:`asvtraj.berth`).
+    ``intervals`` is its number of collocation intervals (None: the optimizer's setting).
+    ``lane`` is a turned strip the centre must keep to as well as the ``corridor``;
+    ``heading`` a heading bound (both for berth legs, :mod:`asvtraj.berth`).
     """
 
     corridor: Box
@@ -104,7 +102,6 @@ class SegmentPlan:
     lane: Strip | None = None
     heading: HeadingHold | None = None
     intervals: int | None = None
-    time_max: float | None = None  # s; None: limits.segment_time_max alone
     astern: bool = False  # a berth leg sailed astern
 
     def as_dict(self) -> dict[str, object]:
@@ -114,8 +111,7 @@ class SegmentPlan:
             "at_start": self.heading.at_start, "tol_deg": math.degrees(self.heading.tol)}
         return {"corridor": self.corridor.as_dict(), "end": [float(v) for v in self.end],
                 "end_fixed": self.end_fixed, "gate": self.gate,
-                "intervals": self.intervals,
-                "time_max": self.time_max, "astern": self.astern, "lane": lane,
+                "intervals": self.intervals, "astern": self.astern, "lane": lane,
                 "heading": heading}
 
 
@@ -164,14 +160,12 @@ def given_segments(route: Array, corridors: tuple[Box, ...]) -> tuple[SegmentPla
                  zip(corridors, route[1:], strict=True))
 
 
-def intervals_for(length: float, cap: int, duration: float = 0.0) -> dict[str, float]:
+def intervals_for(length: float, cap: int, duration: float = 0.0) -> int:
     """Collocation intervals of a front-end segment holding ``length`` m of route that takes
-    at least ``duration`` s, and the longest it may last (see :data:`INTERVAL_TIME_MAX`), as
-    SegmentPlan fields."""
-    n = int(min(max(cap, math.ceil(duration / INTERVAL_TIME_MAX)),
-                max(MIN_INTERVALS, math.ceil(length / INTERVAL_SPACING),
-                    math.ceil(duration / INTERVAL_TIME_MAX))))
-    return {"intervals": n, "time_max": n * INTERVAL_TIME_MAX}
+    at least ``duration`` s (the first guess, see :data:`INTERVAL_SPACING`)."""
+    by_time = math.ceil(duration / INTERVAL_GUESS_S)
+    return int(min(max(cap, by_time),
+                   max(MIN_INTERVALS, math.ceil(length / INTERVAL_SPACING), by_time)))
 
 
 def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[float], float],
@@ -194,7 +188,7 @@ def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[floa
             last = i == len(links) - 1 and k == pieces
             out.append(SegmentPlan(link.box, line.at(s), end_fixed=last and last_fixed,
                                    gate=_gate(line, s) if k < pieces else None,
-                                   **intervals_for((finish - begin) / pieces, cap)))
+                                   intervals=intervals_for((finish - begin) / pieces, cap)))
     return out
 
 
@@ -222,8 +216,8 @@ def _with_pivots(segments: list[SegmentPlan], route: Array, scenario: Scenario,
         if seg.intervals is None or seg.heading is not None:
             continue
         need = angle / max(rate, 1e-9) + PIVOT_EXTRA_S
-        n = max(seg.intervals, math.ceil(need / INTERVAL_TIME_MAX))
-        out[index] = replace(seg, intervals=n, time_max=n * INTERVAL_TIME_MAX)
+        out[index] = replace(seg, intervals=max(seg.intervals,
+                                                math.ceil(need / INTERVAL_GUESS_S)))
     return out
 
 
@@ -240,7 +234,7 @@ def _berth_segments(berth: Berth, leg_time: Callable[[float], float], time_max: 
     least = leg_time(length / pieces) + PIVOT_EXTRA_S  # slow, astern
     return [SegmentPlan(berth.corridor, a + (b - a) * k / pieces, end_fixed=False,
                         gate=gate if k < pieces else None, lane=berth.lane, heading=hold,
-                        astern=berth.astern, **intervals_for(length / pieces, cap, least))
+                        astern=berth.astern, intervals=intervals_for(length / pieces, cap, least))
             for k in range(1, pieces + 1)]
 
 

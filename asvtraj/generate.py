@@ -111,3 +111,36 @@ def random_scenario_data(rng: np.random.Generator, *, side: float | None = None,
         "planner": {"seed": int(rng.integers(0, 2**31)),
                     **({} if iterations is None else {"iterations": iterations})},
     }
+
+
+def cluttered_scenario_data(rng: np.random.Generator, side: float, count: int,
+                            coverage: float = 0.09, name: str = "cluttered",
+                            clear: float = 6.0) -> dict[str, Any]:
+    """A ``side`` x ``side`` m map with ``count`` mixed obstacles (turned cuboids and
+    cylinders) covering about ``coverage`` of the water, start and goal in opposite corners
+    (``clear`` m from the corner and kept clear of obstacles), for scale tests and
+    benchmarks."""
+    mean_area = coverage * side * side / count
+    start, goal = (clear, clear), (side - clear, side - clear)
+    specs: list[dict[str, Any]] = []
+    while len(specs) < count:
+        cx, cy = rng.uniform(0.0, side, 2)
+        area = mean_area * rng.uniform(0.3, 1.7)
+        if rng.random() < 0.5:
+            aspect = rng.uniform(0.3, 1.0)
+            sx = math.sqrt(area / aspect)
+            spec = {"type": "cuboid", "center": [_r(cx), _r(cy)],
+                    "size": [_r(sx), _r(sx * aspect)],
+                    "yaw_deg": round(float(rng.uniform(0, 180)), 2)}
+            reach = 0.5 * math.hypot(sx, sx * aspect)
+        else:
+            radius = math.sqrt(area / math.pi)
+            spec = {"type": "cylinder", "center": [_r(cx), _r(cy)], "radius": _r(radius)}
+            reach = radius
+        if min(math.dist((cx, cy), start), math.dist((cx, cy), goal)) < reach + clear:
+            continue
+        specs.append(spec)
+    return {"name": name, "area": {"x": [0.0, _r(side)], "y": [0.0, _r(side)]},
+            "start": {"x": start[0], "y": start[1], "heading_deg": 45.0},
+            "goal": {"x": goal[0], "y": goal[1], "heading_deg": 45.0},
+            "obstacles": specs, "limits": {"segment_time_max": 60.0}}

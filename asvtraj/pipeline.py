@@ -7,9 +7,10 @@ prints. ``compare`` and the tests call :func:`plan`, the very code path of ``asv
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from asvtraj.backend import BackEnd, solve_objectives
 from asvtraj.errors import PlanningFailed, Status
@@ -18,6 +19,8 @@ from asvtraj.problem import RouteProblem
 from asvtraj.scenario import OBJECTIVES, Scenario
 from asvtraj.simulate import Experiment, run_experiment
 from asvtraj.verify import Quality, Verification, quality, verify
+from asvtraj.workers import cores
+from asvtraj.workers import pool as worker_pool
 from asvtraj.world import World, build_world, check_endpoints
 
 
@@ -47,6 +50,18 @@ class PlanResult:
         return self.status.ok
 
 
+def with_budget(scenario: Scenario, iterations: int | None = None,
+                time_budget_s: float | None = None) -> Scenario:
+    """``scenario`` with the RRT*'s iterations and time budget replaced where given
+    (``--iterations``, ``--time-budget``)."""
+    planner = scenario.planner
+    if iterations is not None:
+        planner = replace(planner, iterations=iterations)
+    if time_budget_s is not None:
+        planner = replace(planner, time_budget_s=time_budget_s)
+    return replace(scenario, planner=planner)
+
+
 def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteProblem:
     """The back-end's problem for a scenario and its front-end answer."""
     o = scenario.optimizer
@@ -70,16 +85,63 @@ def _what_to_change(scenario: Scenario) -> str:
             "are too tight. Raise a limit, or give waypoints and corridors")
 
 
+PARALLEL_KNOTS = 1500  # collocation knots per objective from which both objectives are
+# solved on worker processes at once (below, starting the workers costs more than it saves)
+
+
+def _workers(requested: int | None, problems: dict[str, RouteProblem],
+             objectives: tuple[str, ...]) -> int:
+    """How many processes plan the objectives: as asked, or (None) one per objective up to
+    the machine's cores when the problem is large enough to pay for them."""
+    if requested is not None:
+        return max(1, min(requested, len(objectives)))
+    problem = problems[objectives[0]]
+    knots = sum(problem.intervals_of(s) for s in range(problem.count))
+    return min(len(objectives), cores()) if knots >= PARALLEL_KNOTS else 1
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """What the verification, the simulation and the quality figures made of one answer."""
+
+    verification: Verification
+    experiment: Experiment | None
+    quality: Quality
+    verify_s: float
+    simulate_s: float | None
+
+
+def _check(back: BackEnd, scenario: Scenario, world: World, front: FrontEnd,
+           simulate: bool) -> _Checked:
+    """Verify ``back``'s trajectory, sail it (with ``simulate``, when verified), grade it."""
+    t1 = time.perf_counter()
+    check = verify(back.trajectory, world, scenario.vessel, scenario.limits, front.segments,
+                   scenario.goal, scenario.optimizer.model)
+    verify_s = time.perf_counter() - t1
+    experiment, simulate_s = None, None
+    if simulate and check.passed:
+        t2 = time.perf_counter()
+        experiment = run_experiment(back.trajectory, scenario, world)
+        simulate_s = time.perf_counter() - t2
+    astern = [i for i, seg in enumerate(front.segments) if seg.astern]
+    grade = quality(back.trajectory, front.route, scenario.start.heading,
+                    scenario.goal.heading, scenario.vessel, astern)
+    return _Checked(check, experiment, grade, verify_s, simulate_s)
+
+
 def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
          mode: str | None = None, world: World | None = None,
-         simulate: bool = False) -> list[PlanResult]:
+         simulate: bool = False, workers: int | None = 1) -> list[PlanResult]:
     """Plan ``scenario`` for each objective (default: the scenario's own).
 
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
     that finds no feasible trajectory comes back with its status word instead of "ok". With
     ``simulate``, every verified plan is also sailed on the scenario's simulated boat
     (:mod:`asvtraj.simulate`). The back-end's fallbacks, and the rescue of an objective from
-    the other objective's trajectory, are :func:`asvtraj.backend.solve_objectives`'.
+    the other objective's trajectory, are :func:`asvtraj.backend.solve_objectives`'. The
+    objectives are solved and checked on ``workers`` processes (None: as many as pay, see
+    :func:`_workers`; a script that asks for more than one needs the usual
+    ``if __name__ == "__main__":`` guard, as with any multiprocessing).
     """
     started = time.perf_counter()
     objectives = objectives or (scenario.objective,)
@@ -103,8 +165,19 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         return [failed(objective, exc, None, t) for objective in objectives]
 
     problems.update({o: route_problem(scenario, front, o) for o in OBJECTIVES})
+    processes = _workers(workers, problems, objectives)
+    with worker_pool(processes) if processes > 1 else contextlib.nullcontext() as executor:
+        outcomes = solve_objectives(problems, objectives, mode, executor=executor)
+        answered = [o for o in outcomes if o.back is not None]
+        if executor is not None and len(answered) > 1:
+            futures = [executor.submit(_check, o.back, scenario, world, front, simulate)
+                       for o in answered]
+            checked = {o.objective: f.result() for o, f in zip(answered, futures, strict=True)}
+        else:
+            checked = {o.objective: _check(o.back, scenario, world, front, simulate)
+                       for o in answered}
     results = []
-    for outcome in solve_objectives(problems, objectives, mode):
+    for outcome in outcomes:
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}
         if outcome.back is None:
             exc = outcome.failure
@@ -115,25 +188,16 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                                                                     exc.segment),
                                   front, timings))
             continue
-        back = outcome.back
-        timings["build_s"], timings["solve_s"] = back.build_s, back.solve_s
-        t1 = time.perf_counter()
-        check = verify(back.trajectory, world, scenario.vessel, scenario.limits,
-                       front.segments, scenario.goal, scenario.optimizer.model)
-        timings["verify_s"] = time.perf_counter() - t1
-        status, reason = (Status.OK, None) if check.passed else \
-            (Status.VERIFICATION_FAILED, "; ".join(check.problems))
-        experiment = None
-        if simulate and check.passed:
-            t2 = time.perf_counter()
-            experiment = run_experiment(back.trajectory, scenario, world)
-            timings["simulate_s"] = time.perf_counter() - t2
-        timings["total_s"] = front.elapsed_s + outcome.elapsed_s + time.perf_counter() - t1
-        astern = [i for i, seg in enumerate(front.segments) if seg.astern]
-        grade = quality(back.trajectory, front.route, scenario.start.heading,
-                        scenario.goal.heading, scenario.vessel, astern)
+        back, c = outcome.back, checked[outcome.objective]
+        timings.update(build_s=back.build_s, solve_s=back.solve_s, verify_s=c.verify_s)
+        if c.simulate_s is not None:
+            timings["simulate_s"] = c.simulate_s
+        timings["total_s"] = front.elapsed_s + outcome.elapsed_s + c.verify_s + \
+            (c.simulate_s or 0.0)
+        status, reason = (Status.OK, None) if c.verification.passed else \
+            (Status.VERIFICATION_FAILED, "; ".join(c.verification.problems))
         results.append(PlanResult(scenario, outcome.objective, back.mode,
                                   scenario.optimizer.model, seed, status, reason, None, front,
-                                  back, check, timings, experiment, problems[outcome.objective],
-                                  grade))
+                                  back, c.verification, timings, c.experiment,
+                                  problems[outcome.objective], c.quality))
     return results

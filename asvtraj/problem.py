@@ -55,10 +55,11 @@ DEFAULT_INTERVALS = 40
 # `python -m asvtraj.calibration`; see asvtraj/calibration.py.
 DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
 DEFAULT_CRUISE_SPEED = 1.0  # m/s (asvtraj formulation)
-# Seconds of time that a radian of turning costs (asvtraj formulation), per objective. Minimum
-# acceleration needs more: its own cost of turning on the spot (r_dot^2) is large against its
-# lambda, so at 3 s/rad it still prefers wide arcs to turning at the start and the goal.
-TURN_COST_S = {"min_control": 3.0, "min_acceleration": 10.0}
+# Seconds of time that a radian of turning costs (asvtraj formulation), per objective, chosen
+# on 44 maps (the README's "Objectives"): below, plans turn wide arcs where a pivot would do;
+# above, they stop to turn. Minimum acceleration needs more: its own cost of turning on the
+# spot (r_dot^2) is large against its lambda.
+TURN_COST_S = {"min_control": 4.0, "min_acceleration": 10.0}
 # A thrust rate of one full thrust range per second, held for a second, costs this much time
 # (asvtraj formulation): negligible for any real manoeuvre, it damps the trapezoid rule's
 # knot-to-knot ringing of the thrusts, which would otherwise cost nothing.
@@ -147,6 +148,14 @@ class RouteProblem:
         :data:`THRUST_RATE_COST_S`)."""
         span = self.vessel.thrust_max - self.vessel.thrust_min
         return THRUST_RATE_COST_S / (span * span)
+
+    @property
+    def time_scale(self) -> float:
+        """About how long (s) the route takes at the cruise speed: with lambda, the scale of
+        the objective (asvtraj)."""
+        path = self.path
+        length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        return max(length / max(min(self.cruise_speed, self.limits.surge[1]), 1e-3), 1.0)
 
     @property
     def time_term(self) -> str:

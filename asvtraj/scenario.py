@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 
 from asvtraj.errors import ScenarioError
 from asvtraj.geometry import Box, Obstacle
@@ -139,6 +140,15 @@ class Scenario:
     def error(self, key: str, message: str) -> ScenarioError:
         """A :class:`ScenarioError` about ``key`` of this scenario's file."""
         return ScenarioError.one(self.source, key, message, self.line_of(key))
+
+    def __reduce__(self):  # for worker processes: the read-only line map pickles as a dict
+        state = {f.name: getattr(self, f.name) for f in fields(self)}
+        state["lines"] = dict(self.lines)
+        return _scenario_from, (state,)
+
+
+def _scenario_from(state: dict) -> Scenario:
+    return Scenario(**{**state, "lines": MappingProxyType(state["lines"])})
 
 
 

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from asvtraj.errors import Status
 from asvtraj.geometry import Box
 from asvtraj.scenario import Limits
-from asvtraj.transcription import Nlp, Window
+from asvtraj.transcription import Nlp, Weights, Window
 from asvtraj.vessel import Vessel
 
 Array = NDArray[np.float64]
@@ -48,7 +48,7 @@ class IpoptSettings:
     a solve is cheaper to give up on (the caller falls back on a joint solve, or on a warm
     start from the other objective, :mod:`asvtraj.backend`)."""
 
-    options: Mapping[str, object] = field(default_factory=lambda: IPOPT_OPTIONS)
+    options: Mapping[str, object] = field(default_factory=lambda: dict(IPOPT_OPTIONS))
     max_iter_single: int = 200
     max_iter_multi: int = 400
 
@@ -83,6 +83,9 @@ class SolveFailed(Exception):
         super().__init__(reason)
         self.status, self.segment, self.reason = Status(status), segment, reason
 
+    def __reduce__(self):  # to cross to and from worker processes
+        return SolveFailed, (self.status, self.segment, self.reason)
+
 
 def solver(nlp: Nlp, settings: IpoptSettings = DEFAULT_SETTINGS) -> ca.Function:
     """The Ipopt instance of ``nlp`` for ``settings`` (built once, then kept on the NLP)."""
@@ -95,16 +98,14 @@ def solver(nlp: Nlp, settings: IpoptSettings = DEFAULT_SETTINGS) -> ca.Function:
 
 @dataclass(frozen=True)
 class Bounds:
-    """Everything that bounds one solve: the window's values, the limits, the area."""
+    """Everything that bounds one solve: the window's values, the limits, the area, and the
+    objective's weights."""
 
     window: Window
     limits: Limits
     area: Box
     vessel: Vessel
-    weight: float
-    thrust_weight: float = 0.0
-    turn_s: float = 0.0
-    rate_s: float = 0.0
+    weights: Weights
 
 
 def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
@@ -117,7 +118,7 @@ def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
     lbx, ubx = nlp.layout.bounds(b.window, b.limits, b.vessel, MIN_SEGMENT_TIME)
     lbg, ubg = nlp.constraint_bounds(b.window, b.limits, b.area)
     ipopt = solver(nlp, settings)
-    params = nlp.parameters(b.window, b.weight, b.thrust_weight, b.turn_s, b.rate_s)
+    params = nlp.parameters(b.window, b.weights)
     started = time.perf_counter()
     iterations, status, last, tried = 0, "not run", None, 0
     for attempt, z0 in enumerate(guesses, start=1):
@@ -132,7 +133,7 @@ def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
         if status in _CONVERGED:
             return z, SegmentSolution(label, Status.OK, status, iterations,
                                       time.perf_counter() - started, attempt,
-                                      float(sol["f"]))
+                                      float(sol["f"]) * b.weights.scale)
         if status in give_up_on:
             break
     z, g = last

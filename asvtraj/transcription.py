@@ -19,7 +19,8 @@ diagnosed by iterating the same groups:
   (:mod:`asvtraj.trajectory`), which lies in the convex hull of its three Bezier control
   points, the two knot values and P1 = x_k + (h / 2) f_k; holding P1 to the corridor and the
   speed limits keeps the whole interpolated trajectory inside them, not just its knots;
-* *hull inside the area*: the hull's four corners at every knot;
+* *hull inside the area*: the hull's four corners at every knot of a segment whose corridor
+  comes within the hull's reach of the area's edge (elsewhere the corridor holds it);
 * *acceleration bound* (when the limits give one);
 * *berth lane*: a berth leg's turned strip (:mod:`asvtraj.berth`), its axis a parameter.
 
@@ -66,6 +67,9 @@ class Shape:
     accel_bounds: bool
     lanes: bool = False  # rows for turned strips (and their angles as parameters)
     formulation: str = "paper"  # paper | asvtraj: the objective's form (asvtraj.problem)
+    # Per segment: whether its corridor comes near enough to the area's edge for the hull's
+    # corners to need holding inside (None: every segment's).
+    near_edge: tuple[bool, ...] | None = None
 
     @property
     def segments(self) -> int:
@@ -73,10 +77,24 @@ class Shape:
 
     @property
     def parameters(self) -> int:
-        """lambda; with the asvtraj formulation the thrust weight, the turn's cost in
-        seconds per radian and the thrust rate's in s per (N/s)^2; then two per strip."""
-        return (4 if self.formulation == "asvtraj" else 1) + (2 * self.segments if self.lanes
-                                                              else 0)
+        """The objective's :class:`Weights` (lambda alone for the paper's formulation), then
+        two per strip."""
+        return (len(Weights.__dataclass_fields__) if self.formulation == "asvtraj" else 1) + \
+            (2 * self.segments if self.lanes else 0)
+
+
+@dataclass(frozen=True)
+class Weights:
+    """The objective's numbers (asvtraj.problem): lambda; for the asvtraj formulation the
+    thrust weight of minimum acceleration, the seconds a radian of turning costs and those
+    a (N/s)^2 s of thrust rate costs, and ``scale``, what the objective is divided by for
+    Ipopt (its tolerances are absolute; an objective of 3e5 would never meet them)."""
+
+    weight: float
+    thrust_weight: float = 0.0
+    turn_s: float = 0.0
+    rate_s: float = 0.0
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -91,7 +109,6 @@ class Window:
     corridors: tuple[Box, ...]
     headings: tuple[tuple[float, float] | None, ...] = ()  # per segment: heading bounds
     lanes: tuple[Strip | None, ...] = ()  # per segment: turned strips
-    times: tuple[float | None, ...] = ()  # per segment: its longest duration, s (None: T)
     ahead: tuple[bool, ...] = ()  # per segment: sail ahead only (surge >= 0)
 
     def surge_min(self, s: int, limits: Limits) -> float:
@@ -187,8 +204,7 @@ class Layout:
             lo_x[-1, 3:] = hi_x[-1, 3:] = 0.0
             lo_f[-1] = hi_f[-1] = 0.0
         lo_t = np.full(S, min_segment_time)
-        hi_t = np.array([lim.segment_time_max if s >= len(e.times) or e.times[s] is None
-                         else min(lim.segment_time_max, e.times[s]) for s in range(S)])
+        hi_t = np.full(S, lim.segment_time_max)
         return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)
 
 
@@ -198,13 +214,20 @@ Bounds = Callable[[Window, Limits, Box], tuple[Array, Array]]
 @dataclass(frozen=True)
 class ConstraintGroup:
     """Rows ``start`` .. ``stop`` of g, ``per`` rows per knot (or interval), named ``name``,
-    with their bounds for a window."""
+    with their bounds for a window; ``knots`` maps the group's n-th knot to the NLP's (None:
+    the same)."""
 
     name: str
     start: int
     stop: int
     per: int
     bounds: Bounds
+    knots: tuple[int, ...] | None = None
+
+    def knot(self, row: int) -> int:
+        """The knot (or interval) that row ``row`` of the group belongs to."""
+        n = row // self.per
+        return n if self.knots is None else self.knots[n]
 
 
 @dataclass(frozen=True)
@@ -247,12 +270,11 @@ class Nlp:
                      strict=True)
         return np.concatenate(lo), np.concatenate(hi)
 
-    def parameters(self, window: Window, weight: float, thrust_weight: float = 0.0,
-                   turn_s: float = 0.0, rate_s: float = 0.0) -> Array:
+    def parameters(self, window: Window, weights: Weights) -> Array:
         """The parameter vector (see :attr:`Shape.parameters`)."""
-        out = [weight]
+        out = [weights.weight]
         if self.shape.formulation == "asvtraj":
-            out += [thrust_weight, turn_s, rate_s]
+            out += [weights.thrust_weight, weights.turn_s, weights.rate_s, 1.0 / weights.scale]
         if self.shape.lanes:
             for s in range(self.shape.segments):
                 lane = window.lane(s)
@@ -269,7 +291,7 @@ class Nlp:
             if group.stop > group.start:
                 i = int(np.argmax(viol_g[group.start:group.stop]))
                 if viol_g[group.start + i] > best.amount:
-                    best = Violation(group.name, i // group.per, float(viol_g[group.start + i]))
+                    best = Violation(group.name, group.knot(i), float(viol_g[group.start + i]))
         viol_x = np.maximum(lbx - z, 0.0) + np.maximum(z - ubx, 0.0)
         i = int(np.argmax(viol_x))
         if viol_x[i] > best.amount:
@@ -320,11 +342,12 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     g: list[ca.SX] = []
     groups: list[ConstraintGroup] = []
 
-    def group(name: str, rows: list[ca.SX], per: int, bounds: Bounds) -> None:
+    def group(name: str, rows: list[ca.SX], per: int, bounds: Bounds,
+              where: tuple[int, ...] | None = None) -> None:
         start = sum(int(r.numel()) for r in g)
         g.extend(rows)
         groups.append(ConstraintGroup(name, start, start + sum(int(r.numel()) for r in rows),
-                                      per, bounds))
+                                      per, bounds, where))
 
     total = sum(intervals)
     defects = []
@@ -361,15 +384,19 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         return ca.vertcat(*[v for cx, cy in corners
                             for v in (x + c * cx - s_ * cy, y + s_ * cx + c * cy)])
 
+    edge = sorted({k for s in range(S) if shape.near_edge is None or shape.near_edge[s]
+                   for k in range(first[s], first[s + 1] + 1)})
+
     def area_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
         # The corners are not polynomial in time, so no control-point argument bounds them
         # between knots; HULL_AREA_ALLOWANCE covers their bulge in practice, and the
         # verification samples them densely.
         a = area.shrunk(HULL_AREA_ALLOWANCE)
-        return np.tile([a.x_min, a.y_min], 4 * K), np.tile([a.x_max, a.y_max], 4 * K)
+        return (np.tile([a.x_min, a.y_min], 4 * len(edge)),
+                np.tile([a.x_max, a.y_max], 4 * len(edge)))
 
-    group("hull inside the area", [hull_rows(X[k, 0], X[k, 1], X[k, 2]) for k in range(K)], 8,
-          area_bounds)
+    group("hull inside the area", [hull_rows(X[k, 0], X[k, 1], X[k, 2]) for k in edge], 8,
+          area_bounds, None if len(edge) == K else tuple(edge))
     if shape.accel_bounds:
         def accel_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
             big = 1e19
@@ -418,6 +445,8 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         # differences, integral F_dot^2 dt = sum (dF)^2 / h.
         rate = sum(ca.sumsqr(F[k + 1, :] - F[k, :]) for k in knots(s)) / dt
         cost += dt * integral + lam * (T[s] + rate * params[3])
+    if shape.formulation == "asvtraj":
+        cost = cost * params[4]
     problem = {"x": Z, "p": params, "f": cost, "g": ca.vertcat(*g)}
     functions = ca.Function("nlp_fg", [Z, params], [cost, problem["g"]], ["z", "p"],
                             ["f", "g"])
@@ -515,12 +544,21 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
         n = nlp.shape.intervals[s]
         s_knot[first[s]:first[s + 1] + 1] = np.linspace(begin, ends[s], n + 1)
         begin = ends[s]
-    # Speed along the route: from the start state's, capped, to rest at the end.
+    # Heading: the route's direction smoothed over +-GUESS_BLEND, unwrapped from the start's.
+    ahead, behind = at(s_knot + GUESS_BLEND), at(s_knot - GUESS_BLEND)
+    direction = np.arctan2(ahead[:, 1] - behind[:, 1], ahead[:, 0] - behind[:, 0])
+    psi = np.unwrap(np.concatenate([[window.start_state[2]], direction]))[1:]
+    # Speed along the route: from the start state's, capped, to rest at the end, and slow
+    # enough round a bend to turn with it at half the yaw-rate limit.
     v0 = float(np.hypot(window.start_state[3], window.start_state[4]))
     speed = max(min(speed, limits.surge[1]), 0.05)
     ramp_in = np.sqrt(v0 * v0 + 2.0 * GUESS_ACCEL * s_knot)
     ramp_out = np.sqrt(2.0 * GUESS_ACCEL * (total - s_knot)) if at_rest_end else np.inf
-    v = np.maximum(np.minimum(np.minimum(ramp_in, ramp_out), speed), 0.02)
+    bend = np.abs(np.gradient(psi, s_knot)) if len(s_knot) > 1 else np.zeros_like(psi)
+    turning = 0.5 * min(abs(limits.yaw_rate[0]), abs(limits.yaw_rate[1]))
+    v = np.minimum.reduce([ramp_in, np.broadcast_to(ramp_out, s_knot.shape),
+                           turning / np.maximum(bend, 1e-9), np.full_like(s_knot, speed)])
+    v = np.maximum(v, 0.02)
     # Times: the arc over the mean of the speeds at an interval's ends.
     ds = np.diff(s_knot)
     dt = np.where(ds > 0.0, 2.0 * ds / (v[:-1] + v[1:]), 0.0)
@@ -528,10 +566,6 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
     T = np.array([max(t[first[s + 1]] - t[first[s]], 0.05)  # noqa: N806
                   for s in range(nlp.shape.segments)])
     T = np.minimum(T, limits.segment_time_max)  # noqa: N806
-    # Heading: the route's direction smoothed over +-GUESS_BLEND, unwrapped from the start's.
-    ahead, behind = at(s_knot + GUESS_BLEND), at(s_knot - GUESS_BLEND)
-    direction = np.arctan2(ahead[:, 1] - behind[:, 1], ahead[:, 0] - behind[:, 0])
-    psi = np.unwrap(np.concatenate([[window.start_state[2]], direction]))[1:]
     psi0 = float(window.start_state[2])
     psi = psi + (psi0 - psi[0]) * np.exp(-s_knot / GUESS_BLEND)
     u = v.copy()

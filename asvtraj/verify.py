@@ -24,14 +24,14 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from asvtraj.dynamics import Hydro, state_derivative
+from asvtraj.dynamics import Hydro
 from asvtraj.frontend import SegmentPlan
 from asvtraj.geometry import hull_area_margin, wrap_angle
+from asvtraj.integrate import forward_drift
 from asvtraj.scenario import Limits, Pose
 from asvtraj.tolerances import BOUND_TOL, CORRIDOR_TOL, DRIFT_LIMIT, GOAL_TOL, HEADING_TOL
-from asvtraj.trajectory import SegmentTrajectory, Trajectory
+from asvtraj.trajectory import Trajectory
 from asvtraj.vessel import Vessel
 from asvtraj.world import World
 
@@ -66,34 +66,6 @@ class Verification:
         out["problems"] = list(self.problems)
         out["max_drift_m"] = self.max_drift_m
         return out
-
-
-def forward_drift(segment: SegmentTrajectory, hydro: Hydro, model: str,
-                  rtol: float = 1e-9, atol: float = 1e-10) -> tuple[float, np.ndarray]:
-    """Integrate the segment from its first knot under its thrust spline; return the largest
-    position gap at the knots (m) and the simulated states there ((n, 6)).
-
-    The thrust is linear within an interval and kinks at knots, so each interval is
-    integrated on its own (the state carried across): RK45 then takes long steps instead of
-    stumbling over the kinks. The tolerances keep the integrator's own error near 1e-8 m, far
-    below any drift worth reporting (millimetres). The right-hand side is
-    :func:`~asvtraj.dynamics.state_derivative` on floats, the very expressions the optimiser
-    differentiates."""
-    t, F = segment.t, segment.F  # noqa: N806
-    sim = np.empty_like(segment.x)
-    sim[0] = segment.x[0]
-    for k in range(len(t) - 1):
-        t0, f0, slope = t[k], F[k], (F[k + 1] - F[k]) / (t[k + 1] - t[k])
-
-        def rhs(time: float, x: np.ndarray, t0=t0, f0=f0, slope=slope) -> list[float]:
-            thrust = f0 + slope * (time - t0)
-            return list(state_derivative(hydro, model, x.tolist(), thrust.tolist()))
-
-        sol = solve_ivp(rhs, (t[k], t[k + 1]), sim[k], method="RK45", rtol=rtol, atol=atol)
-        if not sol.success:
-            return math.inf, sim[:k + 1]
-        sim[k + 1] = sol.y[:, -1]
-    return float(np.max(np.hypot(*(sim[:, :2] - segment.x[:, :2]).T))), sim
 
 
 def metrics_from_samples(t: np.ndarray, x: np.ndarray, tau: np.ndarray) -> dict[str, float]:

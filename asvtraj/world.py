@@ -139,6 +139,9 @@ class World:
         self._first = fcl.CollisionRequest(num_max_contacts=1)
         self.queries = 0  # FCL calls made, for the benchmarks
 
+    def __reduce__(self):  # FCL objects do not pickle: a worker process builds its own
+        return World, (self.obstacles, self.area)
+
     # -- the broad phase ------------------------------------------------------------------
 
     def _touching(self, query: fcl.CollisionObject, everything: bool = True) -> list[int]:
@@ -187,7 +190,8 @@ class World:
         the nearest is settled by ``exact_of``."""
         distance, index = self._mesh_distance(query)
         distance += offset
-        if distance > _EPS and self._slack == 0.0:
+        if distance > _EPS and not self._is_cylinder[index]:
+            # Exact for that cuboid, and every cylinder's polygon, no nearer, holds its disc.
             return index, distance
         reach = max(distance, 0.0) + self._slack + 2.0 * _EPS
         best, best_index = math.inf, -1
@@ -226,9 +230,17 @@ class World:
             return -1, math.inf
         x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
         corners = hull_corners([(x, y, psi)], length, width)[0]
+        c, s = math.cos(psi), math.sin(psi)
+
+        def exact(o: Obstacle) -> float:
+            if isinstance(o, Cylinder):  # the disc's centre in the hull's frame
+                dx, dy = o.center[0] - x, o.center[1] - y
+                hull = Box(-0.5 * length, 0.5 * length, -0.5 * width, 0.5 * width)
+                return _box_point_distance(hull, c * dx + s * dy, -s * dx + c * dy) - o.radius
+            return footprint_signed_distance(o, corners)
+
         return self._nearest(_box(x, y, length, width, psi, flat=True),
-                             lambda d: _box(x, y, length + 2 * d, width + 2 * d, psi),
-                             lambda o: footprint_signed_distance(o, corners))
+                             lambda d: _box(x, y, length + 2 * d, width + 2 * d, psi), exact)
 
     def hull_clearance(self, pose: ArrayLike, length: float, width: float) -> float:
         """Signed distance (m) from the hull footprint at ``pose`` (x, y, psi) to the obstacles."""

@@ -107,8 +107,8 @@ def main() -> None:
                 solve = median_time(lambda spec=spec: solve_sequential(spec))
             else:
                 warm = solve_sequential(spec)
-                build, first = timed_first(lambda spec=spec, warm=warm: solve_joint(spec, warm))
-                solve = median_time(lambda spec=spec, warm=warm: solve_joint(spec, warm))
+                build, first = timed_first(lambda spec=spec, warm=warm: solve_joint(spec, warm.trajectory))
+                solve = median_time(lambda spec=spec, warm=warm: solve_joint(spec, warm.trajectory))
             lines.append(f"| {objective} | {mode} | {build:.3f} | {first:.3f} | {solve:.3f} | "
                          f"{'met' if solve < 0.1 else 'missed'} |")
     lines += ["", "Joint mode here is warm-started from the sequential answer (as `plan` does), "

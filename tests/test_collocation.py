@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from asvtraj.backend import (
+    REFINE_DRIFT,
     nlp_for,
     objective_value,
+    refine,
     solve_joint,
     solve_sequential,
     solve_step,
@@ -19,6 +21,7 @@ from asvtraj.backend import (
 from asvtraj.calibration import PAPER_TOTALS, route_problem
 from asvtraj.dynamics import Hydro, state_derivative
 from asvtraj.geometry import Box
+from asvtraj.integrate import forward_drift
 from asvtraj.loader import load_scenario
 from asvtraj.problem import DEFAULT_TIME_WEIGHT, RouteProblem
 from asvtraj.scenario import Limits
@@ -38,7 +41,7 @@ def paper():
     for objective in ("min_control", "min_acceleration"):
         spec = route_problem(s, objective)
         seq = solve_sequential(spec)
-        runs[objective] = (spec, seq, solve_joint(spec, warm=seq))
+        runs[objective] = (spec, seq, solve_joint(spec, warm=seq.trajectory))
     return s, build_world(s), runs
 
 
@@ -197,3 +200,95 @@ def test_sequential_backtracks_when_a_segment_cannot_go_on() -> None:
     assert first.x[-1, :2] == pytest.approx([15.0, 10.0], abs=1e-6)
     assert np.all(second.x[:, 1] >= 9.9 - 1e-6) and np.all(second.x[:, 1] <= 10.1 + 1e-6)
     assert second.x[-1, 3:] == pytest.approx(np.zeros(3), abs=1e-6)
+
+
+def _corner(objective: str, formulation: str = "asvtraj", free: bool = True) -> RouteProblem:
+    """An L round a corner: east 12 m, then north 12 m, two overlapping corridors; the
+    junction free (in their overlap) or held at the corner point."""
+    area = Box(-2, 16, -2, 16)
+    problem = RouteProblem.through([[0.0, 0.0], [12.0, 0.0], [12.0, 12.0]],
+                                   (Box(-1, 14, -1, 3), Box(9, 14, -1, 14)), area=area,
+                                   start_heading=0.0, goal_heading=math.pi / 2,
+                                   limits=Limits(), vessel=KINGFISHER, objective=objective,
+                                   formulation=formulation)
+    if free:
+        segments = (replace(problem.segments[0], end_fixed=False), problem.segments[1])
+        problem = replace(problem, segments=segments)
+    return problem
+
+
+@pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
+def test_a_free_junction_moves_into_the_overlap_and_costs_less(objective) -> None:
+    held = solve_joint(_corner(objective, free=False))
+    free = solve_joint(_corner(objective))
+    junction = free.trajectory.segments[0].x[-1, :2]
+    assert Box(9, 14, -1, 3).contains(junction, 1e-6)  # in both corridors
+    assert np.linalg.norm(junction - (12.0, 0.0)) > 0.5  # it cut the corner
+    assert free.cost < 0.98 * held.cost
+
+
+@pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
+def test_the_asvtraj_objective_recomputes_from_the_knots(objective) -> None:
+    problem = _corner(objective)
+    back = solve_joint(problem)
+    assert back.cost == pytest.approx(objective_value(back.trajectory, problem), rel=1e-6)
+
+
+def test_cutting_a_leg_in_two_leaves_the_asvtraj_cost_but_not_the_papers() -> None:
+    """The same 30 m straight run, as one segment or as two meeting freely in one box: the
+    asvtraj time term is the total time, the paper's the sum of t_i^3 / 3."""
+    def run(formulation: str, pieces: int):
+        area = Box(-5, 35, -10, 10)
+        points = np.column_stack([np.linspace(0, 30, pieces + 1), np.zeros(pieces + 1)])
+        problem = RouteProblem.through(points, (area,) * pieces, area=area, start_heading=0.0,
+                                       goal_heading=0.0, limits=Limits(segment_time_max=60),
+                                       vessel=KINGFISHER, formulation=formulation)
+        if pieces > 1:  # the junction free
+            problem = replace(problem, segments=(replace(problem.segments[0],
+                                                         end_fixed=False),
+                                                 *problem.segments[1:]))
+        return solve_joint(problem)
+
+    ours = [run("asvtraj", k) for k in (1, 2)]
+    papers = [run("paper", k) for k in (1, 2)]
+    assert ours[1].cost == pytest.approx(ours[0].cost, rel=0.01)
+    assert ours[1].trajectory.duration == pytest.approx(ours[0].trajectory.duration, rel=0.01)
+    # The paper's: two half segments cost a quarter of the time term, so it sails slower.
+    assert papers[1].trajectory.duration > 1.1 * papers[0].trajectory.duration
+
+
+def test_the_goal_heading_is_met_without_an_extra_turn() -> None:
+    """The goal says 360 deg: the plan arrives heading east as it sailed, not after a full
+    turn."""
+    area = Box(-5, 35, -10, 10)
+    problem = RouteProblem.through([[0.0, 0.0], [30.0, 0.0]], (area,), area=area,
+                                   start_heading=0.0, goal_heading=2 * math.pi,
+                                   limits=Limits(), vessel=KINGFISHER, formulation="asvtraj")
+    seg = solve_joint(problem).trajectory.segments[0]
+    assert abs(seg.x[-1, 2]) < 1e-6
+    assert np.abs(seg.x[:, 2]).max() < math.radians(5)
+
+
+def test_asvtraj_plans_sail_ahead() -> None:
+    """Backing into the goal would be cheaper than slowing down in time; the asvtraj
+    formulation holds surge >= 0 (the paper's allows its -0.1 m/s)."""
+    for objective in ("min_control", "min_acceleration"):
+        back = solve_joint(_corner(objective))
+        for seg in back.trajectory.segments:
+            assert seg.x[:, 3].min() >= -1e-9
+
+
+def test_a_segment_that_strays_is_refined_until_it_does_not() -> None:
+    """Four intervals for a 12 m leg and the turn: the forward simulation strays, and the
+    back-end refines that segment and solves again."""
+    problem = _corner("min_control")
+    coarse = replace(problem, segments=tuple(replace(s, intervals=4) for s in problem.segments))
+    first = solve_joint(coarse, refined=False)
+    drift = [forward_drift(seg, Hydro.of(KINGFISHER), "fossen")[0]
+             for seg in first.trajectory.segments]
+    assert max(drift) > REFINE_DRIFT
+    fine = refine(coarse, first)
+    assert len(fine.solves) > len(first.solves)
+    assert max(len(seg.t) - 1 for seg in fine.trajectory.segments) > 4
+    assert max(forward_drift(seg, Hydro.of(KINGFISHER), "fossen")[0]
+               for seg in fine.trajectory.segments) < max(drift)

@@ -29,7 +29,9 @@ def test_batch_with_seeds_and_workers_gives_one_row_per_run(tmp_path, cli) -> No
     out = tmp_path / "out"
     result = cli("compare", PAPER_FIXED, small, broken, "--seeds", "2", "--workers", "2",
                  "--out", out)
-    assert result.exit_code == 0, result.output
+    # An invalid file is bad input (exit 2), after the batch has run everything else.
+    assert result.exit_code == 2, result.output
+    assert str(broken) in result.stderr and "missing required key" in result.stderr
     rows = _rows(out / "comparison.csv")
     assert len(rows) == 3 * 2 * 2  # scenarios x seeds x objectives
     assert {r["status"] for r in rows if r["scenario"] == "broken"} == {"bad_input"}
@@ -46,8 +48,37 @@ def test_batch_with_seeds_and_workers_gives_one_row_per_run(tmp_path, cli) -> No
     assert (out / "comparison.png").stat().st_size > 0
 
 
-def test_strict_batch_exits_1_on_a_failed_run(tmp_path, cli) -> None:
-    broken = tmp_path / "broken.yaml"
-    broken.write_text("name: broken\n")
-    result = cli("compare", broken, "--strict", "--out", tmp_path / "out")
-    assert result.exit_code == 1
+WALLED = """name: walled
+area: {x: [0, 20], y: [0, 20]}
+start: {x: 2, y: 15, heading_deg: 0}
+goal: {x: 15, y: 5, heading_deg: 0}
+planner: {iterations: 200}
+obstacles:
+  - {type: cuboid, center: [15, 8], size: [6, 1]}
+  - {type: cuboid, center: [15, 2], size: [6, 1]}
+  - {type: cuboid, center: [12.5, 5], size: [1, 5]}
+  - {type: cuboid, center: [17.5, 5], size: [1, 5]}
+"""
+
+
+def test_strict_batch_exits_1_on_a_failed_plan(tmp_path, cli) -> None:
+    walled = tmp_path / "walled.yaml"
+    walled.write_text(WALLED)
+    relaxed = cli("compare", walled, "--objective", "min_control", "--out", tmp_path / "a")
+    assert relaxed.exit_code == 0, relaxed.output
+    strict = cli("compare", walled, "--objective", "min_control", "--strict", "--out",
+                 tmp_path / "b")
+    assert strict.exit_code == 1
+    rows = _rows(tmp_path / "b" / "comparison.csv")
+    assert [r["status"] for r in rows] == ["no_path"]
+
+
+def test_budgets_and_objective_reach_every_run(tmp_path, cli) -> None:
+    out = tmp_path / "out"
+    result = cli("compare", PAPER_FIXED.parent / "paper.yaml", "--objective", "min_control",
+                 "--iterations", "300", "--no-figures", "--out", out)
+    assert result.exit_code == 0, result.output
+    [row] = _rows(out / "comparison.csv")
+    summary = json.loads((out / row["folder"] / "min_control" / "summary.json").read_text())
+    assert summary["frontend"]["iterations"] == 300
+    assert summary["frontend"]["stopped"] == "iterations"

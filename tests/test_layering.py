@@ -1,4 +1,5 @@
-"""Data flows one way: a module may import only asvtraj modules of lower rank (STYLE.md)."""
+"""Data flows one way: a module may import only asvtraj modules of lower rank
+(docs/architecture.md)."""
 
 from __future__ import annotations
 
@@ -7,14 +8,33 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "asvtraj"
 
+# One module per line, lowest first: docs/architecture.md explains each one's place.
 RANK = {
-    "errors": 0, "vessel": 0, "tolerances": 0, "safe_yaml": 0.5, "geometry": 1, "scenario": 2,
-    "schema": 2.2, "loader": 2.5, "world": 3,
-    "rrtstar": 4, "reference": 4, "generate": 4, "waypoints": 5, "corridors": 6, "berth": 6.5,
-    "frontend": 6.8, "dynamics": 7, "trajectory": 8, "problem": 8.5, "transcription": 9,
-    "solve": 9.3, "backend": 9.6, "calibration": 10, "verify": 10, "simulate": 11, "pipeline": 12,
-    "plots": 13, "report": 14, "compare": 15, "cli": 17, "__main__": 18,
     "__init__": -1,
+    "errors": 0, "vessel": 0, "tolerances": 0,
+    "safe_yaml": 0.5, "workers": 0.5,
+    "geometry": 1,
+    "scenario": 2, "schema": 2.2, "loader": 2.5,
+    "world": 3,
+    "rrtstar": 4, "reference": 4, "generate": 4,
+    "waypoints": 5,
+    "corridors": 6,
+    "berth": 6.5,
+    "frontend": 6.8,
+    "dynamics": 7,
+    "trajectory": 8, "integrate": 8.2,
+    "problem": 8.5,
+    "transcription": 9,
+    "solve": 9.3,
+    "backend": 9.6,
+    "calibration": 10, "verify": 10,
+    "simulate": 11,
+    "pipeline": 12,
+    "plots": 13,
+    "report": 14,
+    "compare": 15,
+    "cli": 17,
+    "__main__": 18,
 }
 
 

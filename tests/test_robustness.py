@@ -109,6 +109,18 @@ def _independent_check(folder, scenario) -> None:
     assert np.abs(end[5:8]).max() < 1e-6
 
 
+def _sailable(summary: dict) -> None:
+    """A plan a boat should sail: it turns at most max(45 deg, 25 %) more than its route
+    (never a full circle more), never backs up, and never slows below a quarter of its
+    median speed between reaching that speed and slowing for the goal."""
+    q = summary["quality"]
+    extra = q["turning_deg"] - q["route_turning_deg"]
+    assert extra < 360.0, f"a full turn beyond the route: {q}"
+    assert extra <= max(45.0, 0.25 * q["route_turning_deg"]), q
+    assert q["reversals"] == 0, q
+    assert q["least_speed_underway"] >= 0.25 * q["median_speed"], q
+
+
 @settings(max_examples=100, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2**32 - 1))
@@ -130,6 +142,7 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
     if result.exit_code == 0:
         assert summary["status"] == "ok"
         _independent_check(run, load_scenario(path))
+        _sailable(summary)
     else:
         assert summary["status"] in STATUS_WORDS and summary["reason"]
         assert summary["status"] in result.stderr

@@ -16,6 +16,7 @@ from asvtraj.geometry import (
     convex_signed_distance,
     footprint_signed_distance,
     hull_corners,
+    point_segment_distance,
     point_signed_distance,
     rectangle_corners,
 )
@@ -128,3 +129,59 @@ def test_many_obstacles_build_and_answer_fast() -> None:
     w = World(obstacles, AREA)
     exact = min(np.hypot(x - 0.1, y - 0.2) - 0.2 for x, y in (o.center for o in obstacles))
     assert w.clearance((0.1, 0.2)) == pytest.approx(exact, abs=TOL)
+
+
+def _mixed_world(count: int, side: float, seed: int = 7) -> World:
+    rng = np.random.default_rng(seed)
+    obstacles = []
+    for x, y in rng.uniform(0, side, (count, 2)):
+        if rng.random() < 0.5:
+            obstacles.append(Cuboid((float(x), float(y)), tuple(rng.uniform(0.5, 4.0, 2)),
+                                    float(rng.uniform(-math.pi, math.pi))))
+        else:
+            obstacles.append(Cylinder((float(x), float(y)), float(rng.uniform(0.3, 2.0))))
+    return World(obstacles, Box(0, side, 0, side))
+
+
+def test_many_mixed_obstacles_answer_as_brute_force() -> None:
+    """Every query of a 300-obstacle world against the exact formulas over all obstacles."""
+    world = _mixed_world(300, 120.0)
+    rng = np.random.default_rng(11)
+    for _ in range(150):
+        x, y = rng.uniform(0, 120, 2)
+        psi, r = float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(0.1, 2.0))
+        exact = min(float(point_signed_distance(o, [(x, y)])[0]) for o in world.obstacles)
+        assert world.clearance((x, y)) == pytest.approx(exact, abs=TOL)
+        corners = hull_corners([(x, y, psi)], 1.35, 0.98)[0]
+        hull = min(footprint_signed_distance(o, corners) for o in world.obstacles)
+        assert world.hull_clearance((x, y, psi), 1.35, 0.98) == pytest.approx(hull, abs=TOL)
+        if abs(exact - r) > 1e-6:
+            assert world.disc_free((x, y), r) == (exact > r)
+        b = np.array([x, y]) + rng.uniform(-8, 8, 2)
+        seg = np.array([[x, y], b])
+        swept = min(float(point_segment_distance([o.center], seg[0], seg[1])[0]) - o.radius
+                    if isinstance(o, Cylinder) else convex_signed_distance(seg, o.corners)
+                    for o in world.obstacles)
+        if abs(swept - r) > 1e-6:
+            assert world.capsule_free(seg[0], seg[1], r) == (swept > r)
+        box = Box(x, x + float(rng.uniform(0, 5)), y, y + float(rng.uniform(0, 5)))
+        poly = rectangle_corners(box.center, (max(box.width, 1e-9), max(box.height, 1e-9)), 0)
+        inflated = min(footprint_signed_distance(o, poly) for o in world.obstacles)
+        if abs(inflated - r) > 1e-6:
+            assert world.box_free(box, r) == (inflated > r)
+
+
+def test_a_query_costs_the_same_few_fcl_calls_however_many_obstacles() -> None:
+    """One BVH of every footprint: a swept-disc query is one FCL call (two when it meets a
+    cylinder's polygon), on 100 obstacles as on 10,000 at the same density."""
+    per_query = []
+    for count, side in ((100, 100.0), (10_000, 1000.0)):
+        world = _mixed_world(count, side)
+        rng = np.random.default_rng(3)
+        before = world.queries
+        for _ in range(500):
+            a = rng.uniform(0, side, 2)
+            world.capsule_free(a, a + rng.uniform(-10, 10, 2), 0.9)
+        per_query.append((world.queries - before) / 500)
+    assert all(1.0 <= q <= 2.0 for q in per_query)
+    assert per_query[1] == pytest.approx(per_query[0], rel=0.25)
