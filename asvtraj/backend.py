@@ -28,12 +28,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from asvtraj.dynamics import Hydro
+from asvtraj.dynamics import Hydro, earth_to_body, station_keeping
 from asvtraj.errors import Status
 from asvtraj.frontend import SegmentPlan
 from asvtraj.integrate import forward_drift
 from asvtraj.problem import RouteProblem
-from asvtraj.scenario import Limits
+from asvtraj.scenario import Limits, Pose
 from asvtraj.solve import (
     DEFAULT_SETTINGS,
     Bounds,
@@ -97,7 +97,7 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   tuple(problem.intervals_of(s) for s in window),
                   (problem.vessel.length, problem.vessel.width), accel,
                   any(s.lane is not None for s in problem.segments), problem.formulation,
-                  None if all(near) else near)
+                  None if all(near) else near, problem.environment is not None)
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
@@ -176,8 +176,32 @@ def _check_reachable(problem: RouteProblem) -> None:
 
 
 def _start_state(problem: RouteProblem) -> Array:
+    """At rest over ground: in a current the water flows past at -R(psi)^T V_c."""
     s = problem.start
-    return np.array([s.x, s.y, s.heading, 0.0, 0.0, 0.0])
+    u, v = (0.0, 0.0) if problem.environment is None else \
+        earth_to_body(s.heading, -problem.environment[0], -problem.environment[1])
+    return np.array([s.x, s.y, s.heading, u, v, 0.0])
+
+
+def _at_the_goal(problem: RouteProblem) -> tuple[float | None, tuple[float, float, float],
+                                                   tuple[float, float]]:
+    """How the boat arrives (see :func:`asvtraj.dynamics.station_keeping`): in calm water at
+    rest with zero thrust, at the scenario's heading (None); in a current or wind holding
+    station, heading into them, at the heading that takes."""
+    if problem.environment is None:
+        return None, (0.0, 0.0, 0.0), (0.0, 0.0)
+    e = problem.environment
+    psi, nu, thrust = station_keeping(Hydro.of(problem.vessel), problem.model, (e[0], e[1]),
+                                      (e[2], e[3]))
+    return psi, nu, thrust
+
+
+def goal_pose(problem: RouteProblem) -> Pose:
+    """The pose the plan ends in: the goal, at its heading or (in a current or wind) at the
+    one that holds station there."""
+    psi, _, _ = _at_the_goal(problem)
+    g = problem.goal
+    return g if psi is None else Pose(g.x, g.y, psi)
 
 
 def _heading_bounds(problem: RouteProblem, segments: range,
@@ -202,6 +226,7 @@ def _window(problem: RouteProblem, first: int, take: int, start: tuple[Array, Ar
     """The values of one NLP over segments ``first`` .. ``first + take - 1``; with
     ``free_junctions`` only the ends the front-end fixed are held."""
     segments = problem.segments[first:first + take]
+    _, velocity, thrust = _at_the_goal(problem)
     ends = tuple(_held_end(s) if free_junctions else np.asarray(s.end, float)
                  for s in segments)
     return Window(start[0], start[1], ends, goal,
@@ -209,7 +234,8 @@ def _window(problem: RouteProblem, first: int, take: int, start: tuple[Array, Ar
                   _heading_bounds(problem, range(first, first + take), goal),
                   tuple(s.lane for s in segments) if any(s.lane for s in problem.segments)
                   else (),
-                  tuple(problem.formulation == "asvtraj" and not s.astern for s in segments))
+                  tuple(problem.formulation == "asvtraj" and not s.astern for s in segments),
+                  velocity, thrust, problem.environment)
 
 
 def _held_end(segment: SegmentPlan) -> Array:
@@ -266,7 +292,7 @@ def solve_step(problem: RouteProblem, nlp: Nlp, first: int, start: tuple[Array, 
     points = problem.points
     a, b = points[first + take - 1], points[first + take]
     heading_in = unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), float(state[2]))
-    goal = unwrap_near(problem.goal.heading, heading_in) if last else None
+    goal = unwrap_near(goal_pose(problem).heading, heading_in) if last else None
     window = _window(problem, first, take, start, goal)
     # After the first segment the start state is inherited: if Ipopt proves the segment
     # infeasible from it, no other guess will help (the caller backtracks).
@@ -275,7 +301,8 @@ def solve_step(problem: RouteProblem, nlp: Nlp, first: int, start: tuple[Array, 
                                                                      first),
                     first + 1, settings, give_up)
     X, F, T = nlp.unpack(z)  # noqa: N806
-    return Step(first, take, start, tuple(segment_trajectories(nlp, z, t0)), info,
+    return Step(first, take, start,
+                tuple(segment_trajectories(nlp, z, t0, problem.environment)), info,
                 (X[-1].copy(), F[-1].copy(), t0 + float(T.sum())), merged)
 
 
@@ -325,7 +352,7 @@ def _arrival_heading(problem: RouteProblem) -> float:
     for a, b in zip(path[:-1], path[1:], strict=True):
         if np.linalg.norm(b - a) > 1e-9:
             heading = unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), heading)
-    return unwrap_near(problem.goal.heading, heading)
+    return unwrap_near(goal_pose(problem).heading, heading)
 
 
 def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
@@ -351,7 +378,8 @@ def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
     guesses += _straight_guesses(nlp, problem, window, 0)
     z, info = solve(nlp, _bounds(problem, window), guesses, 0, settings)
     back = BackEnd("joint", problem.objective, problem.model, problem.weight,
-                   problem.intervals, Trajectory(tuple(segment_trajectories(nlp, z, 0.0))),
+                   problem.intervals,
+                   Trajectory(tuple(segment_trajectories(nlp, z, 0.0, problem.environment))),
                    info.cost, (info,), build_s, info.solve_s)
     return refine(problem, back, settings) if refined else back
 
@@ -374,7 +402,8 @@ def refine(problem: RouteProblem, back: BackEnd,
     hydro = Hydro.of(problem.vessel)
     for _ in range(REFINE_ROUNDS):
         segs = back.trajectory.segments
-        drift = [forward_drift(seg, hydro, problem.model)[0] for seg in segs]
+        drift = [forward_drift(seg, hydro, problem.model, problem.environment)[0]
+                 for seg in segs]
         if max(drift) <= REFINE_DRIFT:
             break
         plans = list(problem.segments)

@@ -121,20 +121,60 @@ def kinematics(psi, u, v, r):
     return c * u - s * v, s * u + c * v, r
 
 
-def state_derivative(h: Hydro, model: str, x, F):  # noqa: N803
+def state_derivative(h: Hydro, model: str, x, F, env=None):  # noqa: N803
     """xdot = (eta_dot, nu_dot) for state x = [x y psi u v r] and thrusts F = [F1 F2].
 
+    With ``env`` = (current east, current north, wind east, wind north) (m/s, m/s, N, N), u
+    and v are the velocity relative to the water and (Fossen 2011, Sec. 10.3, an irrotational
+    current)
+
+        eta_dot = R(psi) nu_r + [V_c, 0],     M nu_r_dot = tau + R(psi)^T W - C nu_r - D nu_r,
+
+    the wind W a force on the hull in the earth frame. Without it, the calm-water equations.
     Plain arithmetic: runs on floats (the verification's integrator) and on CasADi symbols
     (the optimiser) alike.
     """
     tau_u, tau_r = thrust_to_tau(F[0], F[1], h.b)
-    nu_dot = body_acceleration(h, model, (x[3], x[4], x[5]), tau_u, tau_r)
-    return (*kinematics(x[2], x[3], x[4], x[5]), *nu_dot)
+    psi, u, v, r = x[2], x[3], x[4], x[5]
+    if env is None:
+        return (*kinematics(psi, u, v, r), *body_acceleration(h, model, (u, v, r), tau_u, tau_r))
+    wind_u, wind_v = earth_to_body(psi, env[2], env[3])
+    nu_dot = body_acceleration(h, model, (u, v, r), tau_u + wind_u, tau_r, wind_v)
+    dx, dy, dpsi = kinematics(psi, u, v, r)
+    return (dx + env[0], dy + env[1], dpsi, *nu_dot)
+
+
+def earth_to_body(psi, east, north):
+    """An earth-frame vector (east, north) in the body frame: R(psi)^T times it."""
+    c, s = (ca.cos(psi), ca.sin(psi)) if _symbolic(psi) else (math.cos(psi), math.sin(psi))
+    return c * east + s * north, -s * east + c * north
+
+
+def station_keeping(h: Hydro, model: str, current: tuple[float, float],
+                    wind: tuple[float, float]) -> tuple[float, tuple[float, float, float],
+                                                        tuple[float, float]]:
+    """How a twin-thruster boat holds station over ground: its heading psi*, its velocity
+    through the water there and the thrusts (F1, F2) that hold it.
+
+    At rest over ground the water flows past at nu_r = -R(psi)^T V_c; with no sway thrust,
+    the sway equation balances only when the hull lies along the push of the current's drag
+    and the wind, P = d22 V_c + W, and it faces into it (so the surge thrust is ahead, the
+    stronger). Then r = 0, u_dot = r_dot = 0 fix tau_u and tau_r (the yaw moment is the Munk
+    moment, zero when m11 = m22)."""
+    push = (h.d22 * current[0] + wind[0], h.d22 * current[1] + wind[1])
+    psi = math.atan2(-push[1], -push[0])
+    u, v = earth_to_body(psi, -current[0], -current[1])
+    wind_u, wind_v = earth_to_body(psi, *wind)
+    cu, _, cr = MODELS[model](h, u, v, 0.0)
+    tau_u = cu + h.d11 * u + h.d11_quad * abs(u) * u - wind_u
+    tau_r = cr
+    return psi, (u, v, 0.0), tau_to_thrust(tau_u, tau_r, h.b)
 
 
 @lru_cache(maxsize=64)
-def dynamics_function(hydro: Hydro, model: str) -> ca.Function:
-    """``f(x[6], F[2]) -> (xdot[6], nu_dot[3], tau[2])`` as a CasADi Function with named I/O.
+def dynamics_function(hydro: Hydro, model: str, environment: bool = False) -> ca.Function:
+    """``f(x[6], F[2]) -> (xdot[6], nu_dot[3], tau[2])`` as a CasADi Function with named I/O;
+    with ``environment``, a third input ``env[4]`` (see :func:`state_derivative`).
 
     Memoised: building it is pure, and every solver and check in a process shares one copy.
     """
@@ -142,7 +182,9 @@ def dynamics_function(hydro: Hydro, model: str) -> ca.Function:
         raise ValueError(f"unknown model {model!r}; use one of {', '.join(MODELS)}")
     x = ca.SX.sym("x", 6)
     F = ca.SX.sym("F", 2)  # noqa: N806
-    xdot = ca.vertcat(*state_derivative(hydro, model, x, F))
+    env = ca.SX.sym("env", 4) if environment else None
+    xdot = ca.vertcat(*state_derivative(hydro, model, x, F, env))
     tau = ca.vertcat(*thrust_to_tau(F[0], F[1], hydro.b))
-    return ca.Function("asv_dynamics", [x, F], [xdot, xdot[3:6], tau],
-                       ["x", "F"], ["xdot", "nu_dot", "tau"])
+    inputs, names = ([x, F, env], ["x", "F", "env"]) if environment else ([x, F], ["x", "F"])
+    return ca.Function("asv_dynamics", inputs, [xdot, xdot[3:6], tau], names,
+                       ["xdot", "nu_dot", "tau"])

@@ -15,6 +15,7 @@ from asvtraj.trajectory import SegmentTrajectory
 
 
 def forward_drift(segment: SegmentTrajectory, hydro: Hydro, model: str,
+                  environment: tuple[float, float, float, float] | None = None,
                   rtol: float = 1e-9, atol: float = 1e-10) -> tuple[float, np.ndarray]:
     """Integrate the segment from its first knot under its thrust spline; return the largest
     position gap at the knots (m) and the simulated states there ((n, 6)).
@@ -24,7 +25,7 @@ def forward_drift(segment: SegmentTrajectory, hydro: Hydro, model: str,
     stumbling over the kinks. The tolerances keep the integrator's own error near 1e-8 m, far
     below any drift worth reporting (millimetres). The right-hand side is
     :func:`~asvtraj.dynamics.state_derivative` on floats, the very expressions the optimiser
-    differentiates."""
+    differentiates, in the ``environment`` (current, wind) the plan was made for."""
     t, F = segment.t, segment.F  # noqa: N806
     sim = np.empty_like(segment.x)
     sim[0] = segment.x[0]
@@ -33,7 +34,8 @@ def forward_drift(segment: SegmentTrajectory, hydro: Hydro, model: str,
 
         def rhs(time: float, x: np.ndarray, t0=t0, f0=f0, slope=slope) -> list[float]:
             thrust = f0 + slope * (time - t0)
-            return list(state_derivative(hydro, model, x.tolist(), thrust.tolist()))
+            return list(state_derivative(hydro, model, x.tolist(), thrust.tolist(),
+                                         environment))
 
         sol = solve_ivp(rhs, (t[k], t[k + 1]), sim[k], method="RK45", rtol=rtol, atol=atol)
         if not sol.success:

@@ -12,7 +12,7 @@ import math
 import time
 from dataclasses import dataclass, replace
 
-from asvtraj.backend import BackEnd, solve_objectives
+from asvtraj.backend import BackEnd, goal_pose, solve_objectives
 from asvtraj.errors import PlanningFailed, Status
 from asvtraj.frontend import FrontEnd, front_end
 from asvtraj.problem import RouteProblem
@@ -67,12 +67,14 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteP
     o = scenario.optimizer
     weight = o.lambda_control if objective == "min_control" else o.lambda_acceleration
     extra = {} if o.thrust_weight is None else {"thrust_weight": o.thrust_weight}
+    env = scenario.environment
+    known = (*env.current, *env.wind)
     return RouteProblem(start=scenario.start, goal=scenario.goal, segments=front.segments,
                         area=scenario.area, limits=scenario.limits, vessel=scenario.vessel,
                         model=o.model, objective=objective, time_weight=weight,
                         intervals=o.intervals, formulation=o.formulation,
                         cruise_speed=o.cruise_speed, turn_cost_s=o.turn_cost_s,
-                        route=front.route, **extra)
+                        route=front.route, environment=known if any(known) else None, **extra)
 
 
 def _what_to_change(scenario: Scenario) -> str:
@@ -111,12 +113,12 @@ class _Checked:
     simulate_s: float | None
 
 
-def _check(back: BackEnd, scenario: Scenario, world: World, front: FrontEnd,
-           simulate: bool) -> _Checked:
+def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
+           front: FrontEnd, simulate: bool) -> _Checked:
     """Verify ``back``'s trajectory, sail it (with ``simulate``, when verified), grade it."""
     t1 = time.perf_counter()
     check = verify(back.trajectory, world, scenario.vessel, scenario.limits, front.segments,
-                   scenario.goal, scenario.optimizer.model)
+                   goal_pose(problem), scenario.optimizer.model, problem.environment)
     verify_s = time.perf_counter() - t1
     experiment, simulate_s = None, None
     if simulate and check.passed:
@@ -170,12 +172,12 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         outcomes = solve_objectives(problems, objectives, mode, executor=executor)
         answered = [o for o in outcomes if o.back is not None]
         if executor is not None and len(answered) > 1:
-            futures = [executor.submit(_check, o.back, scenario, world, front, simulate)
-                       for o in answered]
+            futures = [executor.submit(_check, o.back, problems[o.objective], scenario, world,
+                                       front, simulate) for o in answered]
             checked = {o.objective: f.result() for o, f in zip(answered, futures, strict=True)}
         else:
-            checked = {o.objective: _check(o.back, scenario, world, front, simulate)
-                       for o in answered}
+            checked = {o.objective: _check(o.back, problems[o.objective], scenario, world,
+                                           front, simulate) for o in answered}
     results = []
     for outcome in outcomes:
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}

@@ -91,6 +91,9 @@ class RouteProblem:
     thrust_weight: float = THRUST_WEIGHT
     turn_cost_s: float | None = None  # asvtraj: s of time a radian of turning costs
     route: Array | None = None  # the polyline the segments follow; None: through their ends
+    # A current (m/s) and a wind (N), east and north, the planner knows of; None: calm water.
+    # u and v are then through the water (asvtraj.dynamics.state_derivative).
+    environment: tuple[float, float, float, float] | None = None
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,

@@ -42,13 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from asvtraj.dynamics import (
-    Hydro,
-    body_acceleration,
-    kinematics,
-    state_derivative,
-    thrust_to_tau,
-)
+from asvtraj.dynamics import Hydro, earth_to_body, state_derivative
 from asvtraj.geometry import hull_area_margin, wrap_angle
 from asvtraj.scenario import Environment, Scenario, SimulationSettings
 from asvtraj.trajectory import Trajectory
@@ -69,6 +63,16 @@ class SimBoat:
     thrust_max: float
     current: tuple[float, float] = (0.0, 0.0)
     wind: tuple[float, float] = (0.0, 0.0)
+    # Gusts on top of the wind: (t, east, north) knots of a force (N), linear in between.
+    gusts: tuple[tuple[float, float, float], ...] = ()
+
+    def wind_at(self, t: float) -> tuple[float, float]:
+        """The wind force (N, east and north) at time ``t``."""
+        if not self.gusts:
+            return self.wind
+        g = np.asarray(self.gusts)
+        return (self.wind[0] + float(np.interp(t, g[:, 0], g[:, 1])),
+                self.wind[1] + float(np.interp(t, g[:, 0], g[:, 2])))
 
     @staticmethod
     def of(vessel: Vessel, settings: SimulationSettings, environment: Environment) -> SimBoat:
@@ -137,20 +141,16 @@ class Experiment:
                 "closed_loop": self.closed.metrics, "open_loop": self.open.metrics}
 
 
-def _derivative(boat: SimBoat, s: Array, command: Array) -> Array:
-    """d/dt of [x y psi u_r v_r r F1 F2] (u_r, v_r: velocity relative to the water)."""
-    x, y, psi, ur, vr, r, f1, f2 = s
-    h = boat.hydro
-    c, sn = math.cos(psi), math.sin(psi)
-    tau_u, tau_r = thrust_to_tau(f1, f2, h.b)
-    wu = c * boat.wind[0] + sn * boat.wind[1]  # wind force in the body frame
-    wv = -sn * boat.wind[0] + c * boat.wind[1]
-    du, dv, dr = body_acceleration(h, "fossen", (ur, vr, r), tau_u + wu, tau_r, wv)
+def _derivative(boat: SimBoat, s: Array, command: Array, t: float) -> Array:
+    """d/dt of [x y psi u_r v_r r F1 F2] (u_r, v_r: velocity relative to the water): the
+    planner's equations (:func:`asvtraj.dynamics.state_derivative`) on the boat's own numbers,
+    in its current and wind, and first-order thruster lag."""
+    wind = boat.wind_at(t)
+    env = (boat.current[0], boat.current[1], wind[0], wind[1])
+    xdot = state_derivative(boat.hydro, "fossen", s[:6], s[6:], env)
     lag = boat.thruster_time_constant
-    df = [0.0, 0.0] if lag <= 0.0 else [(command[0] - f1) / lag, (command[1] - f2) / lag]
-    dx, dy, dpsi = kinematics(psi, ur, vr, r)  # through the water; the current carries it too
-    return np.array([dx + boat.current[0], dy + boat.current[1], dpsi, du, dv, dr, df[0],
-                     df[1]])
+    df = (0.0, 0.0) if lag <= 0.0 else ((command[0] - s[6]) / lag, (command[1] - s[7]) / lag)
+    return np.array([*xdot, *df])
 
 
 class Tracker:
@@ -170,12 +170,14 @@ class Tracker:
     """
 
     def __init__(self, plan: Trajectory, vessel: Vessel, settings: MpcSettings = MpcSettings(),
-                 model: str = "fossen"):
+                 model: str = "fossen", current: tuple[float, float] = (0.0, 0.0),
+                 wind: tuple[float, float] = (0.0, 0.0)):
         self.plan, self.vessel, self.settings = plan, vessel, settings
         self.period = settings.horizon_s / settings.steps
         self.nlp = _mpc_solver(Hydro.of(vessel), model, settings.steps, self.period,
                                vessel.thrust_min, vessel.thrust_max)
-        self.current = np.zeros(2)
+        self.current = np.array(current, dtype=float)  # what it knows, then learns
+        self.wind = np.array(wind, dtype=float)  # known: the scenario's
         self.next_solve = -math.inf
         self.held = np.zeros(2)
         self.held_ref = np.zeros(2)
@@ -205,7 +207,8 @@ class Tracker:
             water[3] -= c * self.current[0] + s * self.current[1]
             water[4] -= -s * self.current[0] + c * self.current[1]
             ref, f_ref, fade = self._references(t)
-            params = np.concatenate([water, self.current, ref[:, 0], ref[:, 1], ref[:, 2],
+            params = np.concatenate([water, self.current, self.wind, ref[:, 0], ref[:, 1],
+                                     ref[:, 2],
                                      fade, f_ref[:, 0], f_ref[:, 1], self.held,
                                      [1.0 / st.position ** 2, 1.0 / st.heading ** 2,
                                       1.0 / st.thrust ** 2, 1.0 / st.thrust_step ** 2]])
@@ -254,15 +257,15 @@ def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min:
     m = steps
     xs = ca.SX.sym("X", 6, m + 1)
     us = ca.SX.sym("U", 2, m)
-    x0, cur = ca.SX.sym("x0", 6), ca.SX.sym("current", 2)
+    x0, cur, wind = ca.SX.sym("x0", 6), ca.SX.sym("current", 2), ca.SX.sym("wind", 2)
     rx, ry, rpsi, fade = (ca.SX.sym(n, m) for n in ("rx", "ry", "rpsi", "fade"))
     f1, f2 = ca.SX.sym("f1", m), ca.SX.sym("f2", m)
     held = ca.SX.sym("held", 2)
     w = ca.SX.sym("w", 4)
 
     def rhs(x, u):
-        d = state_derivative(hydro, model, [x[i] for i in range(6)], [u[0], u[1]])
-        return ca.vertcat(d[0] + cur[0], d[1] + cur[1], *d[2:])
+        return ca.vertcat(*state_derivative(hydro, model, [x[i] for i in range(6)],
+                                            [u[0], u[1]], [cur[0], cur[1], wind[0], wind[1]]))
 
     g = [xs[:, 0] - x0]
     cost = 0
@@ -282,7 +285,7 @@ def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min:
         previous = u
     # Pack states knot by knot ([x y psi u v r] per row), then thrusts step by step.
     z = ca.vertcat(*[xs[:, j] for j in range(m + 1)], *[us[:, j] for j in range(m)])
-    p = ca.vertcat(x0, cur, rx, ry, rpsi, fade, f1, f2, held, w)
+    p = ca.vertcat(x0, cur, wind, rx, ry, rpsi, fade, f1, f2, held, w)
     solver = ca.nlpsol("tracker", "ipopt", {"x": z, "p": p, "f": cost, "g": ca.vertcat(*g)},
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                         "ipopt.max_iter": 60, "ipopt.tol": 1e-6,
@@ -308,28 +311,30 @@ def _path_distance(points: Array, path: Array, tree: cKDTree) -> Array:
 
 
 def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
-         closed_loop: bool = True, settings_mpc: MpcSettings = MpcSettings()) -> Run:
-    """Sail ``plan`` on ``boat``, closed loop or replaying the planned thrusts."""
+         closed_loop: bool = True, settings_mpc: MpcSettings = MpcSettings(),
+         start_error: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Run:
+    """Sail ``plan`` on ``boat``, closed loop or replaying the planned thrusts, from the
+    plan's first pose displaced by ``start_error`` (x, y m, heading rad), at rest over
+    ground."""
     v, settings = scenario.vessel, scenario.simulation
     dt = settings.dt
     steps = int(math.ceil((plan.duration + settings.settle_s) / dt))
     start = plan.segments[0].x[0]
-    s = np.concatenate([start[:3], [0.0, 0.0, 0.0], [0.0, 0.0]])
+    s = np.concatenate([start[:3] + np.asarray(start_error), [0.0, 0.0, 0.0], [0.0, 0.0]])
     # Relative velocity: the boat starts at rest over ground, so it moves against the water.
-    c, sn = math.cos(start[2]), math.sin(start[2])
-    s[3] = -(c * boat.current[0] + sn * boat.current[1])
-    s[4] = -(-sn * boat.current[0] + c * boat.current[1])
-    tracker = Tracker(plan, v, settings_mpc) if closed_loop else None
+    s[3], s[4] = earth_to_body(s[2], -boat.current[0], -boat.current[1])
+    known = scenario.environment
+    tracker = Tracker(plan, v, settings_mpc, current=known.current, wind=known.wind) \
+        if closed_loop else None
     t_all = plan.t_start + dt * np.arange(steps + 1)
     states = np.empty((steps + 1, 6))
     commands = np.empty((steps + 1, 2))
     thrusts = np.empty((steps + 1, 2))
 
     def measure(state: Array) -> Array:
-        c, sn = math.cos(state[2]), math.sin(state[2])
-        ug = state[3] + c * boat.current[0] + sn * boat.current[1]
-        vg = state[4] - sn * boat.current[0] + c * boat.current[1]
-        return np.array([state[0], state[1], state[2], ug, vg, state[5]])
+        over_u, over_v = earth_to_body(state[2], *boat.current)
+        return np.array([state[0], state[1], state[2], state[3] + over_u, state[4] + over_v,
+                         state[5]])
 
     for k in range(steps + 1):
         t = t_all[k]
@@ -345,10 +350,10 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
         thrusts[k] = s[6:]
         if k == steps:
             break
-        k1 = _derivative(boat, s, cmd)
-        k2 = _derivative(boat, s + 0.5 * dt * k1, cmd)
-        k3 = _derivative(boat, s + 0.5 * dt * k2, cmd)
-        k4 = _derivative(boat, s + dt * k3, cmd)
+        k1 = _derivative(boat, s, cmd, t)
+        k2 = _derivative(boat, s + 0.5 * dt * k1, cmd, t + 0.5 * dt)
+        k3 = _derivative(boat, s + 0.5 * dt * k2, cmd, t + 0.5 * dt)
+        k4 = _derivative(boat, s + dt * k3, cmd, t + dt)
         s = s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if boat.thruster_time_constant <= 0.0:
             s[6:] = cmd
@@ -358,9 +363,37 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
                         commands, thrusts, plan, scenario, world, extra)
 
 
+def _path_arc(points: Array, path: Array) -> Array:
+    """Arc length along the polyline ``path`` of the point of it nearest each of
+    ``points``."""
+    a, b = path[:-1], path[1:]
+    d = b - a
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(d, axis=1))])
+    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
+    out = np.empty(len(points))
+    for i, p in enumerate(points):
+        w = np.clip(np.einsum("ij,ij->i", p - a, d) / denom, 0.0, 1.0)
+        k = int(np.argmin(np.linalg.norm(a + w[:, None] * d - p, axis=1)))
+        out[i] = cum[k] + w[k] * math.sqrt(denom[k])
+    return out
+
+
+def _first(mask: Array, t: Array, states: Array, depth: Array) -> dict[str, float] | None:
+    """When, where and how deep the first spell of ``mask`` went (None: never)."""
+    if not mask.any():
+        return None
+    k = int(np.argmax(mask))
+    spell = mask.copy()
+    spell[:k] = False
+    end = k + int(np.argmax(~spell[k:])) if (~spell[k:]).any() else len(mask)
+    worst = k + int(np.argmax(depth[k:end]))
+    return {"t": float(t[k]), "x": float(states[k, 0]), "y": float(states[k, 1]),
+            "depth_m": float(depth[worst]), "duration_s": float(t[end - 1] - t[k])}
+
+
 def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: Array,
                  plan: Trajectory, scenario: Scenario, world: World,
-                 extra: dict[str, float | bool | None]) -> Run:
+                 extra: dict[str, object]) -> Run:
     _, dense, _, _ = plan.dense(20)
     path = dense[:, :2]
     ref, _, _ = plan.sample(np.clip(t, plan.t_start, plan.t_end))
@@ -373,22 +406,32 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
     else:
         hull = np.full(len(t), math.inf)
     area = hull_area_margin(states[:, :3], v.length, v.width, world.area)
-    goal = scenario.goal
+    end = plan.segments[-1].x[-1]  # where and how the plan ends (into a current: turned)
     on_time = int(np.searchsorted(t, plan.t_end - 1e-9))
+    # Along-track: how far ahead (+) or behind (-) the boat is of the plan, along the path.
+    step = max(1, len(t) // 400)
+    along = _path_arc(states[::step, :2], path) - _path_arc(ref[::step, :2], path)
     min_hull = float(hull.min())
-    metrics: dict[str, float | bool | None] = {
+    contact = _first(hull < 0.0, t, states, -hull)
+    if contact is not None:
+        contact["obstacle"] = world.hull_nearest(states[int(np.searchsorted(
+            t, contact["t"])), :3], v.length, v.width)[0]
+    metrics: dict[str, object] = {
         "max_cross_track": float(cross.max()),
         "mean_cross_track": float(cross.mean()),
         "max_tracking_error": float(tracking[:on_time + 1].max()),
-        "final_position_error": float(math.hypot(states[-1, 0] - goal.x,
-                                                 states[-1, 1] - goal.y)),
+        "max_along_track_error": float(np.abs(along).max()),
+        "final_position_error": float(math.hypot(states[-1, 0] - end[0],
+                                                 states[-1, 1] - end[1])),
         "final_heading_error_deg": float(abs(math.degrees(wrap_angle(states[-1, 2]
-                                                                     - goal.heading)))),
-        "position_error_at_plan_end": float(math.hypot(states[on_time, 0] - goal.x,
-                                                       states[on_time, 1] - goal.y)),
+                                                                     - end[2])))),
+        "position_error_at_plan_end": float(math.hypot(states[on_time, 0] - end[0],
+                                                       states[on_time, 1] - end[1])),
         "min_hull_clearance": min_hull if math.isfinite(min_hull) else None,
         "min_area_margin": float(area.min()),
         "collided": bool(min_hull < 0.0 or area.min() < 0.0),
+        "contact": contact,  # the first touch of an obstacle: when, where, how deep
+        "left_area": _first(area < 0.0, t, states, -area),
         "duration_s": float(t[-1] - t[0]),
         **extra,
     }
@@ -402,3 +445,149 @@ def run_experiment(plan: Trajectory, scenario: Scenario, world: World,
     boat = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
     return Experiment(boat, sail(plan, scenario, world, boat, True, settings_mpc),
                       sail(plan, scenario, world, boat, False, settings_mpc))
+
+
+def unsafe(run: Run) -> str | None:
+    """What was unsafe about a sailed run, in words (None: nothing): the first touch of an
+    obstacle and where the hull left the area."""
+    m = run.metrics
+    parts = []
+    if m.get("contact"):
+        c = m["contact"]
+        parts.append(f"the hull touches obstacles[{c['obstacle']}] at t = {c['t']:.1f} s near "
+                     f"({c['x']:.2f}, {c['y']:.2f}), {c['depth_m']:.3f} m deep, for "
+                     f"{c['duration_s']:.1f} s")
+    if m.get("left_area"):
+        a = m["left_area"]
+        parts.append(f"the hull leaves the area at t = {a['t']:.1f} s near ({a['x']:.2f}, "
+                     f"{a['y']:.2f}), by up to {a['depth_m']:.3f} m")
+    return "; ".join(parts) or None
+
+
+# -- Monte-Carlo trials ---------------------------------------------------------------------
+# What the planner and the controller do not know, drawn afresh for every trial.
+TRIAL_CURRENT = 0.2  # m/s: an unknown current of random direction, speed up to this
+TRIAL_WIND = 2.0  # N: an unknown mean wind of random direction, force up to this
+TRIAL_GUST = 1.0  # N: gusts on top, each axis normal with this spread,
+GUST_PERIOD = 2.0  # s: a new gust this often, the force linear in between
+TRIAL_MASS = 0.10  # the inertias scaled by a factor within 1 +- this
+TRIAL_DAMPING = 0.20  # each damping scaled by a factor within 1 +- this
+TRIAL_POSITION = 0.03  # m: the start misplaced by a normal error of this spread, per axis
+TRIAL_HEADING = math.radians(1.0)  # and turned by one of this
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One trial's draw of what the planner did not know."""
+
+    index: int
+    current: tuple[float, float]  # m/s, east and north, on top of the known one
+    wind: tuple[float, float]  # N, on top of the known wind
+    gusts: tuple[tuple[float, float, float], ...]  # (t, east, north), N
+    mass_factor: float
+    damping_factors: tuple[float, float, float]
+    start_error: tuple[float, float, float]  # m, m, rad
+
+    def boat(self, base: SimBoat) -> SimBoat:
+        """``base`` (the scenario's simulated boat) as this trial has it."""
+        h, m, (du, dv, dr) = base.hydro, self.mass_factor, self.damping_factors
+        hydro = Hydro(h.m11 * m, h.m22 * m, h.m33 * m, h.d11 * du, h.d22 * dv, h.d33 * dr,
+                      h.b, h.d11_quad * du, h.d22_quad * dv, h.d33_quad * dr)
+        return SimBoat(f"{base.name}, trial {self.index}", hydro, base.thruster_time_constant,
+                       base.thrust_min, base.thrust_max,
+                       (base.current[0] + self.current[0], base.current[1] + self.current[1]),
+                       (base.wind[0] + self.wind[0], base.wind[1] + self.wind[1]), self.gusts)
+
+    def row(self) -> dict[str, float]:
+        """The draw, as a row of trials.csv."""
+        speed, towards = math.hypot(*self.current), math.atan2(self.current[1], self.current[0])
+        force, blows = math.hypot(*self.wind), math.atan2(self.wind[1], self.wind[0])
+        return {"trial": self.index, "current_speed": speed,
+                "current_direction_deg": math.degrees(towards), "wind_force": force,
+                "wind_direction_deg": math.degrees(blows), "mass_factor": self.mass_factor,
+                "damping_u_factor": self.damping_factors[0],
+                "damping_v_factor": self.damping_factors[1],
+                "damping_r_factor": self.damping_factors[2],
+                "start_dx": self.start_error[0], "start_dy": self.start_error[1],
+                "start_dpsi_deg": math.degrees(self.start_error[2])}
+
+
+def draw_trials(count: int, seed: int, duration: float) -> list[Trial]:
+    """``count`` trials of a plan lasting ``duration`` s, each from its own stream of the
+    seed (so trial k is the same whatever the count)."""
+    def polar(rng: np.random.Generator, most: float) -> tuple[float, float]:
+        size, angle = rng.uniform(0.0, most), rng.uniform(-math.pi, math.pi)
+        return (size * math.cos(angle), size * math.sin(angle))
+
+    trials = []
+    for k, stream in enumerate(np.random.SeedSequence(seed).spawn(count)):
+        rng = np.random.default_rng(stream)
+        current, wind = polar(rng, TRIAL_CURRENT), polar(rng, TRIAL_WIND)
+        times = np.arange(0.0, duration + 2 * GUST_PERIOD, GUST_PERIOD)
+        gusts = tuple((float(t), *map(float, rng.normal(0.0, TRIAL_GUST, 2))) for t in times)
+        trials.append(Trial(
+            k, current, wind, gusts, float(rng.uniform(1 - TRIAL_MASS, 1 + TRIAL_MASS)),
+            tuple(float(f) for f in rng.uniform(1 - TRIAL_DAMPING, 1 + TRIAL_DAMPING, 3)),
+            (float(rng.normal(0, TRIAL_POSITION)), float(rng.normal(0, TRIAL_POSITION)),
+             float(rng.normal(0, TRIAL_HEADING)))))
+    return trials
+
+
+@dataclass(frozen=True)
+class TrialRun:
+    """What became of one trial: its row of trials.csv and its path (for the envelope)."""
+
+    row: dict[str, object]
+    path: Array  # (n, 3) x, y, psi, subsampled
+    unsafe: str | None
+
+
+def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial) -> TrialRun:
+    """Sail ``plan`` closed loop on the scenario's boat as ``trial`` perturbs it (a worker's
+    task: every argument pickles)."""
+    base = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
+    run = sail(plan, scenario, world, trial.boat(base), True, start_error=trial.start_error)
+    m = run.metrics
+    row = {**trial.row(), "max_cross_track": m["max_cross_track"],
+           "max_along_track_error": m["max_along_track_error"],
+           "final_error": m["final_position_error"],
+           "min_hull_clearance": m["min_hull_clearance"],
+           "min_area_margin": m["min_area_margin"], "collided": m["collided"]}
+    step = max(1, len(run.t) // 600)
+    return TrialRun(row, run.state[::step, :3].copy(), unsafe(run))
+
+
+def _spread(values: list[float]) -> dict[str, float | None]:
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    if not finite:
+        return {"min": None, "p5": None, "p50": None, "p95": None, "max": None}
+    q = np.percentile(finite, [0, 5, 50, 95, 100])
+    return {"min": float(q[0]), "p5": float(q[1]), "p50": float(q[2]), "p95": float(q[3]),
+            "max": float(q[4])}
+
+
+@dataclass(frozen=True)
+class Trials:
+    """The Monte-Carlo trials of one plan (see :data:`TRIAL_CURRENT` and after)."""
+
+    seed: int
+    runs: tuple[TrialRun, ...]
+
+    @property
+    def collided(self) -> int:
+        return sum(bool(r.row["collided"]) for r in self.runs)
+
+    def as_dict(self) -> dict[str, object]:
+        """``experiment.trials`` of summary.json."""
+        rows = [r.row for r in self.runs]
+        return {"runs": len(rows), "collided": self.collided, "seed": self.seed,
+                "unknown": {"current_max": TRIAL_CURRENT, "wind_max": TRIAL_WIND,
+                            "gust_sd": TRIAL_GUST, "gust_period_s": GUST_PERIOD,
+                            "mass_spread": TRIAL_MASS, "damping_spread": TRIAL_DAMPING,
+                            "start_position_sd": TRIAL_POSITION,
+                            "start_heading_sd_deg": math.degrees(TRIAL_HEADING)},
+                "max_cross_track_m": _spread([r["max_cross_track"] for r in rows]),
+                "final_error_m": _spread([r["final_error"] for r in rows]),
+                "min_hull_clearance_m": _spread([r["min_hull_clearance"] for r in rows]),
+                "unsafe": [f"trial {r.row['trial']}: {r.unsafe}" for r in self.runs
+                           if r.unsafe]}

@@ -70,16 +70,23 @@ class Shape:
     # Per segment: whether its corridor comes near enough to the area's edge for the hull's
     # corners to need holding inside (None: every segment's).
     near_edge: tuple[bool, ...] | None = None
+    environment: bool = False  # a current or wind (its four numbers as parameters)
 
     @property
     def segments(self) -> int:
         return len(self.intervals)
 
     @property
+    def weights(self) -> int:
+        """How many numbers of :class:`Weights` the parameters hold (lambda alone for the
+        paper's formulation)."""
+        return len(Weights.__dataclass_fields__) if self.formulation == "asvtraj" else 1
+
+    @property
     def parameters(self) -> int:
-        """The objective's :class:`Weights` (lambda alone for the paper's formulation), then
-        two per strip."""
-        return (len(Weights.__dataclass_fields__) if self.formulation == "asvtraj" else 1) + \
+        """The objective's weights, then the environment's four numbers (with one), then two
+        per strip."""
+        return self.weights + (4 if self.environment else 0) + \
             (2 * self.segments if self.lanes else 0)
 
 
@@ -110,6 +117,11 @@ class Window:
     headings: tuple[tuple[float, float] | None, ...] = ()  # per segment: heading bounds
     lanes: tuple[Strip | None, ...] = ()  # per segment: turned strips
     ahead: tuple[bool, ...] = ()  # per segment: sail ahead only (surge >= 0)
+    # At the goal: the velocity through the water and the thrusts (at rest over ground); the
+    # calm-water default is rest and zero thrust.
+    goal_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    goal_thrust: tuple[float, float] = (0.0, 0.0)
+    environment: tuple[float, float, float, float] | None = None  # current, wind (east, north)
 
     def surge_min(self, s: int, limits: Limits) -> float:
         ahead = s < len(self.ahead) and self.ahead[s]
@@ -201,8 +213,8 @@ class Layout:
                     lo_x[k, axis] = hi_x[k, axis] = e.ends[s][axis]
         if e.goal_heading is not None:
             lo_x[-1, 2] = hi_x[-1, 2] = e.goal_heading
-            lo_x[-1, 3:] = hi_x[-1, 3:] = 0.0
-            lo_f[-1] = hi_f[-1] = 0.0
+            lo_x[-1, 3:] = hi_x[-1, 3:] = e.goal_velocity
+            lo_f[-1] = hi_f[-1] = e.goal_thrust
         lo_t = np.full(S, min_segment_time)
         hi_t = np.full(S, lim.segment_time_max)
         return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)
@@ -275,6 +287,8 @@ class Nlp:
         out = [weights.weight]
         if self.shape.formulation == "asvtraj":
             out += [weights.thrust_weight, weights.turn_s, weights.rate_s, 1.0 / weights.scale]
+        if self.shape.environment:
+            out += list(window.environment or (0.0, 0.0, 0.0, 0.0))
         if self.shape.lanes:
             for s in range(self.shape.segments):
                 lane = window.lane(s)
@@ -327,11 +341,12 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     params = ca.SX.sym("p", shape.parameters)
     lam = params[0]
     lanes_at = shape.parameters - 2 * S if shape.lanes else shape.parameters
-    dyn = dynamics_function(h, shape.model)
+    dyn = dynamics_function(h, shape.model, shape.environment)
+    env = [params[shape.weights:shape.weights + 4]] if shape.environment else []
 
     xdot, nu_dot, tau = [], [], []
     for k in range(K):
-        fk, ak, tk = dyn(X[k, :].T, F[k, :].T)
+        fk, ak, tk = dyn(X[k, :].T, F[k, :].T, *env)
         xdot.append(fk)
         nu_dot.append(ak)
         tau.append(tk)
@@ -512,8 +527,8 @@ def straight_guess(nlp: Nlp, window: Window, waypoints: Array, limits: Limits,
         here = end
     if e.goal_heading is not None:
         X[-1, 2] = e.goal_heading
-        X[-1, 3:] = 0.0
-        F[-1] = 0.0
+        X[-1, 3:] = e.goal_velocity
+        F[-1] = e.goal_thrust
     return nlp.pack(X, F, T)
 
 
@@ -556,19 +571,19 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
     ramp_out = np.sqrt(2.0 * GUESS_ACCEL * (total - s_knot)) if at_rest_end else np.inf
     bend = np.abs(np.gradient(psi, s_knot)) if len(s_knot) > 1 else np.zeros_like(psi)
     turning = 0.5 * min(abs(limits.yaw_rate[0]), abs(limits.yaw_rate[1]))
-    v = np.minimum.reduce([ramp_in, np.broadcast_to(ramp_out, s_knot.shape),
-                           turning / np.maximum(bend, 1e-9), np.full_like(s_knot, speed)])
-    v = np.maximum(v, 0.02)
+    along = np.minimum.reduce([ramp_in, np.broadcast_to(ramp_out, s_knot.shape),
+                               turning / np.maximum(bend, 1e-9), np.full_like(s_knot, speed)])
+    along = np.maximum(along, 0.02)
     # Times: the arc over the mean of the speeds at an interval's ends.
     ds = np.diff(s_knot)
-    dt = np.where(ds > 0.0, 2.0 * ds / (v[:-1] + v[1:]), 0.0)
+    dt = np.where(ds > 0.0, 2.0 * ds / (along[:-1] + along[1:]), 0.0)
     t = np.concatenate([[0.0], np.cumsum(dt)])
     T = np.array([max(t[first[s + 1]] - t[first[s]], 0.05)  # noqa: N806
                   for s in range(nlp.shape.segments)])
     T = np.minimum(T, limits.segment_time_max)  # noqa: N806
     psi0 = float(window.start_state[2])
     psi = psi + (psi0 - psi[0]) * np.exp(-s_knot / GUESS_BLEND)
-    u = v.copy()
+    u = along.copy()
     for s, held in enumerate(window.headings):
         if held is not None:  # a berth leg holds its heading, and may run astern
             ks = slice(first[s], first[s + 1] + 1)
@@ -576,14 +591,19 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
             step = at(s_knot[ks] + 1e-3) - at(s_knot[ks])
             astern = float(np.sum(step @ (math.cos(centre), math.sin(centre)))) < 0.0
             psi[ks] = centre
-            u[ks] = -np.minimum(v[ks], abs(limits.surge[0])) if astern else v[ks]
+            u[ks] = -np.minimum(along[ks], abs(limits.surge[0])) if astern else along[ks]
     if window.goal_heading is not None:
         tail = np.exp(-(total - s_knot) / GUESS_BLEND)
         psi = psi + (window.goal_heading - psi[-1]) * tail
         u[-1] = 0.0
     r = np.gradient(psi, t) if len(t) > 1 else np.zeros_like(psi)
     r = np.clip(r, limits.yaw_rate[0], limits.yaw_rate[1])
-    X = np.column_stack([at(s_knot), psi, u, np.zeros_like(u), r])  # noqa: N806
+    v = np.zeros_like(u)
+    if window.environment is not None:  # the same motion over ground, through the water
+        cu, cv = np.cos(psi), np.sin(psi)
+        east, north = window.environment[0], window.environment[1]
+        u, v = u - (cu * east + cv * north), cv * east - cu * north
+    X = np.column_stack([at(s_knot), psi, u, v, r])  # noqa: N806
     X[0] = window.start_state
     accel = np.gradient(u, t) if len(t) > 1 else np.zeros_like(u)
     tau_u = vessel.damping[0] * u + vessel.mass * accel
@@ -593,20 +613,24 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
                 vessel.thrust_min, vessel.thrust_max)
     F[0] = window.start_thrust
     if window.goal_heading is not None:
-        X[-1, 2], X[-1, 3:], F[-1] = window.goal_heading, 0.0, 0.0
+        X[-1, 2], X[-1, 3:], F[-1] = window.goal_heading, window.goal_velocity, \
+            window.goal_thrust
     return nlp.pack(X, F, T)
 
 
-def segment_trajectories(nlp: Nlp, z: Array, t0: float) -> list[SegmentTrajectory]:
+def segment_trajectories(nlp: Nlp, z: Array, t0: float,
+                         environment: tuple[float, ...] | None = None) -> list[SegmentTrajectory]:
     """The NLP's answer ``z`` as one :class:`SegmentTrajectory` per segment, from time
-    ``t0``."""
+    ``t0`` (in ``environment``, when the NLP has one)."""
     X, F, T = nlp.unpack(z)  # noqa: N806
-    dyn = dynamics_function(nlp.shape.hydro, nlp.shape.model)
+    dyn = dynamics_function(nlp.shape.hydro, nlp.shape.model, nlp.shape.environment)
+    env = [np.tile(np.asarray(environment or (0.0,) * 4, float).reshape(4, 1), (1, 1))] \
+        if nlp.shape.environment else []
     out = []
     for s, duration in enumerate(T):
         ks = nlp.layout.segment_knots(s)
         xs, fs = X[ks], F[ks]
-        xdot, _, tau = dyn(xs.T, fs.T)
+        xdot, _, tau = dyn(xs.T, fs.T, *[np.tile(e, (1, xs.shape[0])) for e in env])
         out.append(SegmentTrajectory(
             t=t0 + np.linspace(0.0, duration, nlp.shape.intervals[s] + 1), x=xs.copy(),
             F=fs.copy(), xdot=np.asarray(xdot).T, tau=np.asarray(tau).T))

@@ -146,6 +146,7 @@ def quality(trajectory: Trajectory, route: np.ndarray, start_heading: float,
 
 def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
            segments: Sequence[SegmentPlan], goal: Pose, model: str = "fossen",
+           environment: tuple[float, float, float, float] | None = None,
            per_interval: int = 10) -> Verification:
     """Run every check on ``trajectory`` against the front-end's ``segments`` (their
     corridors, and a berth leg's heading bound and strip; see the module docstring)."""
@@ -153,7 +154,7 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
     problems: list[str] = []
     drifts = []
     for i, seg in enumerate(trajectory.segments, start=1):
-        drift, _ = forward_drift(seg, hydro, model)
+        drift, _ = forward_drift(seg, hydro, model, environment)
         drifts.append(drift)
         if not drift <= DRIFT_LIMIT:
             problems.append(f"segment {i}: forward simulation drifts {drift:.3f} m from the "
