@@ -222,6 +222,7 @@ class _Run:
     iterations: int | None
     time_budget: float | None
     workers: int | None
+    trials: int = 0
 
 
 @app.command()
@@ -258,14 +259,20 @@ def simulate_command(
     iterations: IterationsOpt = None,
     time_budget: TimeBudgetOpt = None,
     workers: WorkersOpt = None,
+    trials: Annotated[int, typer.Option(
+        min=0, metavar="N", help="Also sail each plan N times with what the planner did not "
+                                 "know (a current up to 0.2 m/s, gusts, mass and damping "
+                                 "spread, start error), seeded by --seed.")] = 0,
     debug: DebugOpt = False,
 ) -> None:
     """Plan, then sail the plan on a richer simulated boat (added mass, thruster lag, the
     scenario's `environment:` current and wind) with a tracking controller, and replay its
     thrusts open loop. Adds experiment.csv, open_loop.csv, tracking.png and an `experiment`
-    block in summary.json to the plan's files."""
+    block in summary.json to the plan's files; with --trials, trials.csv and trials.png.
+    A sailed run that touches an obstacle or leaves the area ends unsafe_in_simulation
+    (exit 1)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
-                                  time_budget, workers), debug)
+                                  time_budget, workers, trials), debug)
 
 
 def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> None:
@@ -281,7 +288,7 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
         objectives = ("min_control", "min_acceleration") if run.objective == "both" else \
             ((run.objective,) if run.objective else None)
         results = run_plan(s, objectives, seed=run.seed, mode=run.mode, simulate=run.simulate,
-                           workers=run.workers)
+                           workers=run.workers, trials=run.trials)
         for r in results:
             write_run(r, run.out, figures=run.figures)
         typer.echo(headline_table(results, run.out))
@@ -292,11 +299,23 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                            f"closed loop max cross-track {c['max_cross_track']:.3f} m, final "
                            f"error {c['final_position_error']:.3f} m, "
                            f"{'COLLIDED' if c['collided'] else 'hull clear'}; open-loop replay "
-                           f"max cross-track {o['max_cross_track']:.3f} m")
+                           f"max cross-track {o['max_cross_track']:.3f} m, along-track "
+                           f"{o['max_along_track_error']:.3f} m, final error "
+                           f"{o['final_position_error']:.3f} m")
+                t = r.experiment.trials
+                if t is not None:
+                    d = t.as_dict()
+                    cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
+                    typer.echo(f"{r.objective}: {d['runs']} trials (seed {t.seed}): "
+                               f"{d['collided']} collided; max cross-track p50 "
+                               f"{_fmt(cross['p50'])} m, p95 {_fmt(cross['p95'])} m, max "
+                               f"{_fmt(cross['max'])} m; least hull clearance "
+                               f"{_fmt(hull['min'])} m")
         failed = [r for r in results if not r.ok]
         for r in failed:
             where = f" (segment {r.failed_segment})" if r.failed_segment else ""
-            _err(f"planning failed for {r.objective}{where}: {r.status}: {r.reason}")
+            what = "unsafe" if r.status is Status.UNSAFE_IN_SIMULATION else "planning failed"
+            _err(f"{what} for {r.objective}{where}: {r.status}: {r.reason}")
         for r in results:
             if r.back is not None and r.back.fallback:
                 _err(f"note: {r.objective}: {r.back.fallback}")

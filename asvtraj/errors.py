@@ -28,6 +28,8 @@ class Status(StrEnum):
     TIME_LIMIT = "time_limit"  # a segment no boat can sail within segment_time_max
     INFEASIBLE = "infeasible"  # Ipopt found no trajectory meeting every bound
     VERIFICATION_FAILED = "verification_failed"  # a trajectory failed the independent checks
+    # A verified plan whose simulated closed-loop run touched an obstacle or left the area.
+    UNSAFE_IN_SIMULATION = "unsafe_in_simulation"
     BAD_INPUT = "bad_input"  # a batch row whose scenario file is invalid
     ERROR = "error"  # a batch row that crashed (a bug)
 

@@ -17,7 +17,7 @@ from asvtraj.errors import PlanningFailed, Status
 from asvtraj.frontend import FrontEnd, front_end
 from asvtraj.problem import RouteProblem
 from asvtraj.scenario import OBJECTIVES, Scenario
-from asvtraj.simulate import Experiment, run_experiment
+from asvtraj.simulate import Experiment, run_experiment, run_trials, unsafe
 from asvtraj.verify import Quality, Verification, quality, verify
 from asvtraj.workers import cores
 from asvtraj.workers import pool as worker_pool
@@ -131,9 +131,52 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
     return _Checked(check, experiment, grade, verify_s, simulate_s)
 
 
+def _sailed_safely(experiment: Experiment) -> tuple[Status, str | None]:
+    """``ok``, or ``unsafe_in_simulation`` and what happened, for a simulated plan: a
+    closed-loop run that touches an obstacle or leaves the area is never a success."""
+    problem = unsafe(experiment.closed)
+    if problem is None:
+        return Status.OK, None
+    return Status.UNSAFE_IN_SIMULATION, (
+        f"sailed closed loop on the {experiment.boat.name} model, {problem}. The plan keeps "
+        "its clearances for the planner's model only: raise planner.margin, or state the "
+        "current and wind under environment so the plan allows for them")
+
+
+def _with_trials(results: list[PlanResult], world: World, count: int,
+                 workers: int | None) -> list[PlanResult]:
+    """``results`` with ``count`` Monte-Carlo trials (seeded by the run's seed) of every plan
+    that was sailed; a trial that collides makes its objective ``unsafe_in_simulation``."""
+    sailed = [r for r in results if r.experiment is not None]
+    if not sailed:
+        return results
+    processes = max(1, min(count, cores() if workers is None else workers))
+    out = []
+    with worker_pool(processes) if processes > 1 else contextlib.nullcontext() as executor:
+        for r in results:
+            if r.experiment is None:
+                out.append(r)
+                continue
+            started = time.perf_counter()
+            trials = run_trials(r.back.trajectory, r.scenario, world, count, r.seed, executor)
+            timings = {**r.timings, "trials_s": time.perf_counter() - started}
+            timings["total_s"] += timings["trials_s"]
+            status, reason = r.status, r.reason
+            if status.ok and trials.collided:
+                status = Status.UNSAFE_IN_SIMULATION
+                first = next(t for t in trials.runs if t.unsafe)
+                reason = (f"{trials.collided} of {len(trials.runs)} Monte-Carlo trials "
+                          f"collide (the first, trial {first.row['trial']}: {first.unsafe}); "
+                          "raise planner.margin, or state the current and wind under "
+                          "environment")
+            out.append(replace(r, status=status, reason=reason, timings=timings,
+                               experiment=replace(r.experiment, trials=trials)))
+    return out
+
+
 def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
          mode: str | None = None, world: World | None = None,
-         simulate: bool = False, workers: int | None = 1) -> list[PlanResult]:
+         simulate: bool = False, workers: int | None = 1, trials: int = 0) -> list[PlanResult]:
     """Plan ``scenario`` for each objective (default: the scenario's own).
 
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
@@ -143,7 +186,10 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     the other objective's trajectory, are :func:`asvtraj.backend.solve_objectives`'. The
     objectives are solved and checked on ``workers`` processes (None: as many as pay, see
     :func:`_workers`; a script that asks for more than one needs the usual
-    ``if __name__ == "__main__":`` guard, as with any multiprocessing).
+    ``if __name__ == "__main__":`` guard, as with any multiprocessing). With ``trials`` (and
+    ``simulate``), every sailed plan is also sailed that many times more on a boat perturbed
+    by what the planner did not know (:func:`asvtraj.simulate.draw_trials`, seeded by
+    ``seed``), on as many processes as the machine has (or ``workers``).
     """
     started = time.perf_counter()
     objectives = objectives or (scenario.objective,)
@@ -198,8 +244,10 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             (c.simulate_s or 0.0)
         status, reason = (Status.OK, None) if c.verification.passed else \
             (Status.VERIFICATION_FAILED, "; ".join(c.verification.problems))
+        if status.ok and c.experiment is not None:
+            status, reason = _sailed_safely(c.experiment)
         results.append(PlanResult(scenario, outcome.objective, back.mode,
                                   scenario.optimizer.model, seed, status, reason, None, front,
                                   back, c.verification, timings, c.experiment,
                                   problems[outcome.objective], c.quality))
-    return results
+    return _with_trials(results, world, trials, workers) if trials > 0 else results

@@ -293,3 +293,46 @@ def tracking_figure(result: PlanResult) -> plt.Figure:
                       f"{e.open.metrics['max_cross_track']:.2f} m", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def trials_figure(result: PlanResult) -> plt.Figure:
+    """The Monte-Carlo trials on the map: the envelope of the sailed paths (every trial's
+    path thin, the hull outline at their widest spread), the planned trajectory, and the
+    trials that collided in red."""
+    s, e = result.scenario, result.experiment
+    v = s.vessel
+    aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
+    fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
+    _draw_obstacles(ax, s, None)
+    for i, run in enumerate(e.trials.runs):
+        bad = run.unsafe is not None
+        ax.plot(run.path[:, 0], run.path[:, 1], color="#d7191c" if bad else SAILED,
+                linewidth=0.9 if bad else 0.5, alpha=0.9 if bad else 0.35, zorder=4,
+                label=("collided" if bad else "sailed trials") if i == 0 or bad else None)
+        if bad:  # where it went wrong
+            for k in range(0, len(run.path), max(1, len(run.path) // 30)):
+                _draw_boat(ax, run.path[k], v.length, v.width, "#d7191c", linewidth=0.5,
+                           zorder=4, alpha=0.6)
+    traj = result.back.trajectory
+    _, x, _, _ = traj.dense(8)
+    ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=1.4, zorder=5,
+            label="planned trajectory")
+    ax.add_patch(Rectangle((s.area.x_min, s.area.y_min), s.area.width, s.area.height,
+                           fill=False, edgecolor="black", linewidth=1.2))
+    pad = 0.02 * max(s.area.width, s.area.height)
+    ax.set_xlim(s.area.x_min - pad, s.area.x_max + pad)
+    ax.set_ylim(s.area.y_min - pad, s.area.y_max + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east), m")
+    ax.set_ylabel("y (north), m")
+    d = e.trials.as_dict()
+    cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
+    least = "-" if hull["min"] is None else f"{hull['min']:.2f}"
+    ax.set_title(f"{s.name} - {result.objective}: {d['runs']} Monte-Carlo trials (seed "
+                 f"{e.trials.seed}), {d['collided']} collided\nmax cross-track p95 "
+                 f"{cross['p95']:.2f} m, max {cross['max']:.2f} m; least hull clearance "
+                 f"{least} m", fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, framealpha=0.9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    fig.tight_layout()
+    return fig

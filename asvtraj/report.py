@@ -27,7 +27,7 @@ import numpy as np
 
 from asvtraj import __version__
 from asvtraj.pipeline import PlanResult
-from asvtraj.plots import map_figure, save, states_figure, tracking_figure
+from asvtraj.plots import map_figure, save, states_figure, tracking_figure, trials_figure
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
 
 CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
@@ -72,6 +72,17 @@ def write_experiment_csv(run, path: Path) -> None:
         writer.writerow(EXPERIMENT_HEADER)
         for row in columns:
             writer.writerow([f"{v:.8g}" if math.isfinite(v) else "" for v in row])
+
+
+def write_trials_csv(trials, path: Path) -> None:
+    """One row per Monte-Carlo trial: what was drawn, and how the run went."""
+    rows = [t.row for t in trials.runs]
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (f"{v:.8g}" if isinstance(v, float) else
+                                 "" if v is None else v) for k, v in row.items()})
 
 
 def _versions() -> dict[str, str]:
@@ -221,6 +232,10 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
             write_experiment_csv(result.experiment.open, tmp / "open_loop.csv")
             if figures:
                 save(tracking_figure(result), tmp / "tracking.png")
+            if result.experiment.trials is not None:
+                write_trials_csv(result.experiment.trials, tmp / "trials.csv")
+                if figures:
+                    save(trials_figure(result), tmp / "trials.png")
         text = json.dumps(summary(result), indent=2, allow_nan=False)
         (tmp / "summary.json").write_text(text + "\n", encoding="utf-8")
         old = None

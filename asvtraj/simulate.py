@@ -34,8 +34,10 @@ Integration is fixed-step RK4 at ``simulation.dt`` (0.01 s), the controller runn
 from __future__ import annotations
 
 import math
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from functools import lru_cache
+from itertools import repeat
 
 import casadi as ca
 import numpy as np
@@ -131,14 +133,21 @@ class Run:
 
 @dataclass(frozen=True)
 class Experiment:
+    """The plan sailed on the simulated boat: closed loop, open loop, and (``--trials``) the
+    Monte-Carlo trials."""
+
     boat: SimBoat
     closed: Run
     open: Run
+    trials: Trials | None = None
 
     def as_dict(self) -> dict[str, object]:
-        return {"boat": self.boat.as_dict(),
-                "controller": "nonlinear MPC on the plan, with a current estimate",
-                "closed_loop": self.closed.metrics, "open_loop": self.open.metrics}
+        out = {"boat": self.boat.as_dict(),
+               "controller": "nonlinear MPC on the plan, with a current estimate",
+               "closed_loop": self.closed.metrics, "open_loop": self.open.metrics}
+        if self.trials is not None:
+            out["trials"] = self.trials.as_dict()
+        return out
 
 
 def _derivative(boat: SimBoat, s: Array, command: Array, t: float) -> Array:
@@ -589,5 +598,20 @@ class Trials:
                 "max_cross_track_m": _spread([r["max_cross_track"] for r in rows]),
                 "final_error_m": _spread([r["final_error"] for r in rows]),
                 "min_hull_clearance_m": _spread([r["min_hull_clearance"] for r in rows]),
+                "min_area_margin_m": _spread([r["min_area_margin"] for r in rows]),
+                "max_along_track_m": _spread([r["max_along_track_error"] for r in rows]),
                 "unsafe": [f"trial {r.row['trial']}: {r.unsafe}" for r in self.runs
                            if r.unsafe]}
+
+
+def run_trials(plan: Trajectory, scenario: Scenario, world: World, count: int, seed: int,
+               executor: Executor | None = None) -> Trials:
+    """``count`` Monte-Carlo trials of ``plan`` (:func:`draw_trials` from ``seed``), on the
+    processes of ``executor`` when given: the trials are independent."""
+    draws = draw_trials(count, seed, plan.duration)
+    if executor is None:
+        runs = [sail_trial(plan, scenario, world, t) for t in draws]
+    else:
+        runs = list(executor.map(sail_trial, repeat(plan), repeat(scenario), repeat(world),
+                                 draws))
+    return Trials(seed, tuple(runs))

@@ -121,3 +121,54 @@ def test_simulate_command_writes_the_experiment(tmp_path, cli, paper) -> None:
     plain = cli("plan", path, "--out", tmp_path / "plain", "--simulate")
     assert plain.exit_code == 0
     assert (tmp_path / "plain" / "current" / "min_control" / "experiment.csv").is_file()
+
+
+def too_close(tmp_path) -> object:
+    """A plan forced to pass 0.3 m from a wall (given waypoint and corridors hold the centre
+    there), sailed on a boat far slower to answer than the planner's (thruster lag 0.5 s,
+    triple added mass): it overshoots into the wall."""
+    from asvtraj.loader import load_scenario
+
+    path = tmp_path / "too_close.yaml"
+    path.write_text(
+        "name: too_close\n"
+        "area: {x: [0, 20], y: [0, 14]}\n"
+        "vessel: kingfisher\n"
+        "start: {x: 2, y: 4, heading_deg: 30}\n"
+        "goal: {x: 18, y: 4, heading_deg: -30}\n"
+        "obstacles: [{type: cuboid, center: [10, 10.79], size: [6, 4]}]\n"
+        "waypoints: [[10, 8]]\n"
+        "corridors: [{y_max: 8}, {y_max: 8}]\n"
+        "objective: min_control\n"
+        "simulation: {thruster_time_constant: 0.5, added_mass: [15, 15, 3]}\n")
+    return path, load_scenario(path)
+
+
+def test_a_simulated_collision_is_never_a_success(tmp_path, cli) -> None:
+    path, scenario = too_close(tmp_path)
+    (result,) = plan(scenario, simulate=True)
+    assert result.verification.passed  # the plan itself is clear ...
+    assert result.verification.min_hull_clearance > 0.05
+    closed = result.experiment.closed.metrics  # ... the sailed run is not
+    assert closed["collided"] and closed["min_hull_clearance"] < 0.0
+    assert result.status == "unsafe_in_simulation" and not result.ok
+    assert "touches obstacles[0]" in result.reason
+    contact = closed["contact"]
+    assert contact["obstacle"] == 0 and contact["depth_m"] == pytest.approx(
+        -closed["min_hull_clearance"], rel=1e-9)
+    # Where and when it touched: a hull there overlaps the wall.
+    k = int(np.searchsorted(result.experiment.closed.t, contact["t"]))
+    assert result.experiment.closed.hull_clearance[k] < 0.0
+    assert result.experiment.closed.hull_clearance[k - 1] >= 0.0
+
+    run = cli("simulate", path, "--out", tmp_path / "out", "--no-figures")
+    assert run.exit_code == 1
+    assert "unsafe_in_simulation" in run.stderr and "touches obstacles[0]" in run.stderr
+    folder = tmp_path / "out" / "too_close" / "min_control"
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["status"] == "unsafe_in_simulation"
+    assert summary["experiment"]["closed_loop"]["contact"]["depth_m"] > 0.0
+    assert not (folder / "trajectory.csv").exists()
+    assert (folder / "rejected_trajectory.csv").is_file()
+    # Unsimulated, the same plan is a plan like any other.
+    assert cli("plan", path, "--out", tmp_path / "plain", "--no-figures").exit_code == 0
