@@ -142,8 +142,11 @@ def _describe(path: Path) -> str:
         pts = ", ".join(f"({x:g}, {y:g})" for x, y in s.waypoints)
         lines.append(f"  waypoints given: {pts} (the front-end is skipped)")
     else:
-        lines.append(f"  planner   {pl.variant}, seed {pl.seed}, {pl.iterations} iterations, "
-                     f"margin {pl.margin:g} m")
+        runs = "until its cost settles" if pl.iterations is None else \
+            f"{pl.iterations} iterations"
+        margin = "the default margin where the water allows" if pl.margin is None else \
+            f"margin {pl.margin:g} m"
+        lines.append(f"  planner   {pl.variant}, seed {pl.seed}, {runs}, {margin}")
     if s.corridors is not None:
         lines.append(f"  corridors given: {len(s.corridors)}")
     return "\n".join(lines)
@@ -292,6 +295,10 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
         for r in results:
             write_run(r, run.out, figures=run.figures)
         typer.echo(headline_table(results, run.out))
+        for r in results:
+            line = r.margin_line() if r.ok else None
+            if line:
+                typer.echo(f"{r.objective}: {line}")
         for r in results:
             if r.experiment is not None:
                 c, o = r.experiment.closed.metrics, r.experiment.open.metrics

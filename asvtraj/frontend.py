@@ -42,8 +42,9 @@ from numpy.typing import NDArray
 
 from asvtraj.berth import Berth, find_berth
 from asvtraj.corridors import Link, Polyline, corridor_chain
-from asvtraj.errors import PlanningFailed, Status
+from asvtraj.errors import PlanningFailed, ScenarioError, Status
 from asvtraj.geometry import Box, Cuboid, Cylinder, Strip
+from asvtraj.margins import Margins, plan_margins
 from asvtraj.rrtstar import RrtResult, default_step, iteration_cap, plan_path
 from asvtraj.scenario import Scenario
 from asvtraj.waypoints import Route, extract_route, min_leg_time, split_evenly
@@ -129,6 +130,8 @@ class FrontEnd:
     elapsed_s: float
     departure: Berth | None = None  # the straight first leg out of a berth (asvtraj.berth)
     arrival: Berth | None = None  # the straight last leg into one
+    margins: Margins | None = None  # the clearance kept beyond the hull (asvtraj.margins)
+    area: Box | None = None  # where the hull keeps to: the area, less the edges' margins
 
     @property
     def waypoints(self) -> Array:
@@ -242,19 +245,39 @@ def _covered_area(scenario: Scenario) -> float:
     return sum(o.area for o in scenario.obstacles if isinstance(o, (Cuboid, Cylinder)))
 
 
-def front_end(scenario: Scenario, world: World, seed: int | None = None) -> FrontEnd:
+def front_end(scenario: Scenario, world: World, seed: int | None = None,
+              margins: Margins | None = None) -> FrontEnd:
     """Route and segments for ``scenario``: the given waypoints (and corridors), or berths,
-    RRT*, route and corridor chains (see the module docstring).
+    RRT*, route and corridor chains (see the module docstring), keeping ``margins`` (default:
+    :func:`asvtraj.margins.plan_margins`'). Where the map plans only without the default
+    margin, it is planned without, and ``margins.dropped`` says why.
 
     Raises :class:`PlanningFailed` (``invalid_start``, ``invalid_goal``, ``no_path``,
     ``no_corridor``) or, for given waypoints that no corridor can hold, a ScenarioError.
     """
     started = time.perf_counter()
+    if margins is None:
+        margins = plan_margins(scenario, world, safety_radius(scenario.vessel, 0.0)
+                               + ROUTE_SLACK)
+    try:
+        return _front_end(scenario, world, seed, margins, started)
+    except (PlanningFailed, ScenarioError) as exc:
+        if not (margins.adaptive and margins.any):
+            raise
+        dropped = Margins.none(len(world.obstacles),
+                               f"with it, {getattr(exc, 'status', 'bad_input')}: {exc}")
+        return _front_end(scenario, world, seed, dropped, started)
+
+
+def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins: Margins,
+               started: float) -> FrontEnd:
     v, lim, cap = scenario.vessel, scenario.limits, scenario.optimizer.intervals
-    margin = scenario.planner.margin
+    margin = margins.uniform
+    world = margins.world(true_world)  # the obstacles grown by their margins
     radius = safety_radius(v, margin)
     space = DiscSpace(world, radius + ROUTE_SLACK, edge_radius(v, margin))
     limits = space.bounds
+    area = margins.area(true_world.area)
     time_max = LEG_TIME_SHARE * lim.segment_time_max
     cruise = max(min(scenario.optimizer.cruise_speed, lim.surge[1]), 1e-3)
 
@@ -269,14 +292,17 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
         segments = _given(scenario, route, world, radius, limits, ahead, cruise_max, cap)
         return FrontEnd(route=route, segments=tuple(segments), rrt=None, route_info=None,
                         safety_radius=radius, route_radius=space.radius,
-                        corridor_limits=limits, elapsed_s=time.perf_counter() - started)
+                        corridor_limits=limits, elapsed_s=time.perf_counter() - started,
+                        margins=margins, area=area)
 
     berths: dict[str, Berth] = {}
     for name, pose in (("start", scenario.start), ("goal", scenario.goal)):
         point = np.array(pose.xy)
         if space.is_free(point):
             continue
-        berth = find_berth(name, pose, space, world, v, margin, astern=lim.surge[0] < 0.0)
+        # The leg out of a berth is held to the hull (and a given margin) in the real world.
+        berth = find_berth(name, pose, space, true_world, v, margin,
+                           astern=lim.surge[0] < 0.0)
         if berth is None:
             index, clearance = world.nearest(point)
             near = (f"{clearance:.2f} m from obstacles[{index}]" if index >= 0
@@ -322,7 +348,7 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None) -> Fron
     return FrontEnd(route=route, segments=tuple(segments), rrt=rrt, route_info=info,
                     safety_radius=radius, route_radius=space.radius, corridor_limits=limits,
                     elapsed_s=time.perf_counter() - started, departure=berths.get("start"),
-                    arrival=berths.get("goal"))
+                    arrival=berths.get("goal"), margins=margins, area=area)
 
 
 def _given(scenario: Scenario, route: Array, world: World, radius: float, limits: Box,

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from asvtraj.backend import BackEnd, goal_pose, solve_objectives
 from asvtraj.errors import PlanningFailed, Status
 from asvtraj.frontend import FrontEnd, front_end
+from asvtraj.margins import Kept
 from asvtraj.problem import RouteProblem
 from asvtraj.scenario import OBJECTIVES, Scenario
 from asvtraj.simulate import Experiment, run_experiment, run_trials, unsafe
@@ -44,6 +45,22 @@ class PlanResult:
     experiment: Experiment | None = None
     problem: RouteProblem | None = None  # what the back-end was asked
     quality: Quality | None = None
+    # The least clearance beyond the hull the trajectory keeps, up to the wanted margin, and
+    # where and why (asvtraj.margins.Margins.kept_along).
+    margin_kept: Kept | None = None
+
+    def margin_line(self) -> str | None:
+        """One line on the margin this plan keeps (None: no margin was wanted)."""
+        m = None if self.front is None else self.front.margins
+        if m is None or not (m.wanted or m.dropped):
+            return None
+        k = self.margin_kept
+        if m.dropped or k is None:
+            return m.describe()
+        if k.where is None:
+            return f"margin {m.wanted:.2f} m kept along the whole trajectory"
+        return (f"margin {m.wanted:.2f} m kept except near ({k.near[0]:.1f}, {k.near[1]:.1f}): "
+                f"{k.least:.2f} m from {k.where}, {k.because}")
 
     @property
     def ok(self) -> bool:
@@ -70,9 +87,9 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteP
     env = scenario.environment
     known = (*env.current, *env.wind)
     return RouteProblem(start=scenario.start, goal=scenario.goal, segments=front.segments,
-                        area=scenario.area, limits=scenario.limits, vessel=scenario.vessel,
-                        model=o.model, objective=objective, time_weight=weight,
-                        intervals=o.intervals, formulation=o.formulation,
+                        area=front.area or scenario.area, limits=scenario.limits,
+                        vessel=scenario.vessel, model=o.model, objective=objective,
+                        time_weight=weight, intervals=o.intervals, formulation=o.formulation,
                         cruise_speed=o.cruise_speed, turn_cost_s=o.turn_cost_s,
                         route=front.route, environment=known if any(known) else None, **extra)
 
@@ -111,6 +128,7 @@ class _Checked:
     quality: Quality
     verify_s: float
     simulate_s: float | None
+    margin_kept: Kept | None
 
 
 def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
@@ -128,7 +146,12 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
     astern = [i for i, seg in enumerate(front.segments) if seg.astern]
     grade = quality(back.trajectory, front.route, scenario.start.heading,
                     scenario.goal.heading, scenario.vessel, astern)
-    return _Checked(check, experiment, grade, verify_s, simulate_s)
+    kept = None
+    if front.margins is not None and (front.margins.wanted or front.margins.dropped):
+        _, dense, _, _ = back.trajectory.dense(4)
+        kept = front.margins.kept_along(dense[:, :3], world, scenario.vessel.length,
+                                        scenario.vessel.width)
+    return _Checked(check, experiment, grade, verify_s, simulate_s, kept)
 
 
 def _sailed_safely(experiment: Experiment) -> tuple[Status, str | None]:
@@ -249,5 +272,5 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         results.append(PlanResult(scenario, outcome.objective, back.mode,
                                   scenario.optimizer.model, seed, status, reason, None, front,
                                   back, c.verification, timings, c.experiment,
-                                  problems[outcome.objective], c.quality))
+                                  problems[outcome.objective], c.quality, c.margin_kept))
     return _with_trials(results, world, trials, workers) if trials > 0 else results

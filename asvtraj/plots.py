@@ -17,6 +17,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon, Rectangle  # noqa: E402
 
 from asvtraj.geometry import Cuboid  # noqa: E402
+from asvtraj.margins import grow  # noqa: E402
 from asvtraj.pipeline import FrontEnd, PlanResult  # noqa: E402
 from asvtraj.scenario import Scenario  # noqa: E402
 from asvtraj.trajectory import Trajectory  # noqa: E402
@@ -34,14 +35,23 @@ def boat_outline(x: float, y: float, psi: float, length: float, width: float) ->
     return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
 
 
-def _draw_obstacles(ax: plt.Axes, scenario: Scenario, grown: float | None) -> None:
-    for o in scenario.obstacles:
+def _draw_obstacles(ax: plt.Axes, scenario: Scenario, front: FrontEnd | None) -> None:
+    """The obstacles, and (with ``front``) dotted, the region the planner keeps its centre
+    out of: each obstacle grown by its margin (asvtraj.margins), then by the safety radius."""
+    margins = front.margins if front is not None and front.margins is not None else None
+    for i, o in enumerate(scenario.obstacles):
+        grown = None if front is None else front.safety_radius
+        if margins is not None and grown is not None:
+            extra = margins.obstacles[i] if margins.adaptive else 0.0
+            outline = grow(o, extra)
+        else:
+            outline = o
         if isinstance(o, Cuboid):
             ax.add_patch(Polygon(o.corners, closed=True, facecolor="#8c8c8c",
                                  edgecolor="#404040", zorder=3))
             if grown:
                 # The grown rectangle: a rounded box, drawn in the obstacle's own frame.
-                sx, sy = o.size
+                sx, sy = outline.size
                 patch = FancyBboxPatch((-sx / 2, -sy / 2), sx, sy,
                                        boxstyle=f"round,pad={grown}", fill=False,
                                        edgecolor="#808080", linestyle=":", linewidth=0.8,
@@ -53,7 +63,7 @@ def _draw_obstacles(ax: plt.Axes, scenario: Scenario, grown: float | None) -> No
             ax.add_patch(Circle(o.center, o.radius, facecolor="#8c8c8c", edgecolor="#404040",
                                 zorder=3))
             if grown:
-                ax.add_patch(Circle(o.center, o.radius + grown, fill=False,
+                ax.add_patch(Circle(o.center, outline.radius + grown, fill=False,
                                     edgecolor="#808080", linestyle=":", linewidth=0.8,
                                     zorder=2))
 
@@ -117,7 +127,7 @@ def map_figure(result: PlanResult) -> plt.Figure:
     aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
     fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
     front = result.front
-    _draw_obstacles(ax, s, front.safety_radius if front else None)
+    _draw_obstacles(ax, s, front)
     if front is not None:
         _draw_front(ax, front)
     if result.back is not None:

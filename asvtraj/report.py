@@ -138,7 +138,7 @@ def summary(result: PlanResult) -> dict[str, object]:
             "given_corridors": s.corridors is not None,
             "safety_radius": front.safety_radius,
             "route_radius": front.route_radius,
-            "margin": s.planner.margin,
+            "margin": s.planner.margin,  # as given (null: the default, asvtraj.margins)
             "discretisation_allowance": DISCRETISATION_ALLOWANCE,
             "route": front.route.tolist(),
             "route_length": float(np.linalg.norm(np.diff(front.route, axis=0), axis=1).sum()),
@@ -155,6 +155,12 @@ def summary(result: PlanResult) -> dict[str, object]:
                 "first_solution_iteration": r.first_solution_iteration,
                 "tree_nodes": int(len(r.nodes)), "edge_checks": r.edge_checks,
                 "gamma": r.gamma})
+        if front.margins is not None:
+            kept = result.margin_kept
+            out["frontend"]["margins"] = {
+                **front.margins.as_dict(),
+                "kept_along_trajectory": None if kept is None else kept.as_dict(),
+                "summary": result.margin_line()}
         out["segments"] = [seg.as_dict() for seg in front.segments]
     if result.problem is not None:
         p = result.problem

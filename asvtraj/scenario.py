@@ -65,7 +65,9 @@ class PlannerSettings:
     goal_bias: float = 0.05
     variant: str = "rrtstar"
     time_budget_s: float | None = None
-    margin: float = 0.0  # m of clearance beyond the hull's circumscribed radius
+    # m of clearance beyond the hull's circumscribed radius, kept everywhere; None: the
+    # default margin, kept where the water allows (asvtraj.margins)
+    margin: float | None = None
     rewire_factor: float = 2.0  # gamma over its theoretical lower bound (asvtraj.rrtstar)
 
 

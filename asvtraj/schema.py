@@ -99,7 +99,7 @@ class PlannerSpec(_Spec):
     goal_bias: Annotated[float, Field(ge=0.0, lt=1.0)] = _PLANNER.goal_bias
     variant: Literal["rrtstar", "informed"] = _PLANNER.variant
     time_budget_s: Annotated[float, Field(gt=0.0, le=1.0e5)] | None = _PLANNER.time_budget_s
-    margin: NonNegative = _PLANNER.margin
+    margin: NonNegative | None = _PLANNER.margin
     rewire_factor: Annotated[float, Field(gt=1.0, le=100.0)] = _PLANNER.rewire_factor
 
 

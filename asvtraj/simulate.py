@@ -98,6 +98,9 @@ class SimBoat:
                 "current": list(self.current), "wind": list(self.wind)}
 
 
+CRAB_SPEED = 0.05  # m/s through the water below which the heading reference is not turned
+
+
 @dataclass(frozen=True)
 class MpcSettings:
     """The tracking controller's settings. Weights follow Bryson's rule: the error (or thrust
@@ -185,7 +188,8 @@ class Tracker:
         self.period = settings.horizon_s / settings.steps
         self.nlp = _mpc_solver(Hydro.of(vessel), model, settings.steps, self.period,
                                vessel.thrust_min, vessel.thrust_max)
-        self.current = np.array(current, dtype=float)  # what it knows, then learns
+        self.known = np.array(current, dtype=float)  # what the plan was made for
+        self.current = self.known.copy()  # what it knows, then learns
         self.wind = np.array(wind, dtype=float)  # known: the scenario's
         self.next_solve = -math.inf
         self.held = np.zeros(2)
@@ -196,10 +200,24 @@ class Tracker:
         self.failures = 0
 
     def _references(self, t0: float) -> tuple[Array, Array, Array]:
+        """The plan over the horizon: states (its heading turned for the current the tracker
+        estimates, see below), thrusts, and the heading weight's fade.
+
+        The plan's velocity through the water (u, v: relative to the current it was planned
+        for) is turned into the one that makes the same velocity over ground in the current
+        now estimated, and the heading reference turned with it: the boat crabs as the plan
+        would have, instead of being set sideways while it holds the planned heading."""
         times = t0 + self.period * np.arange(1, self.settings.steps + 1)
         x, f, _ = self.plan.sample(np.clip(times, self.plan.t_start, self.plan.t_end))
         f[times > self.plan.t_end] = 0.0
-        fade = np.clip(np.hypot(x[:, 3], x[:, 4]) / 0.2, 0.05, 1.0)
+        c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
+        wx, wy = c * x[:, 3] - s * x[:, 4], s * x[:, 3] + c * x[:, 4]
+        shift = self.known - self.current
+        nx, ny = wx + shift[0], wy + shift[1]
+        planned, needed = np.hypot(wx, wy), np.hypot(nx, ny)
+        moving = (planned > CRAB_SPEED) & (needed > CRAB_SPEED)
+        x[:, 2] += np.where(moving, wrap_angle(np.arctan2(ny, nx) - np.arctan2(wy, wx)), 0.0)
+        fade = np.clip(np.minimum(planned, needed) / 0.2, 0.05, 1.0)
         return x, f, fade
 
     def command(self, t: float, meas: Array, dt: float) -> Array:
@@ -306,16 +324,20 @@ def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min:
 
 
 def _path_distance(points: Array, path: Array, tree: cKDTree) -> Array:
-    """Exact distance from each point to the polyline ``path`` (nearest vertex's two legs)."""
-    _, nearest = tree.query(points)
-    best = np.full(len(points), np.inf)
-    for shift in (-1, 0):
-        i = np.clip(nearest + shift, 0, len(path) - 2)
-        a, b = path[i], path[i + 1]
-        ab = b - a
+    """Exact distance from each point to the polyline ``path``. A leg nearer than the
+    nearest vertex (at d) has both ends within d + its length, so only the legs of the
+    vertices within d + the longest leg are searched."""
+    a_all, b_all = path[:-1], path[1:]
+    longest = float(np.max(np.linalg.norm(b_all - a_all, axis=1))) if len(path) > 1 else 0.0
+    d0, _ = tree.query(points)
+    best = np.empty(len(points))
+    for n, (p, reach) in enumerate(zip(points, d0 + longest + 1e-12, strict=True)):
+        near = np.asarray(tree.query_ball_point(p, reach), dtype=int)
+        legs = np.unique(np.clip(np.concatenate([near - 1, near]), 0, len(path) - 2))
+        a, ab = a_all[legs], b_all[legs] - a_all[legs]
         denom = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18)
-        w = np.clip(np.einsum("ij,ij->i", points - a, ab) / denom, 0.0, 1.0)
-        best = np.minimum(best, np.hypot(*(points - (a + w[:, None] * ab)).T))
+        w = np.clip(np.einsum("ij,ij->i", p - a, ab) / denom, 0.0, 1.0)
+        best[n] = float(np.min(np.hypot(*(p - (a + w[:, None] * ab)).T)))
     return best
 
 

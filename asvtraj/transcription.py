@@ -123,9 +123,18 @@ class Window:
     goal_thrust: tuple[float, float] = (0.0, 0.0)
     environment: tuple[float, float, float, float] | None = None  # current, wind (east, north)
 
+    def is_ahead(self, s: int) -> bool:
+        return s < len(self.ahead) and self.ahead[s]
+
     def surge_min(self, s: int, limits: Limits) -> float:
-        ahead = s < len(self.ahead) and self.ahead[s]
-        return max(limits.surge[0], 0.0) if ahead else limits.surge[0]
+        """The least surge through the water of segment ``s``: the limit, or 0 when it sails
+        ahead only. In a current it is lowered to minus the current's speed: a boat at rest
+        over ground with the current from astern moves astern through the water without
+        sailing astern (its sailing ahead is then held over ground, see ``transcribe``)."""
+        low = max(limits.surge[0], 0.0) if self.is_ahead(s) else limits.surge[0]
+        if self.environment is not None:
+            low = min(low, -math.hypot(self.environment[0], self.environment[1]))
+        return low
 
     def lane(self, s: int) -> Strip | None:
         return self.lanes[s] if s < len(self.lanes) else None
@@ -390,6 +399,21 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         return np.concatenate(lo), np.concatenate(hi)
 
     group("bound between knots", between, 5, between_bounds)
+    if shape.environment:
+        # Sailing ahead, over ground: the surge through the water plus the current's
+        # component along the heading (Window.surge_min).
+        cur = params[shape.weights:shape.weights + 2]
+        over = [X[k, 3] + cur[0] * ca.cos(X[k, 2]) + cur[1] * ca.sin(X[k, 2])
+                for k in range(K)]
+
+        def over_ground_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+            lo = np.full(K, -np.inf)
+            for s in range(S):
+                if e.is_ahead(s):
+                    lo[first[s]:first[s + 1] + 1] = 0.0
+            return lo, np.full(K, np.inf)
+
+        group("ahead over ground", over, 1, over_ground_bounds)
 
     length, width = shape.hull
     corners = [(sx * length / 2, sy * width / 2) for sx in (1, -1) for sy in (1, -1)]

@@ -164,6 +164,9 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
               "corridor": -math.inf, "area": -math.inf}
     if any(s.heading is not None or s.lane is not None for s in segments):
         excess.update({"berth heading": -math.inf, "berth lane": -math.inf})
+    surge = limits.surge
+    if environment is not None:  # through the water (transcription.Window.surge_min)
+        surge = (min(surge[0], -math.hypot(environment[0], environment[1])), surge[1])
     psi_first = float(trajectory.segments[0].x[0, 2])
     psi_last = float(trajectory.segments[-1].x[-1, 2])
     times, states, taus = [], [], []
@@ -173,7 +176,7 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
         times.append(ts)
         states.append(x)
         taus.append(tau)
-        for name, col, (lo, hi) in (("surge", 3, limits.surge), ("sway", 4, limits.sway),
+        for name, col, (lo, hi) in (("surge", 3, surge), ("sway", 4, limits.sway),
                                      ("yaw_rate", 5, limits.yaw_rate)):
             excess[name] = max(excess[name], float(np.max(np.maximum(lo - x[:, col],
                                                                       x[:, col] - hi))))

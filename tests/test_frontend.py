@@ -14,11 +14,13 @@ from asvtraj.frontend import ROUTE_SLACK, front_end
 from asvtraj.geometry import footprint_signed_distance, hull_corners
 from asvtraj.loader import load_scenario, parse_scenario
 from asvtraj.reference import shortest_path
-from asvtraj.world import build_world
+from asvtraj.world import build_world, edge_radius
 
 from .conftest import BASE, PAPER, PAPER_FIXED
 
-PAPER_OPTIMUM = 22.13  # m: the exact shortest path for the planner's disc (0.844 m)
+# m: the exact shortest path for the planner's disc (0.844 m) among the obstacles grown by
+# their default margins (asvtraj.margins)
+PAPER_OPTIMUM = 22.314
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +36,10 @@ def _route_length(fe) -> float:
 
 def test_paper_routes_are_within_half_a_percent_of_the_optimum(paper_runs) -> None:
     s, world, runs = paper_runs
-    optimum = shortest_path(s.obstacles, s.area, s.start.xy, s.goal.xy,
+    grown = runs[0].margins.world(world)  # the world the front-end plans in
+    # The reference keeps the disc off the area's edges; the planner keeps the half beam.
+    area = grown.area.shrunk(edge_radius(s.vessel, 0.0) - runs[0].safety_radius)
+    optimum = shortest_path(grown.obstacles, area, s.start.xy, s.goal.xy,
                             runs[0].safety_radius).length
     assert optimum == pytest.approx(PAPER_OPTIMUM, abs=0.005)
     for seed, fe in enumerate(runs):
@@ -50,6 +55,8 @@ def _check_segments(s, world, fe) -> None:
     for i, seg in enumerate(fe.segments):
         box = seg.corridor
         assert world.box_hits(box, fe.safety_radius * (1 - 1e-9)) == [], i
+        if fe.margins is not None:  # and clear of the obstacles grown by their margins
+            assert fe.margins.world(world).box_hits(box, fe.safety_radius * (1 - 1e-9)) == [], i
         assert fe.corridor_limits.contains_box(box, 1e-9), i
         a, b = (_arc(line, p) for p in (ends[i], ends[i + 1]))
         assert box.contains(line.piece(a, b), 1e-9), i

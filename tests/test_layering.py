@@ -15,7 +15,7 @@ RANK = {
     "safe_yaml": 0.5, "workers": 0.5,
     "geometry": 1,
     "scenario": 2, "schema": 2.2, "loader": 2.5,
-    "world": 3,
+    "world": 3, "margins": 3.5,
     "rrtstar": 4, "reference": 4, "generate": 4,
     "waypoints": 5,
     "corridors": 6,

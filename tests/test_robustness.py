@@ -137,7 +137,7 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
     summary = json.loads((run / "summary.json").read_text())
     s = load_scenario(path)
     optimum = shortest_path(s.obstacles, s.area, s.start.xy, s.goal.xy,
-                            safety_radius(s.vessel, s.planner.margin))
+                            safety_radius(s.vessel, 0.0))  # connected for the bare disc
     RANDOM_OUTCOMES.append((summary["status"], math.isfinite(optimum.length)))
     if result.exit_code == 0:
         assert summary["status"] == "ok"
