@@ -5,7 +5,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-OUT    ?= results
+# make run's own folder, apart from the committed reproduction in results/paper/
+OUT    ?= results/run
 
 .PHONY: venv run test lint reproduce bench bench-frontend clean
 
@@ -34,11 +35,13 @@ bench-frontend: $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python bench/frontend.py
 
-# Every benchmark, each writing results/bench/<name>.md (about 10 minutes on 2 cores).
+# Every benchmark, each writing results/bench/<name>.md (about 25 minutes on 2 cores).
 bench: bench-frontend
 	$(BIN)/python bench/backend.py
 	$(BIN)/python bench/endtoend.py
 	$(BIN)/python bench/scaling.py
+	$(BIN)/python bench/scale.py
+	$(BIN)/python bench/safety.py
 
 reproduce: $(STAMP)
 	rm -rf results/paper

@@ -24,6 +24,7 @@ from asvtraj.errors import (
     PlanningFailed,
     ScenarioError,
     Status,
+    UsageError,
 )
 
 # Typer prints each argument's Python type beside its metavar ("SCENARIO.yaml <path>",
@@ -91,6 +92,11 @@ def _guard(ctx: typer.Context, debug: bool = False) -> Iterator[None]:
             raise
         _err(f"planning failed: {exc}")
         raise typer.Exit(exc.exit_code) from None
+    except UsageError as exc:
+        if debug:
+            raise
+        _err(f"error: {exc}")
+        raise typer.Exit(exc.exit_code) from None
     except KeyboardInterrupt:
         _err("interrupted; nothing was written")
         raise typer.Exit(130) from None
@@ -107,11 +113,17 @@ ScenarioArg = Annotated[Path, typer.Argument(help="Scenario file (YAML).", show_
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")]
 
 
+def _notes(scenario) -> None:
+    for note in scenario.notes:
+        _err(f"warning: {scenario.source}: {note}")
+
+
 def _describe(path: Path) -> str:
     from asvtraj.loader import load_scenario
     from asvtraj.world import build_world, check_endpoints
 
     s = load_scenario(path)
+    _notes(s)
     check_endpoints(s, build_world(s))
     v, lim, pl = s.vessel, s.limits, s.planner
     lines = [
@@ -210,6 +222,17 @@ TimeBudgetOpt = Annotated[float | None, typer.Option(
     help="Stop the RRT* after S seconds (makes runs machine-dependent).")]
 WorkersOpt = Annotated[int | None, typer.Option(
     min=1, metavar="N", help="Processes for the objectives (default: as many as pay).")]
+ExportOpt = Annotated[str | None, typer.Option(
+    "--export", metavar="FORMATS",
+    help="Also write FORMAT[,FORMAT...] into each objective's folder: ardupilot "
+         "(mission.waypoints), qgc (mission.plan), gpx (route.gpx), geojson "
+         "(trajectory.geojson), ros2 (path.yaml), moos (moos.bhv), or all. The first four "
+         "need the scenario's origin.")]
+DtOpt = Annotated[float | None, typer.Option(
+    "--dt", min=0.001, max=60.0, metavar="S",
+    help="Also write trajectory_resampled.csv, the trajectory every S seconds.")]
+HoldOpt = Annotated[float, typer.Option(
+    "--hold", min=0.0, metavar="S", help="Hold S seconds at the goal (ardupilot, qgc).")]
 
 
 @dataclass(frozen=True)
@@ -226,6 +249,9 @@ class _Run:
     time_budget: float | None
     workers: int | None
     trials: int = 0
+    exports: str | None = None
+    dt: float | None = None
+    hold: float = 0.0
 
 
 @app.command()
@@ -242,12 +268,15 @@ def plan(
     iterations: IterationsOpt = None,
     time_budget: TimeBudgetOpt = None,
     workers: WorkersOpt = None,
+    export: ExportOpt = None,
+    dt: DtOpt = None,
+    hold: HoldOpt = 0.0,
     debug: DebugOpt = False,
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
-    map.png, states.png)."""
+    map.png, states.png; with --export, the mission files)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, simulate, iterations,
-                                  time_budget, workers), debug)
+                                  time_budget, workers, 0, export, dt, hold), debug)
 
 
 @app.command(name="simulate")
@@ -266,6 +295,9 @@ def simulate_command(
         min=0, metavar="N", help="Also sail each plan N times with what the planner did not "
                                  "know (a current up to 0.2 m/s, gusts, mass and damping "
                                  "spread, start error), seeded by --seed.")] = 0,
+    export: ExportOpt = None,
+    dt: DtOpt = None,
+    hold: HoldOpt = 0.0,
     debug: DebugOpt = False,
 ) -> None:
     """Plan, then sail the plan on a richer simulated boat (added mass, thruster lag, the
@@ -275,25 +307,72 @@ def simulate_command(
     A sailed run that touches an obstacle or leaves the area ends unsafe_in_simulation
     (exit 1)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
-                                  time_budget, workers, trials), debug)
+                                  time_budget, workers, trials, export, dt, hold), debug)
+
+
+@app.command(name="export")
+def export_command(
+    ctx: typer.Context,
+    run_dir: Annotated[Path, typer.Argument(
+        metavar="RUN_DIR", show_default=False,
+        help="An objective's folder (DIR/<scenario>/<objective>), or a scenario's folder: "
+             "each of its objectives that has a trajectory.")],
+    formats: Annotated[str, typer.Option(
+        "--format", metavar="FORMATS", show_default=False,
+        help="FORMAT[,FORMAT...]: ardupilot, qgc, gpx, geojson (these need the scenario's "
+             "origin), ros2, moos, or all.")] = "all",
+    dt: DtOpt = None,
+    hold: HoldOpt = 0.0,
+    departure: Annotated[str, typer.Option(
+        metavar="TIME", help="ISO 8601 UTC time of the start, for the GPX track's times.")] =
+        "1970-01-01T00:00:00Z",
+    debug: DebugOpt = False,
+) -> None:
+    """Write a planned run's mission files for autopilots, ground stations and ROS (see
+    --format) into its folder; exit 2 if the run has no trajectory or the format needs an
+    origin it lacks."""
+    with _guard(ctx, debug):
+        from asvtraj.exports import ExportError, export_run, parse_formats
+
+        chosen = parse_formats(formats)
+        folders = [run_dir] if (run_dir / "summary.json").is_file() else \
+            sorted(p.parent for p in run_dir.glob("*/trajectory.csv"))
+        if not folders:
+            raise ExportError(f"{run_dir}: no run here; give the folder of an objective "
+                              "(DIR/<scenario>/<objective>) that asvtraj plan wrote")
+        for folder in folders:
+            for path in export_run(folder, chosen, dt, hold, departure):
+                typer.echo(f"wrote {path}")
 
 
 def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> None:
     _choice(run.objective, OBJECTIVE_CHOICES, "--objective")
     _choice(run.mode, MODE_CHOICES, "--mode")
     with _guard(ctx, debug):
+        from asvtraj.exports import ExportError, export_run, needs_origin, parse_formats
         from asvtraj.loader import load_scenario
         from asvtraj.pipeline import plan as run_plan
         from asvtraj.pipeline import with_budget
         from asvtraj.report import write_run
 
+        formats = () if run.exports is None else parse_formats(run.exports)
         s = with_budget(load_scenario(scenario), run.iterations, run.time_budget)
+        _notes(s)
+        if needs_origin(formats) and s.origin is None:
+            raise ExportError(f"{scenario}: --export {', '.join(needs_origin(formats))} "
+                              "needs the scenario's origin: add origin: {lat: .., lon: ..} "
+                              "(ros2 and moos work in local metres without one)")
         objectives = ("min_control", "min_acceleration") if run.objective == "both" else \
             ((run.objective,) if run.objective else None)
         results = run_plan(s, objectives, seed=run.seed, mode=run.mode, simulate=run.simulate,
                            workers=run.workers, trials=run.trials)
+
+        def finish(folder: Path) -> None:
+            export_run(folder, formats, run.dt, run.hold)
+
         for r in results:
-            write_run(r, run.out, figures=run.figures)
+            write_run(r, run.out, figures=run.figures,
+                      finish=finish if r.ok and (formats or run.dt) else None)
         typer.echo(headline_table(results, run.out))
         for r in results:
             line = r.margin_line() if r.ok else None

@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+import statistics
 from collections.abc import Callable, Sequence
 from concurrent.futures import as_completed
 from dataclasses import dataclass, replace
@@ -47,7 +48,11 @@ PAPER_ROWS = (
 COLUMNS = ("label", "scenario", "objective", "mode", "seed", "status", "avg_speed",
            "min_obstacle_distance", "min_hull_clearance", "avg_control_input", "total_time",
            "segment_times", "path_length", "waypoints", "max_drift_m", "fallback", "solve_s",
-           "total_s", "folder", "reason")
+           "total_s", "folder", "reason",
+           # how the plan sails (summary.json's quality and objective_function blocks)
+           "objective_value", "time_term", "time_weight", "turning_deg", "route_turning_deg",
+           "median_speed", "least_speed_underway", "reversals", "thrust_reversals",
+           "least_margin_m")
 TIMING_COLUMNS = ("solve_s", "total_s")
 
 
@@ -95,6 +100,14 @@ def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
         "solve_s": result.timings.get("solve_s"), "total_s": result.timings.get("total_s"),
         "fallback": "" if result.back is None or not result.back.fallback else "joint",
     })
+    if result.problem is not None:
+        row.update({"objective_value": None if result.back is None else result.back.cost,
+                    "time_term": result.problem.time_term,
+                    "time_weight": result.problem.weight})
+    if result.quality is not None:
+        row.update(result.quality.as_dict())
+    if result.margin_kept is not None:
+        row["least_margin_m"] = result.margin_kept.least
     return row
 
 
@@ -218,6 +231,8 @@ def _cell(value: object, decimals: int = 4) -> str:
     if isinstance(value, float):
         return f"{value:.{decimals}f}" if math.isfinite(value) else ""
     if isinstance(value, (list, tuple)):
+        if len(value) > 8:  # a long chain: how many, and their range
+            return f"{len(value)} segments, {min(value):.2f}-{max(value):.2f}"
         return " ".join(f"{v:.2f}" for v in value)
     return str(value)
 
@@ -245,13 +260,57 @@ def write_table(rows: Sequence[dict[str, object]], out: Path, quoted: Sequence[d
             _cell(row.get("min_hull_clearance"), 2), _cell(row.get("avg_control_input"), 2),
             _cell(row.get("total_time"), 2), _cell(row.get("segment_times")),
             _cell(row.get("solve_s"), 3)]) + " |")
+    lines += _spread_lines(rows)
     failures = [r for r in rows if r.get("status") not in (Status.OK, None)]
     if failures:
         lines += ["", "Failed runs:", ""]
-        lines += [f"- {r['label']} ({r['objective']}): {r['status']}: {r.get('reason', '')}"
-                  for r in failures]
+        lines += [f"- {r['label']} ({r['objective']}): {r['status']}: "
+                  + "; ".join(str(r.get("reason", "")).splitlines()) for r in failures]
     (out / "comparison.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     _chart(rows, quoted, out / "comparison.png", title)
+
+
+SPREAD_METRICS = (("avg_speed", "avg speed m/s", 4), ("min_hull_clearance",
+                                                      "min hull clearance m", 3),
+                  ("avg_control_input", "avg control input", 2),
+                  ("total_time", "total time s", 2), ("turning_deg", "turning deg", 0))
+
+
+def groups(rows: Sequence[dict[str, object]]) -> dict[tuple[str, str], list[dict]]:
+    """Rows by (label, objective), in first-seen order: the seeds of one scenario."""
+    out: dict[tuple[str, str], list[dict]] = {}
+    for row in rows:
+        label = re.sub(r" seed \d+$", "", str(row.get("label", "")))
+        out.setdefault((label, str(row.get("objective", ""))), []).append(row)
+    return out
+
+
+def mean_sd(rows: Sequence[dict], key: str) -> tuple[float, float, int] | None:
+    """Mean, sample standard deviation and count of ``key`` over the successful ``rows``."""
+    values = [float(r[key]) for r in rows if r.get("status") == Status.OK
+              and isinstance(r.get(key), (int, float)) and math.isfinite(float(r[key]))]
+    if not values:
+        return None
+    sd = statistics.stdev(values) if len(values) > 1 else 0.0
+    return statistics.fmean(values), sd, len(values)
+
+
+def _spread_lines(rows: Sequence[dict[str, object]]) -> list[str]:
+    """comparison.md's per-scenario table when a scenario ran with several seeds."""
+    grouped = {k: v for k, v in groups(rows).items() if len(v) > 1}
+    if not grouped:
+        return []
+    head = ["run", "seeds ok", *(name + " (mean ± sd)" for _, name, _ in SPREAD_METRICS)]
+    lines = ["", "Across seeds:", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for (label, objective), members in grouped.items():
+        ok = sum(r.get("status") == Status.OK for r in members)
+        cells = []
+        for key, _, digits in SPREAD_METRICS:
+            stat = mean_sd(members, key)
+            cells.append("" if stat is None else f"{stat[0]:.{digits}f} ± {stat[1]:.{digits}f}")
+        lines.append("| " + " | ".join([f"{label} ({objective})", f"{ok} of {len(members)}",
+                                        *cells]) + " |")
+    return lines
 
 
 def _csv_value(value: object) -> object:
@@ -267,9 +326,20 @@ def _csv_value(value: object) -> object:
 def _chart(rows, quoted, path: Path, title: str) -> None:
     from asvtraj.plots import bar_chart, save
 
-    entries = [{**q, "quoted": True} for q in quoted] + [
-        {**r, "label": f"{r['label']} ({r['objective']})"} for r in rows
-        if r.get("status") == Status.OK]
+    entries = [{**q, "quoted": True} for q in quoted]
+    for (label, objective), members in groups(rows).items():
+        entry: dict[str, object] = {"label": f"{label} ({objective})", "objective": objective}
+        ok = [r for r in members if r.get("status") == Status.OK]
+        if not ok:  # failed: a row that says so, not a silent gap
+            entry["failed"] = ", ".join(sorted({str(r.get("status")) for r in members}))
+        for key in ("avg_speed", "min_obstacle_distance", "min_hull_clearance",
+                    "avg_control_input", "total_time"):
+            stat = mean_sd(members, key)
+            if stat is not None:
+                entry[key], entry[key + "_sd"] = stat[0], stat[1] if len(members) > 1 else None
+        if len(members) > 1:
+            entry["label"] += f", {len(ok)} of {len(members)} seeds ok"
+        entries.append(entry)
     save(bar_chart(entries, title), path)
 
 

@@ -57,6 +57,13 @@ class Problem:
         return f"{where}:{key} {self.message}"
 
 
+class UsageError(Exception):
+    """A request that cannot be met as given, outside any scenario file (an export format that
+    needs an origin, a run folder with nothing to export): exit status 2."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
 class ScenarioError(Exception):
     """Bad input: one or more problems in one scenario file (exit status 2)."""
 

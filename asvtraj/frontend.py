@@ -43,7 +43,7 @@ from numpy.typing import NDArray
 from asvtraj.berth import Berth, find_berth
 from asvtraj.corridors import Link, Polyline, corridor_chain
 from asvtraj.errors import PlanningFailed, ScenarioError, Status
-from asvtraj.geometry import Box, Cuboid, Cylinder, Strip
+from asvtraj.geometry import Box, Strip
 from asvtraj.margins import Margins, plan_margins
 from asvtraj.rrtstar import RrtResult, default_step, iteration_cap, plan_path
 from asvtraj.scenario import Scenario
@@ -242,7 +242,7 @@ def _berth_segments(berth: Berth, leg_time: Callable[[float], float], time_max: 
 
 
 def _covered_area(scenario: Scenario) -> float:
-    return sum(o.area for o in scenario.obstacles if isinstance(o, (Cuboid, Cylinder)))
+    return sum(o.area for o in scenario.obstacles)
 
 
 def front_end(scenario: Scenario, world: World, seed: int | None = None,

@@ -2,25 +2,31 @@
 
 Terms used across the package:
 
-* *obstacle*: a :class:`Cuboid` (a rectangle in plan, turned by ``yaw``) or a :class:`Cylinder`
-  (a disc in plan). Both are vertical prisms: only their footprint in the water plane matters.
+* *obstacle*: a :class:`Cuboid` (a rectangle in plan, turned by ``yaw``), a :class:`Cylinder`
+  (a disc in plan) or a :class:`Polygon` (any simple polygon, convex or not, with holes if
+  need be). All are vertical prisms: only their footprint in the water plane matters.
 * *box*: an axis-aligned rectangle, :class:`Box`. The navigable area and every sailing corridor
   are boxes.
 * *hull footprint*: the vessel's ``length`` x ``width`` rectangle centred on its position and
   turned by its heading ``psi`` (anticlockwise from +x).
 * *signed distance*: positive outside a shape, negative inside (minus the penetration depth).
 
-Everything here is exact and analytic. :mod:`asvtraj.world` answers the same questions with
+Everything here is exact: analytic for cuboids and cylinders, shapely (GEOS) for polygons
+(whose penetration depth, when a shape overlaps one, is a lower bound; the sign is always
+exact). :mod:`asvtraj.world` answers the same questions with
 FCL, and the tests hold the two to 1e-6 of each other.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TypeAlias
 
 import numpy as np
+import shapely
+import shapely.ops
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull
 
@@ -100,6 +106,10 @@ class Cuboid:
     def area(self) -> float:
         return self.size[0] * self.size[1]
 
+    def as_dict(self) -> dict[str, object]:
+        return {"type": "cuboid", "center": list(self.center), "size": list(self.size),
+                "yaw_deg": math.degrees(self.yaw)}
+
     def describe(self) -> str:
         yaw = f", yaw {math.degrees(self.yaw):g} deg" if self.yaw else ""
         return (f"cuboid {self.size[0]:g} x {self.size[1]:g} m at "
@@ -117,11 +127,78 @@ class Cylinder:
     def area(self) -> float:
         return math.pi * self.radius**2
 
+    def as_dict(self) -> dict[str, object]:
+        return {"type": "cylinder", "center": list(self.center), "radius": self.radius}
+
     def describe(self) -> str:
         return f"cylinder r = {self.radius:g} m at ({self.center[0]:g}, {self.center[1]:g})"
 
 
-Obstacle: TypeAlias = Cuboid | Cylinder
+@dataclass(frozen=True)
+class Polygon:
+    """A simple polygon (convex or not) with optional holes: ``points`` is its outline,
+    anticlockwise, each hole clockwise, no vertex repeated (the loader normalises both).
+    Exact distances come from shapely (GEOS)."""
+
+    points: tuple[tuple[float, float], ...]
+    holes: tuple[tuple[tuple[float, float], ...], ...] = ()
+    label: str = field(default="", compare=False)  # where it came from, for messages
+
+    @cached_property
+    def shape(self) -> shapely.Polygon:
+        return shapely.Polygon(self.points, self.holes)
+
+    @cached_property
+    def _boundary(self) -> shapely.Geometry:
+        return self.shape.boundary
+
+    @cached_property
+    def center(self) -> tuple[float, float]:
+        """A point inside the polygon (its pole of inaccessibility, roughly its middle)."""
+        p = shapely.ops.polylabel(self.shape, tolerance=1e-3) if self.shape.area > 0 else \
+            self.shape.representative_point()
+        return (float(p.x), float(p.y))
+
+    @property
+    def corners(self) -> Array:
+        """(K, 2) outline, anticlockwise."""
+        return np.asarray(self.points, dtype=float)
+
+    @property
+    def area(self) -> float:
+        return float(self.shape.area)
+
+    def describe(self) -> str:
+        where = f" ({self.label})" if self.label else ""
+        x, y = self.center
+        holes = f", {len(self.holes)} holes" if self.holes else ""
+        return f"polygon of {len(self.points)} vertices{holes} around ({x:.4g}, {y:.4g}){where}"
+
+    def as_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {"type": "polygon", "points": [list(p) for p in self.points]}
+        if self.holes:
+            out["holes"] = [[list(p) for p in h] for h in self.holes]
+        return out
+
+    def signed_distance_to(self, geometry: shapely.Geometry, vertices: Array) -> float:
+        """Signed distance to ``geometry`` (whose vertices are ``vertices``): exact when
+        apart; when they overlap, minus the deepest vertex of either inside the other (a
+        lower bound of the penetration depth; the sign is exact)."""
+        if not self.shape.intersects(geometry):
+            return float(self.shape.distance(geometry))
+        inside = shapely.contains_xy(self.shape, vertices[:, 0], vertices[:, 1])
+        depth = float(shapely.distance(self._boundary,
+                                       shapely.points(vertices[inside])).max()) \
+            if inside.any() else 0.0
+        mine = self.corners
+        theirs = shapely.contains_xy(geometry, mine[:, 0], mine[:, 1])
+        if theirs.any():
+            depth = max(depth, float(shapely.distance(geometry.boundary,
+                                                      shapely.points(mine[theirs])).max()))
+        return -depth
+
+
+Obstacle: TypeAlias = Cuboid | Cylinder | Polygon
 
 
 def rotation(psi: float) -> Array:
@@ -167,6 +244,9 @@ def wrap_angle(angle: ArrayLike) -> Array:
 def point_signed_distance(obstacle: Obstacle, points: ArrayLike) -> Array:
     """Exact signed distance from each of ``points`` ((N, 2)) to the obstacle's boundary."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
+    if isinstance(obstacle, Polygon):
+        d = shapely.distance(obstacle._boundary, shapely.points(p))
+        return np.where(shapely.contains_xy(obstacle.shape, p[:, 0], p[:, 1]), -d, d)
     c = np.asarray(obstacle.center, dtype=float)
     if isinstance(obstacle, Cylinder):
         return np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - obstacle.radius
@@ -227,6 +307,8 @@ def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
     poly = np.asarray(corners, dtype=float)
     if isinstance(obstacle, Cuboid):
         return convex_signed_distance(poly, obstacle.corners)
+    if isinstance(obstacle, Polygon):  # the hull of the corners: a point, a segment or a polygon
+        return obstacle.signed_distance_to(shapely.convex_hull(shapely.multipoints(poly)), poly)
     center = np.asarray(obstacle.center, dtype=float)
     # Signed distance from the disc centre to the polygon, minus the radius.
     outside = _polygon_edges_distance(center[None, :], poly)
@@ -236,6 +318,77 @@ def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
     area2 = float(np.sum(poly[:, 0] * nxt[:, 1] - nxt[:, 0] * poly[:, 1]))
     inside = abs(area2) > 1e-18 and bool(np.all(cross >= 0.0) or np.all(cross <= 0.0))
     return (-outside if inside else outside) - obstacle.radius
+
+
+def obstacles_signed_distance(a: Obstacle, b: Obstacle) -> float:
+    """Signed distance between two obstacles' footprints (the width of water between them)."""
+    if isinstance(b, Polygon) and not isinstance(a, Polygon):
+        a, b = b, a
+    if isinstance(a, Polygon):
+        if isinstance(b, Cylinder):
+            return float(point_signed_distance(a, [b.center])[0]) - b.radius
+        return a.signed_distance_to(b.shape if isinstance(b, Polygon) else
+                                    shapely.Polygon(b.corners), b.corners)
+    if isinstance(a, Cylinder) and isinstance(b, Cylinder):
+        return math.dist(a.center, b.center) - a.radius - b.radius
+    if isinstance(a, Cylinder):
+        return footprint_signed_distance(a, b.corners)
+    return footprint_signed_distance(b, a.corners)
+
+
+def polygon_problem(points: ArrayLike) -> str | None:
+    """Why ``points`` ((K, 2), the outline in either order, not closed) is not a simple
+    polygon, naming the offending vertex; None when it is one."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(p) >= 2 and np.array_equal(p[0], p[-1]):
+        p = p[:-1]  # a closing vertex repeating the first is allowed
+    if len(p) < 3:
+        return f"a polygon needs at least 3 vertices, got {len(p)}"
+    for k in range(len(p)):
+        if np.array_equal(p[k], p[k - 1]):
+            return f"vertex {k} ({p[k, 0]:g}, {p[k, 1]:g}) repeats vertex {(k - 1) % len(p)}"
+    if np.linalg.matrix_rank(p - p[0], tol=1e-9) < 2:
+        return "the vertices enclose no area (all on one line)"
+    nxt = np.roll(p, -1, axis=0)
+    n = len(p)
+    edges = [shapely.LineString([p[k], nxt[k]]) for k in range(n)]
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):  # neighbours share a vertex
+                touch = edges[i].intersection(edges[j])
+                if touch.geom_type == "Point":
+                    continue
+            elif not edges[i].intersects(edges[j]):
+                continue
+            where = edges[i].intersection(edges[j]).representative_point()
+            return (f"the edge from vertex {i} ({p[i, 0]:g}, {p[i, 1]:g}) crosses the edge "
+                    f"from vertex {j} ({p[j, 0]:g}, {p[j, 1]:g}) at ({where.x:.4g}, "
+                    f"{where.y:.4g}); a polygon must not cross or touch itself")
+    return None
+
+
+def _ring(coords: ArrayLike, anticlockwise: bool) -> tuple[tuple[float, float], ...]:
+    ring = shapely.LinearRing(coords)
+    c = np.asarray(ring.coords)[:-1]
+    if ring.is_ccw != anticlockwise:
+        c = c[::-1]
+    return tuple((float(x), float(y)) for x, y in c)
+
+
+def polygon_obstacles(geometry: shapely.Geometry, label: str = "") -> list[Polygon]:
+    """The polygons of a shapely geometry (a clip's result may be several, or lines and
+    points where it only touched: those are dropped), outlines anticlockwise."""
+    parts = [g for g in getattr(geometry, "geoms", [geometry])
+             if g.geom_type in ("Polygon", "MultiPolygon")]
+    out = []
+    for part in parts:
+        for poly in getattr(part, "geoms", [part]):
+            poly = shapely.normalize(poly.simplify(0.0))
+            if poly.is_empty or poly.area < 1e-9:
+                continue
+            out.append(Polygon(_ring(poly.exterior.coords, True),
+                               tuple(_ring(h.coords, False) for h in poly.interiors), label))
+    return out
 
 
 def box_corners(box: Box) -> Array:

@@ -20,13 +20,17 @@ import difflib
 import math
 import types
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import shapely
 from pydantic import ValidationError
 
+from asvtraj.charts import read_obstacles
 from asvtraj.errors import Problem, ScenarioError
-from asvtraj.geometry import Box, Cuboid, Cylinder, Obstacle
+from asvtraj.geo import LocalFrame
+from asvtraj.geometry import Box, Cuboid, Cylinder, Obstacle, polygon_obstacles, polygon_problem
 from asvtraj.safe_yaml import read_yaml
 from asvtraj.scenario import (
     Environment,
@@ -38,7 +42,15 @@ from asvtraj.scenario import (
     SimulationSettings,
     line_of,
 )
-from asvtraj.schema import CuboidSpec, PoseSpec, ScenarioSpec, schema_errors, value_kind
+from asvtraj.schema import (
+    CuboidSpec,
+    CylinderSpec,
+    LatLonSpec,
+    PoseSpec,
+    ScenarioSpec,
+    schema_errors,
+    value_kind,
+)
 from asvtraj.vessel import OVERRIDABLE, PRESETS, Vessel, vessel_from
 
 
@@ -79,23 +91,59 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                              f"thrust_max ({vessel.thrust_max:g} N): the vessel must be able "
                              "to stop"))
 
+    frame = None if spec.origin is None else LocalFrame(spec.origin.lat, spec.origin.lon)
+
+    def position(p: tuple[float, float] | LatLonSpec, key: str) -> tuple[float, float]:
+        """Local metres of a position given either way (lat/lon needs the origin)."""
+        if not isinstance(p, LatLonSpec):
+            return (float(p[0]), float(p[1]))
+        if frame is None:
+            problems.append((key, "lat/lon needs the scenario's origin: add origin: "
+                             "{lat: .., lon: ..} at the top level (or give x, y in metres)"))
+            return (math.nan, math.nan)
+        return frame.point(p.lat, p.lon)
+
     def pose(p: PoseSpec, key: str) -> Pose:
-        if not area.contains((p.x, p.y)):
-            problems.append((key, f"({p.x:g}, {p.y:g}) is outside the area "
+        local, geographic = (p.x, p.y), (p.lat, p.lon)
+        given = [any(v is not None for v in pair) for pair in (local, geographic)]
+        if given[0] == given[1] or None in (local if given[0] else geographic):
+            problems.append((key, "give either x and y (metres) or lat and lon (degrees, "
+                             "with an origin), not both or a mix"))
+            return Pose(math.nan, math.nan, 0.0)
+        x, y = position(LatLonSpec(lat=p.lat, lon=p.lon), key) if p.x is None else (p.x, p.y)
+        if math.isfinite(x) and not area.contains((x, y)):
+            problems.append((key, f"({x:g}, {y:g}) is outside the area "
                              f"x [{area.x_min:g}, {area.x_max:g}], "
                              f"y [{area.y_min:g}, {area.y_max:g}]"))
-        return Pose(p.x, p.y, math.radians(p.heading_deg))
+        return Pose(x, y, math.radians(p.heading_deg))
 
     start, goal = pose(spec.start, "start"), pose(spec.goal, "goal")
-    if math.hypot(start.x - goal.x, start.y - goal.y) < 1e-6:
+    if math.hypot(start.x - goal.x, start.y - goal.y) < 1e-6:  # False for NaN
         problems.append(("goal", "is the same point as the start; a plan needs somewhere to go"))
 
     obstacles: list[Obstacle] = []
-    for o in spec.obstacles:
+    for i, o in enumerate(spec.obstacles):
         if isinstance(o, CuboidSpec):
             obstacles.append(Cuboid(o.center, o.size, math.radians(o.yaw_deg)))
-        else:
+        elif isinstance(o, CylinderSpec):
             obstacles.append(Cylinder(o.center, o.radius))
+        else:
+            key = f"obstacles[{i}].points"
+            points = [position(p, f"{key}[{k}]") for k, p in enumerate(o.points)]
+            if any(math.isnan(p[0]) for p in points):
+                continue
+            problem = polygon_problem(points)
+            if problem:
+                problems.append((key, problem))
+                continue
+            obstacles.append(polygon_obstacles(shapely.Polygon(points))[0])
+    if spec.obstacles_from and frame is None:
+        problems.append(("obstacles_from", "GeoJSON is in lat/lon: add origin: {lat: .., "
+                         "lon: ..} at the top level to place it"))
+    elif spec.obstacles_from and not problems:
+        here = Path(file).parent
+        for name in spec.obstacles_from:
+            obstacles.extend(read_obstacles(here / name, frame, area))
 
     ls = spec.limits
     _range(ls.surge, "limits.surge", problems, must_hold_zero=True)
@@ -115,9 +163,10 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
 
     waypoints = None
     if spec.waypoints is not None:
-        waypoints = tuple((float(x), float(y)) for x, y in spec.waypoints)
+        waypoints = tuple(position(w, f"waypoints[{i}]")
+                          for i, w in enumerate(spec.waypoints))
         for i, w in enumerate(waypoints):
-            if not area.contains(w):
+            if math.isfinite(w[0]) and not area.contains(w):
                 problems.append((f"waypoints[{i}]", f"({w[0]:g}, {w[1]:g}) is outside the area"))
 
     corridors = None
@@ -177,7 +226,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                     obstacles=tuple(obstacles), limits=limits, planner=planner,
                     optimizer=optimizer, objective=spec.objective, waypoints=waypoints,
                     corridors=corridors, environment=environment, simulation=simulation,
-                    source=file, lines=types.MappingProxyType(lines))
+                    origin=frame, source=file, lines=types.MappingProxyType(lines))
 
 
 def parse_scenario(data: Any, file: str = "<memory>",
@@ -193,7 +242,33 @@ def parse_scenario(data: Any, file: str = "<memory>",
     except ValidationError as exc:
         found = schema_errors(exc, data)
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in found]) from None
-    return _build(spec, file, lines)
+    scenario = _build(spec, file, lines)
+    note = _radians_note(data)
+    return replace(scenario, notes=(note,)) if note else scenario
+
+
+def _angles(value: Any, under_deg: bool = False) -> list[float]:
+    """Every number under a key ending in ``_deg``."""
+    if isinstance(value, dict):
+        return [a for k, v in value.items() for a in _angles(v, str(k).endswith("_deg"))]
+    if isinstance(value, (list, tuple)):
+        return [a for v in value for a in _angles(v, under_deg)]
+    if under_deg and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return [float(value)]
+    return []
+
+
+def _radians_note(data: Any) -> str | None:
+    """A warning when the file's angles look like radians: every one within +-2 pi, at
+    least one not zero, and none a whole number of degrees."""
+    angles = _angles(data)
+    if not angles or not any(angles) or any(abs(a) > 2 * math.pi for a in angles) or \
+            any(abs(a - round(a)) < 1e-9 and a != 0 for a in angles):
+        return None
+    shown = ", ".join(f"{a:g}" for a in angles[:4])
+    return (f"every angle in this file ({shown}{', ...' if len(angles) > 4 else ''}) is "
+            "within +-2 pi and none is a whole number of degrees: were they written in "
+            "radians? Keys ending in _deg are read as degrees.")
 
 
 def _tuples(value: Any) -> Any:

@@ -5,10 +5,10 @@ The planner keeps the hull's circumscribed disc off every obstacle (:mod:`asvtra
 which leaves the hull itself centimetres to spare at the closest point. A real boat does not
 follow a plan that closely: in the Monte-Carlo trials of :mod:`asvtraj.simulate` (a current of
 up to 0.2 m/s that the planner does not know, gusts, +-10 % mass, +-20 % damping, a few
-centimetres of start error), the tracking controller stays within 0.25 m (minimum control)
-and 0.33 m (minimum acceleration) of the paper map's plans in 95 % of the runs, and within
-0.33 m and 0.22 m on the marina's (``asvtraj simulate scenarios/paper.yaml --objective both
---trials 20``; README, "Safety in water"). Hence :data:`DEFAULT_MARGIN`: a design current of
+centimetres of start error), the tracking controller stays within 0.26 m (minimum control)
+and 0.37 m (minimum acceleration) of the paper map's plans in 95 % of the runs, within 0.29
+and 0.23 m on the marina's and 0.24 and 0.27 m on the harbour's (``bench/safety.py``,
+``results/bench/safety.md``). Hence :data:`DEFAULT_MARGIN`: sized for a design current of
 0.2 m/s that nobody told the planner about.
 
 The margin is a *wish*, kept where the water allows: every obstacle is grown by its own
@@ -40,9 +40,10 @@ from asvtraj.geometry import (
     Cuboid,
     Cylinder,
     Obstacle,
-    footprint_signed_distance,
     hull_corners,
+    obstacles_signed_distance,
     point_signed_distance,
+    polygon_obstacles,
 )
 from asvtraj.scenario import Pose, Scenario
 from asvtraj.world import World, edge_radius, footprint_outline
@@ -192,12 +193,15 @@ def grow(obstacle: Obstacle, margin: float) -> Obstacle:
     if isinstance(obstacle, Cuboid):
         return replace(obstacle, size=(obstacle.size[0] + 2 * margin,
                                        obstacle.size[1] + 2 * margin))
-    raise TypeError(f"cannot grow {obstacle!r}")
+    # A polygon's mitred offset holds every point within the margin (a bevel cuts a corner
+    # sharper than 2 x the margin's reach, never nearer than the margin); holes shrink.
+    grown = obstacle.shape.buffer(margin, join_style="mitre", mitre_limit=2.0)
+    return polygon_obstacles(grown, obstacle.label)[0]
 
 
 def _edge_gaps(obstacle: Obstacle, area: Box) -> list[tuple[int, float, tuple[float, float]]]:
     """(side, width, near) of the water between ``obstacle`` and each of the area's edges."""
-    outline = footprint_outline(obstacle) if isinstance(obstacle, Cuboid) else None
+    outline = None if isinstance(obstacle, Cylinder) else footprint_outline(obstacle)
     if outline is None:
         r, (cx, cy) = obstacle.radius, obstacle.center
         reach = (cx - r, cx + r, cy - r, cy + r)
@@ -311,12 +315,7 @@ def _square_corners(margins: Margins, world: World, need: float) -> Margins:
 
 def _pair_gap(world: World, i: int, j: int) -> float:
     """The width of water between obstacles ``i`` and ``j`` of ``world``."""
-    a, b = world.obstacles[i], world.obstacles[j]
-    if isinstance(a, Cylinder) and isinstance(b, Cylinder):
-        return math.dist(a.center, b.center) - a.radius - b.radius
-    if isinstance(a, Cylinder):
-        return footprint_signed_distance(a, b.corners)
-    return footprint_signed_distance(b, a.corners)
+    return obstacles_signed_distance(world.obstacles[i], world.obstacles[j])
 
 
 def _side_margins_many(poses: np.ndarray, length: float, width: float,

@@ -6,6 +6,7 @@ Matplotlib with the Agg backend (no screen needed); the figures only read result
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import matplotlib
@@ -13,16 +14,21 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import shapely  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.patches import Circle, FancyBboxPatch, Polygon, Rectangle  # noqa: E402
+from matplotlib.patches import Circle, FancyBboxPatch, PathPatch, Polygon, Rectangle  # noqa: E402
+from matplotlib.path import Path as MplPath  # noqa: E402
 
-from asvtraj.geometry import Cuboid  # noqa: E402
+from asvtraj.geometry import Cuboid, hull_corners  # noqa: E402
+from asvtraj.geometry import Polygon as ObstaclePolygon  # noqa: E402
 from asvtraj.margins import grow  # noqa: E402
 from asvtraj.pipeline import FrontEnd, PlanResult  # noqa: E402
 from asvtraj.scenario import Scenario  # noqa: E402
 from asvtraj.trajectory import Trajectory  # noqa: E402
 
 SEGMENT_COLOURS = plt.get_cmap("tab10").colors
+BOAT_SHARE = 0.012  # boat outlines are drawn at least this share of the map's size long
+MIN_HEADING_SPAN_DEG = 10.0  # the heading axis spans at least this much
 PLANNED = "#1a9850"  # green: the expected trajectory, as in the paper
 SAILED = "#2166ac"  # blue: the sailed (simulated) one
 
@@ -59,6 +65,13 @@ def _draw_obstacles(ax: plt.Axes, scenario: Scenario, front: FrontEnd | None) ->
                 t = matplotlib.transforms.Affine2D().rotate(o.yaw).translate(*o.center)
                 patch.set_transform(t + ax.transData)
                 ax.add_patch(patch)
+        elif isinstance(o, ObstaclePolygon):
+            ax.add_patch(PathPatch(_polygon_path(o.shape), facecolor="#8c8c8c",
+                                   edgecolor="#404040", zorder=3))
+            if grown:
+                ax.add_patch(PathPatch(_polygon_path(outline.shape.buffer(grown)), fill=False,
+                                       edgecolor="#808080", linestyle=":", linewidth=0.8,
+                                       zorder=2))
         else:
             ax.add_patch(Circle(o.center, o.radius, facecolor="#8c8c8c", edgecolor="#404040",
                                 zorder=3))
@@ -68,10 +81,29 @@ def _draw_obstacles(ax: plt.Axes, scenario: Scenario, front: FrontEnd | None) ->
                                     zorder=2))
 
 
+def _polygon_path(shape) -> MplPath:
+    """A matplotlib path of a shapely (Multi)Polygon, holes and all."""
+    vertices, codes = [], []
+    for poly in getattr(shape, "geoms", [shape]):
+        for ring in (poly.exterior, *poly.interiors):
+            xy = np.asarray(ring.coords)
+            vertices.extend(xy)
+            codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(xy) - 2)
+                         + [MplPath.CLOSEPOLY])
+    return MplPath(np.asarray(vertices), codes)
+
+
+TREE_EDGES_DRAWN = 3000  # a larger tree is thinned to about this many edges
+
+
 def _draw_front(ax: plt.Axes, front: FrontEnd) -> None:
     if front.rrt is not None and len(front.rrt.nodes) > 1:
-        ax.add_collection(LineCollection(front.rrt.edges, colors="#b0b0b0", linewidths=0.3,
-                                         alpha=0.6, zorder=1, label="RRT* tree"))
+        edges = front.rrt.edges
+        step = max(1, math.ceil(len(edges) / TREE_EDGES_DRAWN))
+        label = "RRT* tree" if step == 1 else f"RRT* tree (every {step}th edge)"
+        ax.add_collection(LineCollection(edges[::step], colors="#b0b0b0", linewidths=0.3,
+                                         alpha=0.6 if step == 1 else 0.35, zorder=1,
+                                         label=label))
         ax.plot(*front.rrt.path.T, color="#7f3b08", linewidth=1.0, linestyle="--", zorder=4,
                 label="RRT* path")
     for i, box in enumerate(front.corridors):
@@ -124,6 +156,9 @@ def map_figure(result: PlanResult) -> plt.Figure:
     (grey, dashed) are drawn beside the planned one (green), as in the paper's Figs. 6 and 8."""
     s = result.scenario
     v = s.vessel
+    # On a large map a true-size hull is a dot: outlines are enlarged to stay visible.
+    enlarge = max(1.0, round(BOAT_SHARE * max(s.area.width, s.area.height) / v.length))
+    v = replace(v, length=v.length * enlarge, width=v.width * enlarge)
     aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
     fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
     front = result.front
@@ -141,8 +176,9 @@ def map_figure(result: PlanResult) -> plt.Figure:
                   "open-loop replay (simulated)", every, outlines=False, style="--")
         _draw_run(ax, e.closed.t, e.closed.state, v.length, v.width, SAILED,
                   f"sailed, closed loop ({e.boat.name} model)", every)
+    size = "" if enlarge == 1 else f" (boats drawn {enlarge:g}x size)"
     _draw_boat(ax, (s.start.x, s.start.y, s.start.heading), v.length, v.width, "#d7191c",
-               fill=True, zorder=7, label="start")
+               fill=True, zorder=7, label="start" + size)
     _draw_boat(ax, (s.goal.x, s.goal.y, s.goal.heading), v.length, v.width, "black",
                fill=True, zorder=7, label="goal")
     ax.add_patch(Rectangle((s.area.x_min, s.area.y_min), s.area.width, s.area.height,
@@ -181,8 +217,13 @@ def states_figure(result: PlanResult) -> plt.Figure:
     seg, tk, xk, Fk, xdot, tauk = traj.knots()  # noqa: N806
     fig, axes = plt.subplots(5, 1, figsize=(8.5, 11.0), sharex=True)
     ax = axes[0]
-    ax.plot(t, np.degrees(x[:, 2]), color="#762a83")
+    heading = np.degrees(x[:, 2])
+    ax.plot(t, heading, color="#762a83")
     ax.set_ylabel("heading psi, deg")
+    ax.ticklabel_format(axis="y", useOffset=False)  # no "+1e-13" that makes noise look big
+    middle, span = 0.5 * (heading.max() + heading.min()), heading.max() - heading.min()
+    if span < MIN_HEADING_SPAN_DEG:
+        ax.set_ylim(middle - MIN_HEADING_SPAN_DEG / 2, middle + MIN_HEADING_SPAN_DEG / 2)
     ax = axes[1]
     ax.plot(t, x[:, 3], label="u (surge)")
     ax.plot(t, x[:, 4], label="v (sway)")
@@ -233,34 +274,51 @@ def save(fig: plt.Figure, path: Path, dpi: int = 110) -> None:
 
 
 def bar_chart(entries: list[dict], title: str) -> plt.Figure:
-    """The comparison chart: one bar per run for each headline metric; quoted rows hatched."""
+    """The comparison chart: one bar per run (or per scenario across seeds: the mean, with
+    the standard deviation as an error bar) for each headline metric; quoted rows hatched;
+    failed runs named in place of their bars."""
     metrics = (("avg_speed", "average speed, m/s"),
                ("min_obstacle_distance", "min obstacle distance, m"),
+               ("min_hull_clearance", "min hull clearance, m"),
                ("avg_control_input", "average control input"), ("total_time", "total time, s"))
     labels = [e["label"] for e in entries]
-    fig, axes = plt.subplots(1, len(metrics), figsize=(15.0, 0.45 * len(entries) + 2.2),
+    fig, axes = plt.subplots(1, len(metrics), figsize=(17.0, 0.45 * len(entries) + 2.2),
                              sharey=True)
     y = np.arange(len(entries))
+    colours = {"min_control": "#1a9850", "min_acceleration": "#2166ac"}
     for ax, (key, name) in zip(axes, metrics, strict=True):
-        values = [e.get(key) for e in entries]
-        for i, (value, entry) in enumerate(zip(values, entries, strict=True)):
+        for i, entry in enumerate(entries):
+            value = entry.get(key)
+            if entry.get("failed"):
+                ax.text(0.0, i, f" {entry['failed']}", va="center", fontsize=7,
+                        color="#b2182b")
+                continue
             if value is None:
                 continue
-            colour = "#bdbdbd" if entry.get("quoted") else \
-                ("#1a9850" if entry.get("objective") == "min_control" else "#2166ac")
+            colour = "#bdbdbd" if entry.get("quoted") else colours.get(entry.get("objective"),
+                                                                       "#737373")
+            sd = entry.get(key + "_sd")
             ax.barh(i, float(value), color=colour, hatch="//" if entry.get("quoted") else None,
-                    edgecolor="black", linewidth=0.4)
-            ax.text(float(value), i, f" {float(value):.3g}", va="center", fontsize=7)
+                    edgecolor="black", linewidth=0.4, xerr=sd, capsize=2 if sd else 0)
+            text = f" {float(value):.3g}" + (f" ± {sd:.2g}" if sd else "")
+            ax.text(float(value) + (sd or 0.0), i, text, va="center", fontsize=7)
         ax.set_title(name, fontsize=9)
         ax.grid(True, axis="x", linewidth=0.3, alpha=0.5)
-        ax.margins(x=0.25)
+        ax.margins(x=0.3)
     axes[0].set_yticks(y, labels, fontsize=7)
     axes[0].invert_yaxis()
-    handles = [Rectangle((0, 0), 1, 1, facecolor="#bdbdbd", hatch="//", edgecolor="black"),
-               Rectangle((0, 0), 1, 1, facecolor="#1a9850"),
-               Rectangle((0, 0), 1, 1, facecolor="#2166ac")]
-    axes[-1].legend(handles, ["quoted", "min_control", "min_acceleration"], fontsize=7,
-                    loc="lower right")
+    shown = {e.get("objective") for e in entries if not e.get("quoted")}
+    handles, names = [], []
+    if any(e.get("quoted") for e in entries):
+        handles.append(Rectangle((0, 0), 1, 1, facecolor="#bdbdbd", hatch="//",
+                                 edgecolor="black"))
+        names.append("quoted from the papers")
+    for objective, colour in colours.items():
+        if objective in shown:
+            handles.append(Rectangle((0, 0), 1, 1, facecolor=colour))
+            names.append(objective)
+    if handles:
+        axes[-1].legend(handles, names, fontsize=7, loc="lower right")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
@@ -306,26 +364,30 @@ def tracking_figure(result: PlanResult) -> plt.Figure:
 
 
 def trials_figure(result: PlanResult) -> plt.Figure:
-    """The Monte-Carlo trials on the map: the envelope of the sailed paths (every trial's
-    path thin, the hull outline at their widest spread), the planned trajectory, and the
-    trials that collided in red."""
+    """The Monte-Carlo trials: on the map, the envelope of the sailed hulls (every footprint
+    of every trial, shaded) and paths, the planned trajectory, collided trials in red; beside
+    it, every trial's cross-track error against time, with the margin the plan wanted."""
     s, e = result.scenario, result.experiment
     v = s.vessel
     aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
-    fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
-    _draw_obstacles(ax, s, None)
+    fig, (ax, err) = plt.subplots(1, 2, figsize=(15.0, 6.5 * aspect),
+                                  gridspec_kw={"width_ratios": [1.6, 1.0]})
+    _draw_obstacles(ax, s, result.front)
+    footprints = [hull_corners(run.path, v.length, v.width) for run in e.trials.runs]
+    envelope = shapely.union_all(shapely.polygons(np.concatenate(footprints)))
+    ax.add_patch(PathPatch(_polygon_path(envelope), facecolor=SAILED, alpha=0.25,
+                           edgecolor=SAILED, linewidth=0.5, zorder=4,
+                           label="sailed hulls, every trial"))
     for i, run in enumerate(e.trials.runs):
         bad = run.unsafe is not None
         ax.plot(run.path[:, 0], run.path[:, 1], color="#d7191c" if bad else SAILED,
-                linewidth=0.9 if bad else 0.5, alpha=0.9 if bad else 0.35, zorder=4,
-                label=("collided" if bad else "sailed trials") if i == 0 or bad else None)
-        if bad:  # where it went wrong
-            for k in range(0, len(run.path), max(1, len(run.path) // 30)):
-                _draw_boat(ax, run.path[k], v.length, v.width, "#d7191c", linewidth=0.5,
-                           zorder=4, alpha=0.6)
+                linewidth=0.9 if bad else 0.4, alpha=0.9 if bad else 0.5, zorder=4,
+                label=("collided" if bad else "sailed paths") if i == 0 or bad else None)
+        err.plot(run.t, run.cross_track, color="#d7191c" if bad else SAILED,
+                 linewidth=0.9 if bad else 0.6, alpha=0.9 if bad else 0.5)
     traj = result.back.trajectory
     _, x, _, _ = traj.dense(8)
-    ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=1.4, zorder=5,
+    ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=1.2, zorder=5,
             label="planned trajectory")
     ax.add_patch(Rectangle((s.area.x_min, s.area.y_min), s.area.width, s.area.height,
                            fill=False, edgecolor="black", linewidth=1.2))
@@ -342,7 +404,16 @@ def trials_figure(result: PlanResult) -> plt.Figure:
                  f"{e.trials.seed}), {d['collided']} collided\nmax cross-track p95 "
                  f"{cross['p95']:.2f} m, max {cross['max']:.2f} m; least hull clearance "
                  f"{least} m", fontsize=10)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, framealpha=0.9)
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)
     ax.grid(True, linewidth=0.3, alpha=0.5)
+    margins = None if result.front is None else result.front.margins
+    if margins is not None and margins.wanted:
+        err.axhline(margins.wanted, color="#404040", linestyle="--", linewidth=0.8,
+                    label=f"margin wanted, {margins.wanted:.2f} m")
+        err.legend(fontsize=8, loc="upper right")
+    err.set_xlabel("time, s")
+    err.set_ylabel("cross-track error, m")
+    err.set_title("every trial's distance from the planned path", fontsize=10)
+    err.grid(True, linewidth=0.3, alpha=0.5)
     fig.tight_layout()
     return fig

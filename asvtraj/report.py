@@ -18,6 +18,7 @@ import os
 import platform
 import shutil
 import uuid
+from collections.abc import Callable
 from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as dist_version
 from pathlib import Path
@@ -26,6 +27,7 @@ import casadi
 import numpy as np
 
 from asvtraj import __version__
+from asvtraj.geo import LocalFrame
 from asvtraj.pipeline import PlanResult
 from asvtraj.plots import map_figure, save, states_figure, tracking_figure, trials_figure
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
@@ -46,15 +48,28 @@ def _num(value: float | None) -> float | None:
     return float(f"{value:.{SIGNIFICANT_DIGITS}g}") if math.isfinite(value) else None
 
 
+GEO_COLUMNS = ("lat", "lon")  # appended when the scenario has an origin
+
+
+def write_rows(rows: list[list[object]], path: Path, frame: LocalFrame | None = None) -> None:
+    """Rows of :data:`CSV_HEADER` (segment, then floats) to ``path``, 10 significant digits;
+    with a ``frame``, each row's position also as WGS84 lat, lon (degrees, 1e-9)."""
+    header = CSV_HEADER + (GEO_COLUMNS if frame is not None else ())
+    if frame is not None and rows:
+        lat, lon = frame.to_geodetic([r[2] for r in rows], [r[3] for r in rows])
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(header)
+        for i, row in enumerate(rows):
+            geo = [f"{lat[i]:.9f}", f"{lon[i]:.9f}"] if frame is not None else []
+            writer.writerow([int(row[0]), *(f"{v:.10g}" for v in row[1:]), *geo])
+
+
 def write_csv(result: PlanResult, path: Path) -> None:
     """One row per collocation point, in time order; junction knots appear in both segments."""
     seg, t, x, F, xdot, tau = result.back.trajectory.knots()  # noqa: N806
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh, lineterminator="\n")
-        writer.writerow(CSV_HEADER)
-        for i in range(len(t)):
-            row = [t[i], *x[i], *xdot[i, 3:6], *tau[i], *F[i]]
-            writer.writerow([int(seg[i]), *(f"{v:.10g}" for v in row)])
+    rows = [[seg[i], t[i], *x[i], *xdot[i, 3:6], *tau[i], *F[i]] for i in range(len(t))]
+    write_rows(rows, path, result.scenario.origin)
 
 
 EXPERIMENT_HEADER = ("t", "x", "y", "psi", "u", "v", "r", "F1_cmd", "F2_cmd", "F1", "F2",
@@ -128,6 +143,11 @@ def summary(result: PlanResult) -> dict[str, object]:
         "versions": _versions(),
         "source": s.source,
         "number_precision": f"{SIGNIFICANT_DIGITS} significant digits",
+        "origin": None if s.origin is None else s.origin.as_dict(),
+        "area": s.area.as_dict(),
+        "obstacles": [o.as_dict() for o in s.obstacles],
+        "environment": {"current_vector": list(s.environment.current),
+                        "wind_vector": list(s.environment.wind)},
         "limits": {"surge": list(s.limits.surge), "sway": list(s.limits.sway),
                    "yaw_rate_deg": [math.degrees(r) for r in s.limits.yaw_rate],
                    "segment_time_max": s.limits.segment_time_max},
@@ -214,10 +234,11 @@ def _clean(value: object) -> object:
 
 
 def write_run(result: PlanResult, out: Path, folder: str | None = None,
-              figures: bool = True) -> Path:
+              figures: bool = True, finish: Callable[[Path], object] | None = None) -> Path:
     """Write one objective's folder, ``out/<folder or scenario name>/<objective>``,
     atomically; return its final path. ``figures=False`` skips the PNGs (the slowest part,
-    for large batches)."""
+    for large batches); ``finish`` adds files (the exports) to the complete folder before it
+    is moved into place."""
     folder = Path(out) / (folder or result.scenario.name)
     final = folder / result.objective
     folder.mkdir(parents=True, exist_ok=True)
@@ -244,6 +265,8 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
                     save(trials_figure(result), tmp / "trials.png")
         text = json.dumps(summary(result), indent=2, allow_nan=False)
         (tmp / "summary.json").write_text(text + "\n", encoding="utf-8")
+        if finish is not None:
+            finish(tmp)
         old = None
         if final.exists():
             old = folder / f".{result.objective}.old-{uuid.uuid4().hex[:8]}"

@@ -147,6 +147,10 @@ def read_yaml(path: Path) -> tuple[Any, dict[str, int]]:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
         what = " ".join(s for s in (exc.context, exc.problem) if s)
+        if mark is not None:
+            what += f" (column {mark.column + 1})"
+        if "'\\t'" in what or "\t" in what:
+            what += "; YAML does not allow tabs for indentation: indent with spaces"
         raise ScenarioError.one(file, "", f"YAML syntax error: {what}", line) from None
     except yaml.YAMLError as exc:
         raise ScenarioError.one(file, "", f"YAML error: {exc}") from None

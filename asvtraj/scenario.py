@@ -18,12 +18,12 @@ from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 
 from asvtraj.errors import ScenarioError
+from asvtraj.geo import LocalFrame
 from asvtraj.geometry import Box, Obstacle
 from asvtraj.vessel import Vessel
 
 OBJECTIVES = ("min_control", "min_acceleration")
 YAW_RATE_DEG = (-30.0, 30.0)  # the paper's yaw-rate limits, deg/s (limits.yaw_rate_deg)
-
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,8 @@ class OptimizerSettings:
 
 @dataclass(frozen=True)
 class Environment:
-    """Disturbances for the simulator (``environment:``), in the earth frame.
+    """The water and the wind (``environment:``), in the earth frame: known to the planner
+    and to the simulator alike.
 
     ``current``: the water's velocity over ground (m/s), as (east, north); Fossen (2011,
     Sec. 10.3) models it through the velocity relative to the water. ``wind``: a constant force
@@ -132,8 +133,10 @@ class Scenario:
     corridors: tuple[Box, ...] | None = None
     environment: Environment = Environment()
     simulation: SimulationSettings = SimulationSettings()
+    origin: LocalFrame | None = None  # WGS84 origin of the local frame (asvtraj.geo)
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+    notes: tuple[str, ...] = field(default=(), compare=False)  # warnings for the user
 
     def line_of(self, key: str) -> int | None:
         """Line of ``key`` (``obstacles[2].radius``) in the source file, or of its parent."""

@@ -59,10 +59,29 @@ class VesselSpec(_Spec):
     thrust_max: Positive | None = None
 
 
+Latitude = Annotated[float, Field(ge=-90.0, le=90.0)]
+Longitude = Annotated[float, Field(ge=-180.0, le=180.0)]
+
+
+class LatLonSpec(_Spec):
+    """A WGS84 position in degrees (needs the scenario's ``origin``)."""
+
+    lat: Latitude
+    lon: Longitude
+
+
 class PoseSpec(_Spec):
-    x: Number
-    y: Number
+    """``{x, y}`` in local metres or, with an origin, ``{lat, lon}``; the loader insists on
+    exactly one of the two."""
+
+    x: Number | None = None
+    y: Number | None = None
+    lat: Latitude | None = None
+    lon: Longitude | None = None
     heading_deg: AngleDeg = 0.0
+
+
+Position = Pair | LatLonSpec
 
 
 class CuboidSpec(_Spec):
@@ -78,8 +97,13 @@ class CylinderSpec(_Spec):
     radius: Positive
 
 
-ObstacleSpec = Annotated[CuboidSpec | CylinderSpec, Field(discriminator="type")]
-OBSTACLE_TYPES = ("cuboid", "cylinder")
+class PolygonSpec(_Spec):
+    type: Literal["polygon"]
+    points: Annotated[tuple[Position, ...], Field(min_length=3, max_length=100_000)]
+
+
+ObstacleSpec = Annotated[CuboidSpec | CylinderSpec | PolygonSpec, Field(discriminator="type")]
+OBSTACLE_TYPES = ("cuboid", "cylinder", "polygon")
 
 
 class LimitsSpec(_Spec):
@@ -151,28 +175,33 @@ class CorridorSpec(_Spec):
 
 class ScenarioSpec(_Spec):
     name: Annotated[str, Field(pattern=NAME_PATTERN, min_length=1, max_length=100)]
+    origin: LatLonSpec | None = None
     area: AreaSpec
     vessel: str | VesselSpec = "kingfisher"
     start: PoseSpec
     goal: PoseSpec
     obstacles: tuple[ObstacleSpec, ...] = ()
+    obstacles_from: tuple[Annotated[str, Field(min_length=1)], ...] = ()
     limits: LimitsSpec = LimitsSpec()
     planner: PlannerSpec = PlannerSpec()
     optimizer: OptimizerSpec = OptimizerSpec()
-    waypoints: tuple[Pair, ...] | None = None
+    waypoints: tuple[Position, ...] | None = None
     corridors: tuple[CorridorSpec, ...] | None = None
     objective: Literal["min_control", "min_acceleration"] = "min_control"
     environment: EnvironmentSpec = EnvironmentSpec()
     simulation: SimulationSpec = SimulationSpec()
 
 
-_UNION_TAGS = {"cuboid": CuboidSpec, "cylinder": CylinderSpec}
+_UNION_TAGS = {"cuboid": CuboidSpec, "cylinder": CylinderSpec, "polygon": PolygonSpec}
 
 
 def _model_at(loc: tuple[str | int, ...]) -> type[BaseModel] | None:
     """The schema model that owns the mapping at ``loc`` (for "did you mean" suggestions)."""
     current: Any = ScenarioSpec
     for part in loc:
+        if part == "LatLonSpec":  # the {lat, lon} branch of a position
+            current = LatLonSpec
+            continue
         if isinstance(current, type) and issubclass(current, BaseModel):
             if isinstance(part, str) and part in _UNION_TAGS and part not in current.model_fields:
                 current = _UNION_TAGS[part]
@@ -245,15 +274,34 @@ def value_kind(value: Any) -> str:
                 type(value), type(value).__name__)
 
 
+# Words people use for a key we spell otherwise (the unit is in our names).
+_SYNONYMS = {"heading": "heading_deg", "yaw": "heading_deg", "psi": "heading_deg",
+             "theta": "heading_deg", "heading_rad": "heading_deg", "yaw_rad": "yaw_deg",
+             "angle": "yaw_deg", "rotation": "yaw_deg", "r": "radius", "size_m": "size",
+             "latitude": "lat", "longitude": "lon", "lng": "lon", "long": "lon"}
+
+
+def suggestion(name: str, allowed: list[str]) -> str | None:
+    """The allowed key ``name`` most likely meant: itself with its unit (``yaw`` ->
+    ``yaw_deg``), a known synonym, else the closest spelling."""
+    for candidate in (f"{name}_deg", _SYNONYMS.get(name)):
+        if candidate in allowed:
+            return candidate
+    close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.5)
+    return close[0] if close else None
+
+
 def _message(err: dict[str, Any], loc: tuple[str | int, ...]) -> str:
     kind, value, ctx = err["type"], err.get("input"), err.get("ctx") or {}
     name = loc[-1] if loc else ""
     if kind == "extra_forbidden":
-        model = _model_at(loc[:-1])
+        model = _model_at(tuple(err["loc"])[:-1])
         allowed = list(model.model_fields) if model else []
+        if "type" in allowed:
+            allowed.remove("type")  # the tag is there already
         parent = key_path(loc[:-1]) or "the top level"
-        close = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.5)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
+        close = suggestion(str(name), allowed)
+        hint = f"; did you mean {close!r}?" if close else ""
         listing = f" (allowed: {', '.join(allowed)})" if allowed else ""
         return f"unknown key {name!r} in {parent}{hint}{listing}"
     if kind == "missing":
@@ -302,11 +350,45 @@ def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
             if branch_is_str != isinstance(data.get("vessel"), str):
                 continue
             loc = ("vessel", *loc[2:])
+        loc = _chosen_branch(loc, data)
+        if loc is None:
+            continue
         loc = _display_loc(loc, data)
         key = key_path(loc)
-        text = _message(err, loc)
+        text = _message({**err, "loc": tuple(err["loc"])}, loc)
         if (key, text) not in seen:
             seen.add((key, text))
             out.append((key, text))
-    return out
+    return _merge_misspelt(out)
+
+
+def _chosen_branch(loc: tuple, data: Any) -> tuple | None:
+    """A position is ``[x, y]`` or ``{lat, lon}``: report only the branch the user wrote
+    (None: this error is the other branch's), without pydantic's branch name in the key."""
+    for i, part in enumerate(loc):
+        if part == "LatLonSpec" or (isinstance(part, str) and part.startswith("tuple[")):
+            value: Any = data
+            for step in loc[:i]:
+                try:
+                    value = value[step]
+                except (KeyError, IndexError, TypeError):
+                    value = None
+                    break
+            if (part == "LatLonSpec") != isinstance(value, dict):
+                return None
+            return loc[:i] + loc[i + 1:]
+    return loc
+
+
+def _merge_misspelt(found: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """``raduis: 2`` is one mistake, not two: a missing key that an unknown key beside it
+    was meant to be is reported only as the unknown key (with its suggestion)."""
+    meant = set()
+    for key, text in found:
+        if text.startswith("unknown key") and "did you mean" in text:
+            parent = key.rpartition(".")[0]
+            meant.add((parent, text.split("did you mean ")[1].split("?")[0].strip("'")))
+    return [(key, text) for key, text in found
+            if not (text.startswith("missing required key") and
+                    (key.rpartition(".")[0], key.rpartition(".")[2]) in meant)]
 

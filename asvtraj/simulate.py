@@ -571,6 +571,8 @@ class TrialRun:
     row: dict[str, object]
     path: Array  # (n, 3) x, y, psi, subsampled
     unsafe: str | None
+    t: Array  # (n,) s, the times of ``path``
+    cross_track: Array  # (n,) m, the distance from the planned path there
 
 
 def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial) -> TrialRun:
@@ -585,7 +587,8 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
            "min_hull_clearance": m["min_hull_clearance"],
            "min_area_margin": m["min_area_margin"], "collided": m["collided"]}
     step = max(1, len(run.t) // 600)
-    return TrialRun(row, run.state[::step, :3].copy(), unsafe(run))
+    return TrialRun(row, run.state[::step, :3].copy(), unsafe(run), run.t[::step].copy(),
+                    run.cross_track[::step].copy())
 
 
 def _spread(values: list[float]) -> dict[str, float | None]:

@@ -89,7 +89,68 @@ KINGFISHER = Vessel(
     thrust_max=20.0,
 )
 
-PRESETS: dict[str, Vessel] = {KINGFISHER.name: KINGFISHER}
+# Clearpath Heron M300 (the Kingfisher's successor: same hull size, stronger thrusters).
+# * mass 28 kg: heron/heron heron_description/urdf/base.xacro (3ccbef6, 2022).
+# * inertia_z 10 kg m^2: the same URDF's izz (it sets ixx = iyy = izz = 10, a round value;
+#   a 28 kg plate of 1.35 x 1.0 m would have 6.6 kg m^2). Yaw is damping-dominated (time
+#   constant Iz / Nr = 1.7 s), so the plans are not sensitive to it.
+# * damping Xu 16.45, Yv 15.80, Nr 6 (linear): the Heron's UUV-simulator "fossen" model,
+#   heron/heron heron_description/urdf/gazebo.xacro (its quadratic terms 2.942, 2.762, 5 are
+#   left to `simulation.quadratic_damping`).
+# * b = 0.3777 m: thruster positions y = +-0.377654 m in heron_description/urdf/base.xacro.
+# * hull 1.35 x 1.0 m: the bounding box in heron_description/urdf/gazebo.xacro (the user
+#   manual gives 1.30 x 0.94 m deployed; we keep the larger).
+# * thrust +35 N / -20 N per thruster: MAX_FWD_THRUST / MAX_BCK_THRUST of Clearpath's driver,
+#   heron/heron_controller include/heron_controller/heron_constants.h (the Gazebo model allows
+#   +-35 N; the real driver clamps reverse at 20 N).
+# Implied envelope: steady surge 2 * 35 / 16.45 = 4.3 m/s (rated 1.7 m/s: `limits.surge`
+# binds), steady yaw rate 0.3777 * 55 / 6 = 3.5 rad/s (`limits.yaw_rate_deg` binds).
+HERON = Vessel(
+    name="heron",
+    mass=28.0,
+    inertia_z=10.0,
+    damping=(16.45, 15.80, 6.0),
+    half_beam_b=0.3777,
+    length=1.35,
+    width=1.0,
+    thrust_min=-20.0,
+    thrust_max=35.0,
+)
+
+# Maritime Robotics Otter, as modelled in Fossen's Python Vehicle Simulator:
+# cybergalactic/PythonVehicleSimulator src/python_vehicle_simulator/vehicles/otter.py
+# (21cae21), Fossen (2021), Handbook of Marine Craft Hydrodynamics and Motion Control, 2nd ed.
+# * mass 80 kg: hull 55 kg + payload 25 kg (m, mp).
+# * inertia_z 16.30 kg m^2: the rigid-body yaw inertia about the origin, from the file's
+#   radius of gyration R66 = 0.25 L for the hull, the CG (0.2, 0, -0.2) m corrected for the
+#   payload at (0, 0, -0.35) m, moved to the origin (H_rg^T MRB_CG H_rg); rigid body only, as
+#   for the Kingfisher: added mass (Xudot = 5.5, Yvdot = 82.5, Nrdot = 25.1, the file's "best
+#   practice" ratios) belongs in `simulation.added_mass`. With it, M66 = 41.4 kg m^2, the value
+#   the file's own heading autopilot uses.
+# * damping Xu = 24.4 g / Umax = 77.55 N s/m (Umax = 6 kn: full thrust holds top speed);
+#   Nr = M66 / T_yaw = 41.4 N m s (T_yaw = 1 s). The file gives no linear sway damping (Yv = 0;
+#   sway is resisted by quadratic cross-flow drag); a linear model needs one, so we take the
+#   same rule as for yaw: Yv = M22 / T_sway = 162.5 N s/m with T_sway = 1 s.
+# * b = 0.395 m: y_pont, the propellers' lever arms +-0.395 m.
+# * hull 2.0 x 1.08 m: L, B.
+# * thrust +119.7 N / -66.7 N per propeller: the bollard pulls 0.5 x 24.4 g and 0.5 x 13.6 g
+#   (n_max, n_min). Propeller lag T_n = 1.0 s in the file (0.1 s in earlier versions): set
+#   `simulation.thruster_time_constant` to match.
+# Implied envelope: steady surge 2 * 119.7 / 77.55 = 3.09 m/s (6 kn), steady yaw rate
+# 0.395 * 186.4 / 41.4 = 1.8 rad/s.
+OTTER = Vessel(
+    name="otter",
+    mass=80.0,
+    inertia_z=16.30,
+    damping=(77.55, 162.5, 41.4),
+    half_beam_b=0.395,
+    length=2.0,
+    width=1.08,
+    thrust_min=-66.7,
+    thrust_max=119.7,
+)
+
+PRESETS: dict[str, Vessel] = {v.name: v for v in (KINGFISHER, HERON, OTTER)}
 
 OVERRIDABLE = tuple(f.name for f in fields(Vessel) if f.name != "name")
 

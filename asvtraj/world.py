@@ -8,7 +8,8 @@ obstacle's footprint goes into **one** FCL BVH model, so a query is one call int
 of obstacles. Because the footprint is a filled region, a query shape lying wholly inside an
 obstacle touches it too.
 
-Cuboids are exact in the mesh; a cylinder is its circumscribed regular polygon of
+Cuboids are exact in the mesh, and so are polygons (trimesh's prism of each, whose base is
+the triangulated footprint, holes and all); a cylinder is its circumscribed regular polygon of
 :data:`CIRCLE_SIDES` sides, slightly larger than the disc. So the mesh answers only the broad
 question (which obstacles may matter), conservatively: whatever it says is clear is clear.
 The answer for every obstacle it names is then settled by the exact formulas of
@@ -36,16 +37,19 @@ from functools import cached_property
 
 import fcl
 import numpy as np
+import trimesh
 from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.geometry import (
     Box,
     Cylinder,
     Obstacle,
+    Polygon,
     box_corners,
     footprint_signed_distance,
     hull_area_margin,
     hull_corners,
+    obstacles_signed_distance,
     point_signed_distance,
 )
 from asvtraj.scenario import Scenario
@@ -69,7 +73,7 @@ def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
 
 def footprint_outline(obstacle: Obstacle) -> NDArray[np.float64]:
     """(K, 2) anticlockwise outline of the obstacle's footprint in the mesh: a cuboid's
-    corners, or the regular polygon circumscribing a cylinder's disc."""
+    corners, a polygon's outline, or the regular polygon circumscribing a cylinder's disc."""
     if isinstance(obstacle, Cylinder):
         k = np.arange(CIRCLE_SIDES)
         r = obstacle.radius / math.cos(math.pi / CIRCLE_SIDES)
@@ -117,10 +121,16 @@ class World:
         self.area = area
         vertices, triangles, owner = [], [], []
         for index, obstacle in enumerate(self.obstacles):
-            outline = footprint_outline(obstacle)
             base = len(vertices)
+            if isinstance(obstacle, Polygon):  # trimesh's prism; its base is the footprint
+                prism = trimesh.creation.extrude_polygon(obstacle.shape, _HEIGHT)
+                vertices.extend(map(tuple, prism.vertices.tolist()))
+                triangles.extend(map(tuple, (prism.faces + base).tolist()))
+                owner.extend([index] * len(prism.faces))
+                continue
+            outline = footprint_outline(obstacle)
             vertices.extend((float(x), float(y), 0.0) for x, y in outline)
-            for k in range(1, len(outline) - 1):  # a fan: every outline here is convex
+            for k in range(1, len(outline) - 1):  # a fan: these outlines are convex
                 triangles.append((base, base + k, base + k + 1))
                 owner.append(index)
         self._owner = np.array(owner, dtype=np.int64)
@@ -324,15 +334,10 @@ class World:
             for j in self._box_candidates(box, max(below, edge_below)):
                 if j <= i:
                     continue
-                other = self.obstacles[j]
-                if isinstance(o, Cylinder) and isinstance(other, Cylinder):
-                    width = math.dist(o.center, other.center) - o.radius - other.radius
-                elif isinstance(o, Cylinder):
-                    width = footprint_signed_distance(o, other.corners)
-                else:
-                    width = footprint_signed_distance(other, o.corners)
+                width = obstacles_signed_distance(o, self.obstacles[j])
                 if 0.0 < width < below:
-                    where = tuple(0.5 * (np.asarray(o.center) + np.asarray(other.center)))
+                    where = tuple(0.5 * (np.asarray(o.center)
+                                         + np.asarray(self.obstacles[j].center)))
                     found.append((float(width), i, j, (float(where[0]), float(where[1]))))
             a = self.area
             if isinstance(o, Cylinder):

@@ -107,8 +107,11 @@ def main() -> None:
                 solve = median_time(lambda spec=spec: solve_sequential(spec))
             else:
                 warm = solve_sequential(spec)
-                build, first = timed_first(lambda spec=spec, warm=warm: solve_joint(spec, warm.trajectory))
-                solve = median_time(lambda spec=spec, warm=warm: solve_joint(spec, warm.trajectory))
+                def joint(spec=spec, warm=warm):
+                    return solve_joint(spec, warm.trajectory)
+
+                build, first = timed_first(joint)
+                solve = median_time(joint)
             lines.append(f"| {objective} | {mode} | {build:.3f} | {first:.3f} | {solve:.3f} | "
                          f"{'met' if solve < 0.1 else 'missed'} |")
     lines += ["", "Joint mode here is warm-started from the sequential answer (as `plan` does), "

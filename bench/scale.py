@@ -29,7 +29,7 @@ from asvtraj.frontend import front_end
 from asvtraj.generate import cluttered_scenario_data
 from asvtraj.loader import parse_scenario
 from asvtraj.pipeline import plan
-from asvtraj.world import DiscSpace, build_world
+from asvtraj.world import DiscSpace, build_world, edge_radius
 
 MAPS = ((300.0, 150), (600.0, 600), (1000.0, 1500))
 QUERIES = 4000
@@ -126,7 +126,9 @@ def main() -> None:
         fe = front_end(s, world)
         ours_s = time.perf_counter() - t0
         length = float(np.linalg.norm(np.diff(fe.route, axis=0), axis=1).sum())
-        space = DiscSpace(world, fe.route_radius, 0.5 * s.vessel.width + s.planner.margin)
+        # OMPL searches the very world ours did: obstacles grown by their margins.
+        planning = fe.margins.world(world) if fe.margins is not None else world
+        space = DiscSpace(planning, fe.route_radius, edge_radius(s.vessel, 0.0))
         cells = []
         informed = math.inf
         for name in ("RRTstar", "InformedRRTstar"):

@@ -16,16 +16,17 @@ def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
         return header, np.array([[float(v) for v in row] for row in reader])
 
 
-def dense_from_csv(data: np.ndarray, per: int = 10):
+def dense_from_csv(data: np.ndarray, per: int = 10, current: tuple[float, float] = (0.0, 0.0)):
     """Re-sample a trajectory.csv with the trapezoid's interpolation: states quadratic
-    (derivatives from the kinematics and the u_dot, v_dot, r_dot columns), tau linear.
-    Returns times (m,), states (m, 6) and tau (m, 2)."""
+    (derivatives from the kinematics, plus the planner's ``current``, and the u_dot, v_dot,
+    r_dot columns), tau linear. Returns times (m,), states (m, 6) and tau (m, 2)."""
     ts, xs, taus = [], [], []
     for seg in np.unique(data[:, 0]):
         d = data[data[:, 0] == seg]
         t, x, tau = d[:, 1], d[:, 2:8], d[:, 11:13]
         psi, u, v = x[:, 2], x[:, 3], x[:, 4]
-        f = np.column_stack([np.cos(psi) * u - np.sin(psi) * v, np.sin(psi) * u + np.cos(psi) * v,
+        f = np.column_stack([np.cos(psi) * u - np.sin(psi) * v + current[0],
+                             np.sin(psi) * u + np.cos(psi) * v + current[1],
                              x[:, 5], d[:, 8], d[:, 9], d[:, 10]])
         for k in range(len(t) - 1):
             h = t[k + 1] - t[k]

@@ -23,6 +23,20 @@ CASES: list[tuple[str, str, str, int | None]] = [
     ("unknown_key", BASE.replace("heading_deg: 0}", "heading: 0}", 1),
      "unknown key 'heading' in start; did you mean 'heading_deg'?", 3),
     ("unknown_top_key", BASE + "obstacle: []\n", "did you mean 'obstacles'?", 5),
+    ("yaw_for_heading", BASE.replace("heading_deg: 0}", "yaw: 30}", 1),
+     "unknown key 'yaw' in start; did you mean 'heading_deg'?", 3),
+    ("yaw_without_unit", BASE + "obstacles:\n  - {type: cuboid, center: [5, 5], size: [1, 1], "
+     "yaw: 30}\n", "unknown key 'yaw' in obstacles[0]; did you mean 'yaw_deg'?", 6),
+    ("misspelt_radius", BASE + "obstacles:\n  - {type: cylinder, center: [5, 5], raduis: 2}\n",
+     "unknown key 'raduis' in obstacles[0]; did you mean 'radius'?", 6),
+    ("tab_indent", "name: x\narea: {x: [0, 20], y: [0, 20]}\nstart:\n\tx: 2\n",
+     "(column 1); YAML does not allow tabs for indentation: indent with spaces", 4),
+    ("bad_polygon", BASE + "obstacles:\n  - {type: polygon, points: [[5, 5], [8, 8], [8, 5], "
+     "[5, 8]]}\n", "obstacles[0].points: the edge from vertex 0 (5, 5) crosses", 6),
+    ("latlon_without_origin", BASE.replace("x: 18, y: 1,", "lat: 60, lon: 5,"),
+     "goal: lat/lon needs the scenario's origin", 4),
+    ("both_xy_and_latlon", "origin: {lat: 60, lon: 5}\n" + BASE.replace(
+        "x: 18, y: 1,", "x: 18, y: 1, lat: 60, lon: 5,"), "goal: give either x and y", 5),
     ("duplicate_key", BASE + "start: {x: 3, y: 15}\n", "duplicate key 'start'", 5),
     ("duplicate_nested_key", BASE.replace("y: 15,", "y: 15, y: 14,"), "duplicate key 'y'", 3),
     ("wrong_type", BASE.replace("x: 18", "x: east"), "goal.x: expected a number, got text", 4),
@@ -138,3 +152,23 @@ def test_deep_nesting_is_refused(tmp_path, cli) -> None:
     path.write_text("name: " + "[" * 5000 + "]" * 5000 + "\n")
     result = cli("validate", path)
     assert result.exit_code == 2 and "Traceback" not in result.stderr
+
+
+def test_a_misspelt_key_is_one_problem_not_two(write, cli) -> None:
+    path = write(BASE + "obstacles:\n  - {type: cylinder, center: [5, 5], raduis: 2}\n")
+    result = cli("validate", path)
+    assert result.exit_code == 2
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "did you mean 'radius'?" in lines[0], result.stderr
+
+
+def test_angles_that_look_like_radians_are_warned_about(write, cli) -> None:
+    radians = BASE.replace("heading_deg: 0}", "heading_deg: 3.14159}", 1).replace(
+        "heading_deg: 0}", "heading_deg: 1.5708}", 1)
+    result = cli("validate", write(radians, "radians.yaml"))
+    assert result.exit_code == 0
+    assert "warning:" in result.stderr and "were they written in radians?" in result.stderr
+    for text in (BASE, BASE.replace("heading_deg: 0}", "heading_deg: 3.5}", 1) +
+                 "limits: {yaw_rate_deg: [-30, 30]}\n"):
+        result = cli("validate", write(text, "degrees.yaml"))
+        assert result.exit_code == 0 and "warning" not in result.stderr, result.stderr

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 
+import pytest
 import yaml
 
 from asvtraj.generate import random_scenario_data
@@ -82,3 +83,43 @@ def test_budgets_and_objective_reach_every_run(tmp_path, cli) -> None:
     summary = json.loads((out / row["folder"] / "min_control" / "summary.json").read_text())
     assert summary["frontend"]["iterations"] == 300
     assert summary["frontend"]["stopped"] == "iterations"
+
+
+def test_tables_and_chart_give_spread_across_seeds_and_name_failures() -> None:
+    """comparison.md's per-scenario mean and standard deviation, recomputed here, and a chart
+    that names failed runs instead of leaving them out, with no legend entry for rows that
+    are not there."""
+    import statistics
+
+    import matplotlib
+
+    from asvtraj.compare import groups, mean_sd, write_table
+    from asvtraj.plots import bar_chart
+
+    rows = [{"label": f"a seed {k}", "scenario": "a", "objective": "min_control",
+             "status": "ok", "avg_speed": v, "min_hull_clearance": 0.3 + k / 10,
+             "total_time": 20.0 + k} for k, v in enumerate((0.5, 0.7, 0.9))]
+    rows += [{"label": f"b seed {k}", "scenario": "b", "objective": "min_control",
+              "status": "no_path", "reason": "walled in"} for k in range(2)]
+    assert list(groups(rows)) == [("a", "min_control"), ("b", "min_control")]
+    mean, sd, n = mean_sd(groups(rows)[("a", "min_control")], "avg_speed")
+    assert (mean, n) == (pytest.approx(0.7), 3)
+    assert sd == pytest.approx(statistics.stdev([0.5, 0.7, 0.9]))
+    assert mean_sd(groups(rows)[("b", "min_control")], "avg_speed") is None
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory() as tmp:
+        write_table(rows, Path(tmp))
+        text = (Path(tmp) / "comparison.md").read_text()
+    assert "Across seeds:" in text
+    assert "| a (min_control) | 3 of 3 | 0.7000 ± 0.2000 |" in text
+    assert "| b (min_control) | 0 of 2 |" in text
+    entries = [{"label": "a (min_control)", "objective": "min_control", "avg_speed": 0.7,
+                "avg_speed_sd": 0.2},
+               {"label": "b (min_control)", "objective": "min_control", "failed": "no_path"}]
+    fig = bar_chart(entries, "t")
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert any("no_path" in t for t in texts) and any("± 0.2" in t for t in texts)
+    legend = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
+    assert legend == ["min_control"]  # no "quoted" entry without quoted rows
+    matplotlib.pyplot.close(fig)
