@@ -94,6 +94,7 @@ def _polygon_path(shape) -> MplPath:
 
 
 TREE_EDGES_DRAWN = 3000  # a larger tree is thinned to about this many edges
+CORRIDORS_FILLED = 40  # with more corridors than this, only their outlines are drawn
 
 
 def _draw_front(ax: plt.Axes, front: FrontEnd) -> None:
@@ -106,11 +107,13 @@ def _draw_front(ax: plt.Axes, front: FrontEnd) -> None:
                                          label=label))
         ax.plot(*front.rrt.path.T, color="#7f3b08", linewidth=1.0, linestyle="--", zorder=4,
                 label="RRT* path")
+    many = len(front.corridors) > CORRIDORS_FILLED  # then outlines only, or they drown the map
     for i, box in enumerate(front.corridors):
         colour = SEGMENT_COLOURS[i % len(SEGMENT_COLOURS)]
         ax.add_patch(Rectangle((box.x_min, box.y_min), box.width, box.height,
-                               facecolor=colour, alpha=0.10, edgecolor=colour, linewidth=0.8,
-                               zorder=1, label="sailing corridors" if i == 0 else None))
+                               facecolor="none" if many else colour, alpha=0.3 if many else 0.10,
+                               edgecolor=colour, linewidth=0.4 if many else 0.8, zorder=1,
+                               label="sailing corridors" if i == 0 else None))
     lanes = [b.lane for b in (front.departure, front.arrival) if b is not None and b.lane]
     for i, lane in enumerate(lanes):
         ax.add_patch(Polygon(lane.corners(), closed=True, fill=False, edgecolor="#1b9e77",

@@ -266,54 +266,65 @@ def test_geojson_features_are_clipped_to_the_area_or_dropped(write) -> None:
 # -- the geographic scenario and its six exports -----------------------------------------
 
 
-@pytest.fixture(scope="module")
-def marina_run(tmp_path_factory) -> Path:
+CHELSEA = ROOT / "scenarios" / "chelsea_piers.yaml"  # real: NYC's shoreline and piers
+
+
+@pytest.fixture(scope="module", params=[
+    MARINA, pytest.param(CHELSEA, marks=pytest.mark.slow)], ids=["geo_marina", "chelsea_piers"])
+def geo_run(request, tmp_path_factory) -> tuple[Path, Path]:
+    """(the scenario, its planned objective's folder with every export)."""
     from typer.testing import CliRunner
 
     from asvtraj.cli import app
 
-    out = tmp_path_factory.mktemp("geo")
-    scenario = out / "geo_marina.yaml"
-    shutil.copy(MARINA, scenario)
-    shutil.copy(MARINA.with_suffix(".geojson"), out / "geo_marina.geojson")
+    path: Path = request.param
+    out = tmp_path_factory.mktemp(path.stem)
+    scenario = out / path.name
+    shutil.copy(path, scenario)
+    shutil.copy(path.with_suffix(".geojson"), out / path.with_suffix(".geojson").name)
     result = CliRunner().invoke(app, ["plan", str(scenario), "--objective", "min_control",
                                       "--out", str(out / "out"), "--export", "all", "--dt",
-                                      "0.5", "--hold", "5"], catch_exceptions=False)
+                                      "0.5", "--hold", "5", "--no-figures"],
+                                catch_exceptions=False)
     assert result.exit_code == 0, result.output + result.stderr
-    return out / "out" / "geo_marina" / "min_control"
+    return path, out / "out" / path.stem / "min_control"
 
 
-def _goal_latlon() -> tuple[float, float]:
-    text = MARINA.read_text()
-    m = re.search(r"goal: \{lat: ([\d.]+), lon: ([\d.]+)", text)
+@pytest.fixture
+def marina_run(geo_run) -> Path:
+    return geo_run[1]
+
+
+def _goal_latlon(path: Path) -> tuple[float, float]:
+    m = re.search(r"goal: \{lat: ([-\d.]+), lon: ([-\d.]+)", path.read_text())
     return float(m.group(1)), float(m.group(2))
 
 
-def test_the_geographic_scenario_plans_verifies_and_keeps_clear(marina_run) -> None:
-    s = load_scenario(MARINA)
+def test_the_geographic_scenario_plans_verifies_and_keeps_clear(geo_run, marina_run) -> None:
+    s = load_scenario(geo_run[0])
     summary = json.loads((marina_run / "summary.json").read_text())
     assert summary["status"] == "ok" and summary["verification"]["passed"]
-    assert summary["origin"] == {"lat": 60.0, "lon": 5.0}
+    assert summary["origin"] == {"lat": s.origin.lat, "lon": s.origin.lon}
     assert _hull_clear_of_shapes(marina_run, s, s.environment.current) > 0.0
     assert any(o["type"] == "polygon" for o in summary["obstacles"])
 
 
-def test_trajectory_csv_gains_lat_lon_beside_the_core_columns(marina_run) -> None:
+def test_trajectory_csv_gains_lat_lon_beside_the_core_columns(geo_run, marina_run) -> None:
     header, data = read_csv(marina_run / "trajectory.csv")
     assert header[:15] == ["segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot",
                            "r_dot", "tau_u", "tau_r", "F1", "F2"]
     assert header[15:] == ["lat", "lon"]
-    lat, lon = LocalFrame(60.0, 5.0).to_geodetic(data[:, 2], data[:, 3])
+    lat, lon = load_scenario(geo_run[0]).origin.to_geodetic(data[:, 2], data[:, 3])
     assert np.abs(data[:, 15] - lat).max() < 1e-8 and np.abs(data[:, 16] - lon).max() < 1e-8
-    goal = _goal_latlon()
+    goal = _goal_latlon(geo_run[0])
     assert data[-1, 15] == pytest.approx(goal[0], abs=1e-6)
     assert data[-1, 16] == pytest.approx(goal[1], abs=1e-6)
 
 
-def test_every_export_is_written_and_ends_at_the_goal(marina_run) -> None:
+def test_every_export_is_written_and_ends_at_the_goal(geo_run, marina_run) -> None:
     for name in FORMAT_FILES:
         assert (marina_run / name).is_file(), name
-    lat, lon = _goal_latlon()
+    lat, lon = _goal_latlon(geo_run[0])
     # ArduPilot / QGC WPL 110, read by pymavlink
     loader = mavwp.MAVWPLoader()
     count = loader.load(str(marina_run / "mission.waypoints"))
@@ -362,7 +373,7 @@ def test_every_export_is_written_and_ends_at_the_goal(marina_run) -> None:
     assert path["header"]["frame_id"] == "map" and set(path["header"]["stamp"]) == {"sec",
                                                                                     "nanosec"}
     end = path["poses"][-1]["pose"]
-    goal = load_scenario(MARINA).goal
+    goal = load_scenario(geo_run[0]).goal
     assert (end["position"]["x"], end["position"]["y"]) == (pytest.approx(goal.x, abs=1e-5),
                                                             pytest.approx(goal.y, abs=1e-5))
     q = end["orientation"]
@@ -380,11 +391,11 @@ def test_every_export_is_written_and_ends_at_the_goal(marina_run) -> None:
     assert re.search(r"Behavior = BHV_Waypoint", text) and re.search(r"speed\s*=\s*[\d.]+", text)
 
 
-def test_mission_waypoints_keep_to_the_planned_path(marina_run) -> None:
+def test_mission_waypoints_keep_to_the_planned_path(geo_run, marina_run) -> None:
     """Straight legs between the mission's waypoints stay within the stated tolerance of the
     planned centre path, and no leg is longer than the spacing."""
     trajectory = read_trajectory(marina_run / "trajectory.csv",
-                                 load_scenario(MARINA).environment.current)
+                                 load_scenario(geo_run[0]).environment.current)
     points, speeds = mission_waypoints(trajectory)
     _, x, _, _ = trajectory.dense(10)
     legs = shapely.LineString(points)
@@ -394,13 +405,13 @@ def test_mission_waypoints_keep_to_the_planned_path(marina_run) -> None:
     assert np.all(speeds > 0) and speeds.max() <= 1.7
 
 
-def test_the_resampled_trajectory_has_a_fixed_step(marina_run) -> None:
+def test_the_resampled_trajectory_has_a_fixed_step(geo_run, marina_run) -> None:
     header, data = read_csv(marina_run / "trajectory_resampled.csv")
     assert header[:15] == read_csv(marina_run / "trajectory.csv")[0][:15]
     steps = np.diff(data[:, 1])
     assert np.allclose(steps[:-1], 0.5, atol=1e-9) and 0 < steps[-1] <= 0.5 + 1e-9
     trajectory = read_trajectory(marina_run / "trajectory.csv",
-                                 load_scenario(MARINA).environment.current)
+                                 load_scenario(geo_run[0]).environment.current)
     x, F, _ = trajectory.sample(data[:, 1])  # noqa: N806
     assert np.abs(data[:, 2:8] - x).max() < 1e-6 and np.abs(data[:, 13:15] - F).max() < 1e-6
 
