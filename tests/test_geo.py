@@ -335,6 +335,9 @@ def test_every_export_is_written_and_ends_at_the_goal(geo_run, marina_run) -> No
     assert navs and all(w.frame == 3 for w in navs)
     assert navs[-1].x == pytest.approx(lat, abs=1e-6)
     assert navs[-1].y == pytest.approx(lon, abs=1e-6)
+    end = read_csv(marina_run / "trajectory.csv")[1][-1]  # the plan's own end, to 1e-7 deg
+    assert (navs[-1].x, navs[-1].y) == (pytest.approx(end[15], abs=1e-7),
+                                        pytest.approx(end[16], abs=1e-7))
     assert navs[-1].param1 == 5  # --hold 5
     # QGroundControl plan
     plan = json.loads((marina_run / "mission.plan").read_text())
