@@ -349,7 +349,7 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
     _choice(run.objective, OBJECTIVE_CHOICES, "--objective")
     _choice(run.mode, MODE_CHOICES, "--mode")
     with _guard(ctx, debug):
-        from asvtraj.exports import ExportError, export_run, needs_origin, parse_formats
+        from asvtraj.exports import export_run, parse_formats, require_origin
         from asvtraj.loader import load_scenario
         from asvtraj.pipeline import plan as run_plan
         from asvtraj.pipeline import with_budget
@@ -358,10 +358,7 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
         formats = () if run.exports is None else parse_formats(run.exports)
         s = with_budget(load_scenario(scenario), run.iterations, run.time_budget)
         _notes(s)
-        if needs_origin(formats) and s.origin is None:
-            raise ExportError(f"{scenario}: --export {', '.join(needs_origin(formats))} "
-                              "needs the scenario's origin: add origin: {lat: .., lon: ..} "
-                              "(ros2 and moos work in local metres without one)")
+        require_origin(formats, s.origin is not None, str(scenario))
         objectives = ("min_control", "min_acceleration") if run.objective == "both" else \
             ((run.objective,) if run.objective else None)
         results = run_plan(s, objectives, seed=run.seed, mode=run.mode, simulate=run.simulate,

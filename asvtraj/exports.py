@@ -46,6 +46,7 @@ import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
+from functools import cached_property
 from pathlib import Path
 from xml.sax.saxutils import escape
 
@@ -87,9 +88,15 @@ def parse_formats(text: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(names))
 
 
-def needs_origin(formats: Sequence[str]) -> list[str]:
-    """The geographic formats among ``formats``."""
-    return [f for f in formats if f in GEOGRAPHIC]
+def require_origin(formats: Sequence[str], has_origin: bool, where: str) -> None:
+    """Refuse, before anything is planned or written, geographic formats for a scenario
+    without an origin (``where`` names the scenario file or the run folder)."""
+    missing = [f for f in formats if f in GEOGRAPHIC]
+    if missing and not has_origin:
+        verb = "needs" if len(missing) == 1 else "need"
+        raise ExportError(f"{where}: {', '.join(missing)} {verb} the scenario's origin: add "
+                          "origin: {lat: .., lon: ..} (ros2 and moos work in local metres "
+                          "without one)")
 
 
 @dataclass(frozen=True)
@@ -122,6 +129,16 @@ class RunFiles:
         current = (summary.get("environment") or {}).get("current_vector") or (0.0, 0.0)
         trajectory = read_trajectory(folder / "trajectory.csv", current)
         return RunFiles(folder, summary, trajectory, frame)
+
+    @cached_property
+    def mission(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:func:`mission_waypoints` of the trajectory, shared by every format."""
+        return mission_waypoints(self.trajectory)
+
+    @cached_property
+    def knots(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:func:`_unique_knots` of the trajectory, shared by every format."""
+        return _unique_knots(self.trajectory)
 
     def geographic(self, x: NDArray[np.float64], y: NDArray[np.float64]
                    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -184,7 +201,7 @@ def _cruise(speeds: NDArray[np.float64]) -> float:
 
 def ardupilot(run: RunFiles, hold_s: float = 0.0) -> str:
     """QGC WPL 110 (mavlink.io/en/file_formats): tab-separated, lat/lon to 1e-8 deg."""
-    points, speeds = mission_waypoints(run.trajectory)
+    points, speeds = run.mission
     lat, lon = run.geographic(points[:, 0], points[:, 1])
     lines = ["QGC WPL 110"]
 
@@ -228,7 +245,7 @@ def _area_ring(area: dict) -> NDArray[np.float64]:
 
 def qgc(run: RunFiles, hold_s: float = 0.0) -> str:
     """QGroundControl's plan file (docs.qgroundcontrol.com, "Plan File Format")."""
-    points, speeds = mission_waypoints(run.trajectory)
+    points, speeds = run.mission
     lat, lon = run.geographic(points[:, 0], points[:, 1])
 
     def simple(jump: int, command: int, frame: int, params: list) -> dict:
@@ -296,9 +313,9 @@ def _unique_knots(trajectory: Trajectory) -> tuple[NDArray[np.float64], NDArray[
 def gpx(run: RunFiles, departure: str = DEFAULT_DEPARTURE) -> str:
     """GPX 1.1 (topografix.com/GPX/1/1): ``rte`` of the mission, ``trk`` of the knots."""
     when = _departure(departure)
-    points, _ = mission_waypoints(run.trajectory)
+    points, _ = run.mission
     lat, lon = run.geographic(points[:, 0], points[:, 1])
-    t, x = _unique_knots(run.trajectory)
+    t, x = run.knots
     tlat, tlon = run.geographic(x[:, 0], x[:, 1])
     name = escape(run.name)
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
@@ -316,7 +333,7 @@ def gpx(run: RunFiles, departure: str = DEFAULT_DEPARTURE) -> str:
 
 def geojson(run: RunFiles) -> str:
     """An RFC 7946 FeatureCollection (lon, lat order; exterior rings anticlockwise)."""
-    t, x = _unique_knots(run.trajectory)
+    t, x = run.knots
 
     def coords(xy: NDArray[np.float64]) -> list[list[float]]:
         la, lo = run.geographic(xy[:, 0], xy[:, 1])
@@ -342,7 +359,7 @@ def geojson(run: RunFiles) -> str:
                         times_s=[round(float(v), 4) for v in t],
                         speeds_m_s=[round(float(v), 4) for v in speed],
                         headings_deg=[round(math.degrees(float(v)), 3) for v in x[:, 2]])]
-    points, speeds = mission_waypoints(run.trajectory)
+    points, speeds = run.mission
     for k, (p, v) in enumerate(zip(points, speeds, strict=True)):
         features.append(feature({"type": "Point", "coordinates": coords(p[None, :])[0]},
                                 kind="mission_waypoint", index=k, speed_m_s=round(float(v), 4)))
@@ -363,7 +380,7 @@ def geojson(run: RunFiles) -> str:
 def ros2(run: RunFiles, frame_id: str = "map") -> str:
     """A ``nav_msgs/msg/Path`` as YAML (the form ``ros2 topic pub`` and ``ros2 bag`` take):
     header, then one stamped pose per knot, the heading as a quaternion about z."""
-    t, x = _unique_knots(run.trajectory)
+    t, x = run.knots
 
     def stamp(seconds: float) -> str:
         sec = math.floor(seconds)
@@ -381,7 +398,7 @@ def ros2(run: RunFiles, frame_id: str = "map") -> str:
 
 def moos(run: RunFiles) -> str:
     """A MOOS-IvP ``BHV_Waypoint`` block (pHelmIvP), local metres, one cruise speed."""
-    points, speeds = mission_waypoints(run.trajectory)
+    points, speeds = run.mission
     pts = ":".join(f"{p[0]:.2f},{p[1]:.2f}" for p in points[1:])
     origin = run.summary.get("origin")
     where = (f"// LatOrigin = {origin['lat']}, LongOrigin = {origin['lon']} in your .moos file"
@@ -426,10 +443,7 @@ def export_run(folder: Path, formats: Sequence[str], dt: float | None = None,
     """Write ``formats`` (and, with ``dt``, ``trajectory_resampled.csv``) into the objective's
     ``folder``; return the files written."""
     run = RunFiles.read(folder)
-    missing = needs_origin(formats)
-    if missing and run.frame is None:
-        raise ExportError(f"{folder}: {', '.join(missing)} need the scenario's origin "
-                          "(origin: {lat: .., lon: ..}); ros2 and moos do not")
+    require_origin(formats, run.frame is not None, str(folder))
     if dt is not None and not 0.0 < dt <= 60.0:
         raise ExportError(f"--dt must be in (0, 60] s, got {dt:g}")
     makers = {"ardupilot": lambda: ardupilot(run, hold_s), "qgc": lambda: qgc(run, hold_s),

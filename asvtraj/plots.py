@@ -152,6 +152,18 @@ def _draw_run(ax: plt.Axes, t: np.ndarray, states: np.ndarray, length: float, wi
                        alpha=0.8)
 
 
+def _frame_area(ax: plt.Axes, area) -> None:
+    """The area's edge, the axes fitted to it at equal scale, labelled in the earth frame."""
+    ax.add_patch(Rectangle((area.x_min, area.y_min), area.width, area.height, fill=False,
+                           edgecolor="black", linewidth=1.2))
+    pad = 0.02 * max(area.width, area.height)
+    ax.set_xlim(area.x_min - pad, area.x_max + pad)
+    ax.set_ylim(area.y_min - pad, area.y_max + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east), m")
+    ax.set_ylabel("y (north), m")
+
+
 def map_figure(result: PlanResult) -> plt.Figure:
     """The map: obstacles (grown outline dotted), corridors, RRT* tree and path, waypoints,
     start (red) and goal (black) boats, and the trajectory with a boat outline every few
@@ -184,14 +196,7 @@ def map_figure(result: PlanResult) -> plt.Figure:
                fill=True, zorder=7, label="start" + size)
     _draw_boat(ax, (s.goal.x, s.goal.y, s.goal.heading), v.length, v.width, "black",
                fill=True, zorder=7, label="goal")
-    ax.add_patch(Rectangle((s.area.x_min, s.area.y_min), s.area.width, s.area.height,
-                           fill=False, edgecolor="black", linewidth=1.2))
-    pad = 0.02 * max(s.area.width, s.area.height)
-    ax.set_xlim(s.area.x_min - pad, s.area.x_max + pad)
-    ax.set_ylim(s.area.y_min - pad, s.area.y_max + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (east), m")
-    ax.set_ylabel("y (north), m")
+    _frame_area(ax, s.area)
     mode = result.mode
     if result.back is not None and result.back.fallback:
         mode = f"{result.back.mode}, after sequential failed"
@@ -392,14 +397,7 @@ def trials_figure(result: PlanResult) -> plt.Figure:
     _, x, _, _ = traj.dense(8)
     ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=1.2, zorder=5,
             label="planned trajectory")
-    ax.add_patch(Rectangle((s.area.x_min, s.area.y_min), s.area.width, s.area.height,
-                           fill=False, edgecolor="black", linewidth=1.2))
-    pad = 0.02 * max(s.area.width, s.area.height)
-    ax.set_xlim(s.area.x_min - pad, s.area.x_max + pad)
-    ax.set_ylim(s.area.y_min - pad, s.area.y_max + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (east), m")
-    ax.set_ylabel("y (north), m")
+    _frame_area(ax, s.area)
     d = e.trials.as_dict()
     cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
     least = "-" if hull["min"] is None else f"{hull['min']:.2f}"

@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _common import ompl_setup
 
 from asvtraj.generate import random_scenario_data
 from asvtraj.loader import load_scenario, parse_scenario
@@ -73,27 +74,7 @@ def ompl_runs(space, s, name: str, seed: int, optimum: float) -> dict:
     from ompl import util as ou
 
     ou.setLogLevel(ou.LOG_NONE)
-    b = space.bounds
-    ss = ob.RealVectorStateSpace(2)
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(0, b.x_min)
-    bounds.setHigh(0, b.x_max)
-    bounds.setLow(1, b.y_min)
-    bounds.setHigh(1, b.y_max)
-    ss.setBounds(bounds)
-    si = ob.SpaceInformation(ss)
-    si.setStateValidityChecker(lambda st: space.is_free((st[0], st[1])))
-
-    class Motion(ob.MotionValidator):
-        def checkMotion(self, a, c, *rest):  # noqa: N802 - OMPL's name
-            return space.segment_free((a[0], a[1]), (c[0], c[1]))
-
-    validator = Motion(si)
-    si.setMotionValidator(validator)
-    si.setup()
-    start, goal = ss.allocState(), ss.allocState()
-    start[0], start[1] = s.start.xy
-    goal[0], goal[1] = s.goal.xy
+    si, start, goal, _validator = ompl_setup(space, s.start.xy, s.goal.xy)
     out = {}
     for target in TARGETS:
         ou.RNG.setSeed(seed + 1)
@@ -103,7 +84,7 @@ def ompl_runs(space, s, name: str, seed: int, optimum: float) -> dict:
         objective.setCostThreshold(ob.Cost(1e300 if math.isinf(target) else target * optimum))
         pdef.setOptimizationObjective(objective)
         planner = (og.RRTstar if name == "RRTstar" else og.InformedRRTstar)(si)
-        planner.setRange(default_step(b))
+        planner.setRange(default_step(space.bounds))
         planner.setProblemDefinition(pdef)
         planner.setup()
         t0 = time.perf_counter()

@@ -23,7 +23,7 @@ import os
 import time
 
 import numpy as np
-from _common import header, write
+from _common import header, ompl_setup, write
 
 from asvtraj.frontend import front_end
 from asvtraj.generate import cluttered_scenario_data
@@ -51,27 +51,7 @@ def ompl_length(space: DiscSpace, s, name: str, budget_s: float, step: float,
 
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(seed)
-    b = space.bounds
-    ss = ob.RealVectorStateSpace(2)
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(0, b.x_min)
-    bounds.setHigh(0, b.x_max)
-    bounds.setLow(1, b.y_min)
-    bounds.setHigh(1, b.y_max)
-    ss.setBounds(bounds)
-    si = ob.SpaceInformation(ss)
-    si.setStateValidityChecker(lambda st: space.is_free((st[0], st[1])))
-
-    class Motion(ob.MotionValidator):
-        def checkMotion(self, a, c, *rest):  # noqa: N802 - OMPL's name
-            return space.segment_free((a[0], a[1]), (c[0], c[1]))
-
-    validator = Motion(si)
-    si.setMotionValidator(validator)
-    si.setup()
-    start, goal = ss.allocState(), ss.allocState()
-    start[0], start[1] = s.start.xy
-    goal[0], goal[1] = s.goal.xy
+    si, start, goal, _validator = ompl_setup(space, s.start.xy, s.goal.xy)
     pdef = ob.ProblemDefinition(si)
     pdef.setStartAndGoalStates(start, goal, 1e-9)
     pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))

@@ -442,7 +442,7 @@ def test_geographic_exports_need_an_origin(cli, tmp_path) -> None:
     folder = out / "paper_fixed" / "min_control"
     assert (folder / "path.yaml").is_file() and (folder / "moos.bhv").is_file()
     result = cli("export", folder, "--format", "qgc")
-    assert result.exit_code == 2 and "qgc need the scenario's origin" in result.stderr
+    assert result.exit_code == 2 and "qgc needs the scenario's origin" in result.stderr
     result = cli("export", folder, "--format", "kml")
     assert result.exit_code == 2 and "unknown export format kml" in result.stderr
 
