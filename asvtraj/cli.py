@@ -7,6 +7,8 @@ statuses: :class:`~asvtraj.errors.ScenarioError` -> 2, :class:`~asvtraj.errors.P
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -345,10 +347,22 @@ def export_command(
                 typer.echo(f"wrote {path}")
 
 
+# What the worker processes of `plan --objective both` import before they fork: all they run.
+PLAN_PRELOAD = ["asvtraj.pipeline", "asvtraj.report", "asvtraj.exports"]
+
+
 def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> None:
     _choice(run.objective, OBJECTIVE_CHOICES, "--objective")
     _choice(run.mode, MODE_CHOICES, "--mode")
-    with _guard(ctx, debug):
+    from asvtraj.workers import cores, pool, start_early
+
+    # Both objectives, with a core each: each is solved, checked and written (figures and
+    # all) on a worker of its own, whose fork server imports on the other core meanwhile.
+    parallel = run.objective == "both" and run.workers != 1 and cores() > 1
+    if parallel:
+        start_early(PLAN_PRELOAD)
+    with _guard(ctx, debug), pool(2, PLAN_PRELOAD) if parallel else \
+            contextlib.nullcontext() as executor:
         from asvtraj.exports import export_run, parse_formats, require_origin
         from asvtraj.loader import load_scenario
         from asvtraj.pipeline import plan as run_plan
@@ -362,14 +376,16 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
         objectives = ("min_control", "min_acceleration") if run.objective == "both" else \
             ((run.objective,) if run.objective else None)
         results = run_plan(s, objectives, seed=run.seed, mode=run.mode, simulate=run.simulate,
-                           workers=run.workers, trials=run.trials)
-
-        def finish(folder: Path) -> None:
-            export_run(folder, formats, run.dt, run.hold)
-
-        for r in results:
-            write_run(r, run.out, figures=run.figures,
-                      finish=finish if r.ok and (formats or run.dt) else None)
+                           workers=run.workers, trials=run.trials, executor=executor)
+        finish = functools.partial(export_run, formats=formats, dt=run.dt, hold_s=run.hold)
+        writes = [(r, run.out, None, run.figures,
+                   finish if r.ok and (formats or run.dt) else None) for r in results]
+        if executor is not None:
+            for future in [executor.submit(write_run, *w) for w in writes]:
+                future.result()
+        else:
+            for w in writes:
+                write_run(*w)
         typer.echo(headline_table(results, run.out))
         for r in results:
             line = r.margin_line() if r.ok else None

@@ -323,7 +323,8 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     step = settings.step if settings.step is not None else default_step(
         limits, len(scenario.obstacles), _covered_area(scenario), space.radius)
     rrt = plan_path(space, rrt_start, rrt_goal, settings, np.random.default_rng(settings.seed),
-                    cap=iteration_cap(limits, step, len(scenario.obstacles)), step=step)
+                    cap=iteration_cap(limits, step, len(scenario.obstacles)), step=step,
+                    obstacles=len(scenario.obstacles))
     if not rrt.status.ok:
         raise PlanningFailed(Status.NO_PATH, _no_path_reason(rrt, space, world, rrt_goal,
                                                              settings.seed))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
+from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 
 from asvtraj.backend import BackEnd, goal_pose, solve_objectives
@@ -199,7 +200,8 @@ def _with_trials(results: list[PlanResult], world: World, count: int,
 
 def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
          mode: str | None = None, world: World | None = None,
-         simulate: bool = False, workers: int | None = 1, trials: int = 0) -> list[PlanResult]:
+         simulate: bool = False, workers: int | None = 1, trials: int = 0,
+         executor: Executor | None = None) -> list[PlanResult]:
     """Plan ``scenario`` for each objective (default: the scenario's own).
 
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
@@ -209,7 +211,8 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     the other objective's trajectory, are :func:`asvtraj.backend.solve_objectives`'. The
     objectives are solved and checked on ``workers`` processes (None: as many as pay, see
     :func:`_workers`; a script that asks for more than one needs the usual
-    ``if __name__ == "__main__":`` guard, as with any multiprocessing). With ``trials`` (and
+    ``if __name__ == "__main__":`` guard, as with any multiprocessing), or on ``executor``'s
+    when one is given (a caller that made its pool early). With ``trials`` (and
     ``simulate``), every sailed plan is also sailed that many times more on a boat perturbed
     by what the planner did not know (:func:`asvtraj.simulate.draw_trials`, seeded by
     ``seed``), on as many processes as the machine has (or ``workers``).
@@ -236,8 +239,9 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         return [failed(objective, exc, None, t) for objective in objectives]
 
     problems.update({o: route_problem(scenario, front, o) for o in OBJECTIVES})
-    processes = _workers(workers, problems, objectives)
-    with worker_pool(processes) if processes > 1 else contextlib.nullcontext() as executor:
+    processes = 1 if executor is not None else _workers(workers, problems, objectives)
+    with worker_pool(processes) if processes > 1 else contextlib.nullcontext(executor) \
+            as executor:
         outcomes = solve_objectives(problems, objectives, mode, executor=executor)
         answered = [o for o in outcomes if o.back is not None]
         if executor is not None and len(answered) > 1:

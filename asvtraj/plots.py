@@ -266,9 +266,9 @@ def states_figure(result: PlanResult) -> plt.Figure:
     ax.set_xlabel("time, s")
     ax.legend(fontsize=7, loc="upper right")
     boundaries = [sg.t[0] for sg in traj.segments[1:]]
-    for a in axes:
-        for b in boundaries:
-            a.axvline(b, color="black", linestyle=":", linewidth=0.8)
+    for a in axes:  # one collection per axis, not a line per boundary: many segments draw fast
+        a.vlines(boundaries, 0.0, 1.0, transform=a.get_xaxis_transform(), colors="black",
+                 linestyles=":", linewidth=0.8)
         a.grid(True, linewidth=0.3, alpha=0.5)
     axes[0].set_title(f"{s.name} - {result.objective}: states and inputs "
                       f"({len(traj.segments)} segments, dotted lines)", fontsize=10)

@@ -11,11 +11,16 @@ of a node is the length of its tree path from the start; an *iteration* is one s
 
 When to stop: with ``settings.iterations`` given, after exactly that many samples (or at the
 time budget). Otherwise RRT* runs until a solution exists and has stopped improving: less than
-:data:`SETTLED` (0.5 %) better over the last stretch of iterations (at least
-:data:`STRETCH_MIN`, and as many as the first solution took), within a cap the caller derives
-from the map (:func:`iteration_cap`) and the optional time budget. Before any sampling, the
-straight line from start to goal is tried: when it is free it is the optimum, and RRT* is not
-run at all.
+:data:`SETTLED` (0.5 %) better over the last *stretch* of iterations, within a cap the caller
+derives from the map (:func:`iteration_cap`) and the optional time budget. The stretch is at
+least :data:`STRETCH_MIN`, as many as the first solution took, and
+:data:`STRETCH_PER_OBSTACLE` per obstacle (``obstacles``): what the route gains after the
+search is which side of each obstacle it passes (the tightening then makes it taut), so a
+cluttered map is searched for longer, and a map of a few obstacles stops as soon as it
+settles. (A fixed stretch stopped a 600 m map of 600 obstacles at 2,240 iterations, its route
+0.5 % longer than OMPL's InformedRRT* in the same time; bench/scale.py.) Before any sampling,
+the straight line from start to goal is tried: when it is free it is the optimum, and RRT* is
+not run at all.
 
 Neighbour queries go through :class:`_NeighbourIndex`: a scipy ``cKDTree`` over most nodes,
 rebuilt whenever the nodes added since the last build (kept in a small brute-force buffer)
@@ -45,7 +50,8 @@ REWIRE_FACTOR = 2.0
 STEP_BACKOFF = 4  # a blocked move is halved up to three times before it is given up
 GOAL_TOLERANCE = 1e-9  # m; a node this close to the goal is the goal
 SETTLED = 0.005  # a solution that improved less than this share over the stretch is final
-STRETCH_MIN = 500  # iterations: the shortest stretch the improvement is measured over
+STRETCH_MIN = 500  # iterations: the stretch the improvement is measured over is at least this,
+STRETCH_PER_OBSTACLE = 10  # and this many per obstacle
 CAP_MIN = 5_000  # iterations: the automatic cap is at least this,
 CAP_PER_CELL = 20  # plus this many per step x step cell of the sampled area,
 CAP_PER_OBSTACLE = 20  # plus this many per obstacle,
@@ -377,11 +383,12 @@ class _Search:
 
 def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: PlannerSettings,
               rng: np.random.Generator, stop_at_cost: float | None = None,
-              cap: int = CAP_MIN, step: float | None = None) -> RrtResult:
+              cap: int = CAP_MIN, step: float | None = None, obstacles: int = 0) -> RrtResult:
     """Run RRT* from ``start`` to ``goal`` (see the module docstring for when it stops;
     ``cap`` bounds the automatic rule, ``stop_at_cost`` stops at a path that cheap, as OMPL's
-    cost threshold does). ``step`` (or ``settings.step``, or :func:`default_step`) is the
-    longest edge. Deterministic for a given ``rng`` state when no time budget is set."""
+    cost threshold does; ``obstacles``, the map's obstacle count, lengthens its stretch).
+    ``step`` (or ``settings.step``, or :func:`default_step`) is the longest edge.
+    Deterministic for a given ``rng`` state when no time budget is set."""
     started = time.perf_counter()
     s = np.asarray(start, dtype=float)[:2].copy()
     g = np.asarray(goal, dtype=float)[:2].copy()
@@ -432,7 +439,7 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
             break
         if settings.iterations is None and search.first_solution is not None \
                 and i % 32 == 31:
-            stretch = max(STRETCH_MIN, search.first_solution)
+            stretch = max(STRETCH_MIN, search.first_solution, STRETCH_PER_OBSTACLE * obstacles)
             if i + 1 - search.first_solution >= stretch \
                     and best_costs[i - stretch] - best_costs[i] < SETTLED * best_costs[i]:
                 stopped = "settled"

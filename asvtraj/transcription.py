@@ -342,8 +342,10 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     intervals = shape.intervals
     xs, fs = layout.x_scale, layout.f_scale
     Z = ca.SX.sym("z", 8 * K + S)  # noqa: N806
-    X = ca.reshape(Z[:6 * K], 6, K).T * ca.repmat(ca.DM(xs).T, K, 1)  # noqa: N806
-    F = ca.reshape(Z[6 * K:8 * K], 2, K).T * ca.repmat(ca.DM(fs).T, K, 1)  # noqa: N806
+    # States and thrusts as (6, K) and (2, K) matrices, one column per knot: every row group
+    # below is one matrix expression over all knots (one call into CasADi, not one per knot).
+    X = ca.reshape(Z[:6 * K], 6, K) * ca.repmat(ca.DM(xs), 1, K)  # noqa: N806
+    F = ca.reshape(Z[6 * K:8 * K], 2, K) * ca.repmat(ca.DM(fs), 1, K)  # noqa: N806
     T = Z[8 * K:] * t_scale  # noqa: N806
     # Parameters: lambda, (asvtraj's min_acceleration) the thrust weight, then (with lanes)
     # cos and sin of each segment's strip angle.
@@ -351,14 +353,18 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     lam = params[0]
     lanes_at = shape.parameters - 2 * S if shape.lanes else shape.parameters
     dyn = dynamics_function(h, shape.model, shape.environment)
-    env = [params[shape.weights:shape.weights + 4]] if shape.environment else []
+    env = [ca.repmat(params[shape.weights:shape.weights + 4], 1, K)] if shape.environment \
+        else []
+    xdot, nu_dot, tau = dyn.map(K)(X, F, *env)
 
-    xdot, nu_dot, tau = [], [], []
-    for k in range(K):
-        fk, ak, tk = dyn(X[k, :].T, F[k, :].T, *env)
-        xdot.append(fk)
-        nu_dot.append(ak)
-        tau.append(tk)
+    def half_steps(segment: int | None = None, rows: int = 6) -> ca.SX:
+        """(rows, intervals): half of each interval's length, h / 2 = T[s] / (2 N), a column
+        per interval of ``segment`` (None: of every segment). Fresh nodes per interval and per
+        use, as a loop over the intervals makes them: the derivatives then sum in the same
+        order as they always did, and the answers keep their last digits."""
+        return ca.horzcat(*[ca.repmat(0.5 * dt, rows, 1)
+                            for s in (range(S) if segment is None else [segment])
+                            for dt in [T[s] / intervals[s]] for _ in range(intervals[s])])
 
     def knots(s: int) -> range:  # the knots that start the intervals of segment s
         return range(first[s], first[s] + intervals[s])
@@ -366,45 +372,26 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     g: list[ca.SX] = []
     groups: list[ConstraintGroup] = []
 
-    def group(name: str, rows: list[ca.SX], per: int, bounds: Bounds,
+    def group(name: str, rows: ca.SX, per: int, bounds: Bounds,
               where: tuple[int, ...] | None = None) -> None:
         start = sum(int(r.numel()) for r in g)
-        g.extend(rows)
-        groups.append(ConstraintGroup(name, start, start + sum(int(r.numel()) for r in rows),
-                                      per, bounds, where))
+        g.append(ca.vec(rows))
+        groups.append(ConstraintGroup(name, start, start + int(rows.numel()), per, bounds,
+                                      where))
 
     total = sum(intervals)
-    defects = []
-    for s in range(S):
-        dt = T[s] / intervals[s]
-        for k in knots(s):
-            d = X[k + 1, :].T - X[k, :].T - 0.5 * dt * (xdot[k] + xdot[k + 1])
-            defects.append(d / ca.DM(xs))
+    defects = (X[:, 1:] - X[:, :-1] - half_steps() * (xdot[:, :-1] + xdot[:, 1:])) \
+        / ca.repmat(ca.DM(xs), 1, total)
     group("dynamics defect", defects, 6,
           lambda e, lim, area: (np.zeros(6 * total), np.zeros(6 * total)))
 
-    between = []
-    for s in range(S):
-        dt = T[s] / intervals[s]
-        for k in knots(s):
-            p1 = X[k, :].T + 0.5 * dt * xdot[k]
-            between.append(ca.vertcat(p1[0], p1[1], p1[3], p1[4], p1[5]))
-
-    def between_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
-        lo = [np.tile([box.x_min, box.y_min, e.surge_min(s, lim), lim.sway[0],
-                       lim.yaw_rate[0]], n)
-              for s, (box, n) in enumerate(zip(e.corridors, intervals, strict=True))]
-        hi = [np.tile([box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]], n)
-              for box, n in zip(e.corridors, intervals, strict=True)]
-        return np.concatenate(lo), np.concatenate(hi)
-
-    group("bound between knots", between, 5, between_bounds)
+    middle = X[:, :-1] + half_steps() * xdot[:, :-1]  # each interval's control point P1
+    group("bound between knots", middle[[0, 1, 3, 4, 5], :], 5, between_bounds_for(intervals))
     if shape.environment:
         # Sailing ahead, over ground: the surge through the water plus the current's
         # component along the heading (Window.surge_min).
         cur = params[shape.weights:shape.weights + 2]
-        over = [X[k, 3] + cur[0] * ca.cos(X[k, 2]) + cur[1] * ca.sin(X[k, 2])
-                for k in range(K)]
+        over = X[3, :] + cur[0] * ca.cos(X[2, :]) + cur[1] * ca.sin(X[2, :])
 
         def over_ground_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
             lo = np.full(K, -np.inf)
@@ -414,14 +401,6 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
             return lo, np.full(K, np.inf)
 
         group("ahead over ground", over, 1, over_ground_bounds)
-
-    length, width = shape.hull
-    corners = [(sx * length / 2, sy * width / 2) for sx in (1, -1) for sy in (1, -1)]
-
-    def hull_rows(x, y, psi) -> ca.SX:
-        c, s_ = ca.cos(psi), ca.sin(psi)
-        return ca.vertcat(*[v for cx, cy in corners
-                            for v in (x + c * cx - s_ * cy, y + s_ * cx + c * cy)])
 
     edge = sorted({k for s in range(S) if shape.near_edge is None or shape.near_edge[s]
                    for k in range(first[s], first[s + 1] + 1)})
@@ -434,8 +413,8 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         return (np.tile([a.x_min, a.y_min], 4 * len(edge)),
                 np.tile([a.x_max, a.y_max], 4 * len(edge)))
 
-    group("hull inside the area", [hull_rows(X[k, 0], X[k, 1], X[k, 2]) for k in edge], 8,
-          area_bounds, None if len(edge) == K else tuple(edge))
+    group("hull inside the area", _hull_corners(X[:, edge], shape.hull), 8, area_bounds,
+          None if len(edge) == K else tuple(edge))
     if shape.accel_bounds:
         def accel_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
             big = 1e19
@@ -450,11 +429,10 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         rows = []
         for s in range(S):
             c, sn = params[lanes_at + 2 * s], params[lanes_at + 2 * s + 1]
-            dt = T[s] / intervals[s]
-            points = [(X[k, 0], X[k, 1]) for k in range(first[s], first[s + 1] + 1)]
-            points += [(X[k, 0] + 0.5 * dt * xdot[k][0], X[k, 1] + 0.5 * dt * xdot[k][1])
-                       for k in knots(s)]
-            rows += [ca.vertcat(c * x + sn * y, -sn * x + c * y) for x, y in points]
+            ks, mid = range(first[s], first[s + 1] + 1), knots(s)
+            x, y = (ca.horzcat(X[i, ks], X[i, mid] + half_steps(s, 1) * xdot[i, mid])
+                    for i in (0, 1))
+            rows.append(ca.vertcat(c * x + sn * y, -sn * x + c * y))
 
         def lane_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
             lo, hi = [], []
@@ -466,7 +444,7 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                                   else [lane.along[1], lane.across[1]], 2 * intervals[s] + 1))
             return np.concatenate(lo), np.concatenate(hi)
 
-        group("berth lane", rows, 2, lane_bounds)
+        group("berth lane", ca.horzcat(*rows), 2, lane_bounds)
 
     cost = 0
     for s in range(S):
@@ -474,15 +452,16 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         dt = T[s] / n
         weights = np.ones(n + 1)
         weights[[0, -1]] = 0.5
-        integral = 0
-        for j, k in enumerate(range(first[s], first[s + 1] + 1)):
-            integral += weights[j] * _running_cost(shape, X[k, 5], tau[k], nu_dot[k], params)
+        ks = slice(first[s], first[s + 1] + 1)  # (a junction's integrand counts in each)
+        running = _running_cost(shape, X[5, ks], tau[:, ks], nu_dot[:, ks], params)
+        integral = ca.mtimes(running, ca.DM(weights))
         if shape.formulation == "paper":
             cost += dt * integral + lam * T[s] ** 3 / 3.0
             continue
         # asvtraj: lambda times (time + the thrust rate's cost), the rate by finite
         # differences, integral F_dot^2 dt = sum (dF)^2 / h.
-        rate = sum(ca.sumsqr(F[k + 1, :] - F[k, :]) for k in knots(s)) / dt
+        step = F[:, first[s] + 1:first[s + 1] + 1] - F[:, first[s]:first[s + 1]]
+        rate = ca.sum2(ca.sum1(step * step)) / dt
         cost += dt * integral + lam * (T[s] + rate * params[3])
     if shape.formulation == "asvtraj":
         cost = cost * params[4]
@@ -497,14 +476,39 @@ TURN_SMOOTHING = 0.01  # rad/s: |r| is taken as sqrt(r^2 + e^2) - e, smooth for 
 
 
 def _running_cost(shape: Shape, r: ca.SX, tau: ca.SX, nu_dot: ca.SX, params: ca.SX) -> ca.SX:
-    """The objective's integrand at one knot (asvtraj.problem gives the forms)."""
-    effort = tau[0] ** 2 + tau[1] ** 2
+    """The objective's integrand at every knot, a row (asvtraj.problem gives the forms):
+    ``r`` (1, K), ``tau`` (2, K), ``nu_dot`` (3, K)."""
+    effort = tau[0, :] ** 2 + tau[1, :] ** 2
+    accel = ca.sum1(nu_dot * nu_dot)
     if shape.formulation == "paper":
-        return effort if shape.objective == "min_control" else ca.sumsqr(nu_dot)
-    running = effort if shape.objective == "min_control" else \
-        ca.sumsqr(nu_dot) + params[1] * effort
+        return effort if shape.objective == "min_control" else accel
+    running = effort if shape.objective == "min_control" else accel + params[1] * effort
     turning = ca.sqrt(r * r + TURN_SMOOTHING ** 2) - TURN_SMOOTHING
     return running + params[0] * params[2] * turning
+
+
+def _hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:
+    """(8, n): the hull's four corners (x, y in turn) at each column of states ``x``."""
+    length, width = hull
+    c, s = ca.cos(x[2, :]), ca.sin(x[2, :])
+    rows = []
+    for cx, cy in [(sx * length / 2, sy * width / 2) for sx in (1, -1) for sy in (1, -1)]:
+        rows += [x[0, :] + c * cx - s * cy, x[1, :] + s * cx + c * cy]
+    return ca.vertcat(*rows)
+
+
+def between_bounds_for(intervals: tuple[int, ...]) -> Bounds:
+    """The bounds of the middle control points (x, y, u, v, r), interval by interval: the
+    segment's corridor and the speed limits."""
+    def between_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        lo = [np.tile([box.x_min, box.y_min, e.surge_min(s, lim), lim.sway[0],
+                       lim.yaw_rate[0]], n)
+              for s, (box, n) in enumerate(zip(e.corridors, intervals, strict=True))]
+        hi = [np.tile([box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]], n)
+              for box, n in zip(e.corridors, intervals, strict=True)]
+        return np.concatenate(lo), np.concatenate(hi)
+
+    return between_bounds
 
 
 def unwrap_near(angle: float, reference: float) -> float:

@@ -29,6 +29,16 @@ def pool(workers: int, preload: list[str] | None = None) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(max_workers=workers, mp_context=context(preload))
 
 
+def start_early(preload: list[str] | None = None) -> None:
+    """Start the fork server now, without waiting for it: its imports then run on another
+    core while the caller does its own, and a :func:`pool` made later forks at once."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context(preload)
+        from multiprocessing import forkserver
+
+        forkserver.ensure_running()
+
+
 def cores() -> int:
     """How many processes this machine runs at once."""
     try:

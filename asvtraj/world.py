@@ -39,6 +39,7 @@ import fcl
 import numpy as np
 import trimesh
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
 
 from asvtraj.geometry import (
     Box,
@@ -134,13 +135,18 @@ class World:
                 triangles.append((base, base + k, base + k + 1))
                 owner.append(index)
         self._owner = np.array(owner, dtype=np.int64)
-        self._mesh: fcl.CollisionObject | None = None
-        if triangles:
-            model = fcl.BVHModel()
-            model.beginModel(len(vertices), len(triangles))
-            model.addSubModel(np.array(vertices), np.array(triangles))
-            model.endModel()
-            self._mesh = fcl.CollisionObject(model, fcl.Transform())
+        self._mesh = _bvh(vertices, triangles)
+        # The swept-disc questions (_meets) ask the exact footprints (cuboids, polygons) in a
+        # mesh of their own, and the cylinders by formula, found by their centres: the
+        # cylinders' polygons would each answer with a contact per triangle touched.
+        exact = [t for t, o in zip(triangles, owner, strict=True)
+                 if not isinstance(self.obstacles[o], Cylinder)]
+        self._exact_mesh = _bvh(vertices, exact)
+        self._cylinders = [i for i, o in enumerate(self.obstacles) if isinstance(o, Cylinder)]
+        self._cylinder_centres = cKDTree(np.array(
+            [self.obstacles[i].center for i in self._cylinders], dtype=float).reshape(-1, 2))
+        self._cylinder_reach = max((self.obstacles[i].radius for i in self._cylinders),
+                                   default=0.0)
         # How much further from the disc a cylinder's polygon may reach (m).
         self._slack = max((o.radius * (1.0 / math.cos(math.pi / CIRCLE_SIDES) - 1.0)
                            for o in self.obstacles if isinstance(o, Cylinder)), default=0.0)
@@ -166,22 +172,22 @@ class World:
             return []
         return sorted({int(self._owner[c.b1]) for c in result.contacts})
 
-    def _meets(self, queries: Sequence[fcl.CollisionObject],
-               near_cylinder: Callable[[Cylinder], bool]) -> bool:
+    def _meets(self, queries: Sequence[fcl.CollisionObject], centre: tuple[float, float],
+               reach: float, near_cylinder: Callable[[Cylinder], bool]) -> bool:
         """Whether the union of ``queries`` (shapes that hold the question's exact region,
-        conservatively by no more than :data:`_EPS`) meets an obstacle. A cuboid's footprint
-        is exact in the mesh, so touching it settles the question; a cylinder's polygon is
-        larger than its disc, so ``near_cylinder`` settles that."""
-        for query in queries:
-            first = self._touching(query, everything=False)
-            if not first:
-                continue
-            if not self._is_cylinder[first[0]]:
-                return True
-            for i in self._touching(query):
-                if not self._is_cylinder[i] or near_cylinder(self.obstacles[i]):
+        conservatively by no more than :data:`_EPS`) meets an obstacle. Cuboids and polygons
+        are exact in their mesh, so touching one settles the question; the cylinders within
+        ``reach`` of ``centre`` (a circle round the region) are settled by ``near_cylinder``,
+        the exact formula."""
+        if self._exact_mesh is not None:
+            for query in queries:
+                self.queries += 1
+                if fcl.collide(query, self._exact_mesh, self._first, fcl.CollisionResult()):
                     return True
-        return False
+        if not self._cylinders:
+            return False
+        near = self._cylinder_centres.query_ball_point(centre, reach + self._cylinder_reach)
+        return any(near_cylinder(self.obstacles[self._cylinders[k]]) for k in near)
 
     def _mesh_distance(self, query: fcl.CollisionObject) -> tuple[float, int]:
         """The distance (m) from ``query`` to the mesh (<= 0 when it touches it), a lower
@@ -279,7 +285,7 @@ class World:
     def disc_free(self, point: ArrayLike, radius: float) -> bool:
         """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is not)."""
         x, y = float(point[0]), float(point[1])
-        return not self._meets([_sphere(x, y, radius + _EPS)],
+        return not self._meets([_sphere(x, y, radius + _EPS)], (x, y), radius + _EPS,
                                lambda o: math.hypot(x - o.center[0], y - o.center[1])
                                <= o.radius + radius)
 
@@ -287,6 +293,8 @@ class World:
         """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing."""
         ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
         return not self._meets([_capsule((ax, ay), (bx, by), radius + _EPS)],
+                               (0.5 * (ax + bx), 0.5 * (ay + by)),
+                               0.5 * math.hypot(bx - ax, by - ay) + radius + _EPS,
                                lambda o: _segment_point_distance(ax, ay, bx, by, *o.center)
                                <= o.radius + radius)
 
@@ -300,7 +308,8 @@ class World:
         parts = [_box(cx, cy, w + 2 * r, h), _box(cx, cy, w, h + 2 * r)]
         parts += [_sphere(x, y, r) for x in (box.x_min, box.x_max) for y in (box.y_min,
                                                                             box.y_max)]
-        return not self._meets(parts, lambda o: _box_point_distance(box, *o.center)
+        return not self._meets(parts, (cx, cy), 0.5 * math.hypot(w, h) + r,
+                               lambda o: _box_point_distance(box, *o.center)
                                <= o.radius + radius)
 
     def _box_candidates(self, box: Box, radius: float) -> list[int]:
@@ -352,6 +361,18 @@ class World:
                 if 0.0 < width < edge_below:
                     found.append((float(width), i, -1, (float(where[0]), float(where[1]))))
         return sorted(found)
+
+
+def _bvh(vertices: Sequence[tuple[float, float, float]],
+         triangles: Sequence[tuple[int, int, int]]) -> fcl.CollisionObject | None:
+    """One FCL BVH model of ``triangles`` (None when there are none)."""
+    if not triangles:
+        return None
+    model = fcl.BVHModel()
+    model.beginModel(len(vertices), len(triangles))
+    model.addSubModel(np.array(vertices), np.array(triangles))
+    model.endModel()
+    return fcl.CollisionObject(model, fcl.Transform())
 
 
 def _segment_point_distance(ax: float, ay: float, bx: float, by: float, px: float,

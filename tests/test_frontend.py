@@ -14,6 +14,7 @@ from asvtraj.frontend import ROUTE_SLACK, front_end
 from asvtraj.geometry import footprint_signed_distance, hull_corners
 from asvtraj.loader import load_scenario, parse_scenario
 from asvtraj.reference import shortest_path
+from asvtraj.rrtstar import STRETCH_PER_OBSTACLE
 from asvtraj.world import build_world, edge_radius
 
 from .conftest import BASE, PAPER, PAPER_FIXED
@@ -121,11 +122,11 @@ def test_same_seed_same_route(paper_runs) -> None:
 
 
 def test_the_rrt_stops_when_its_cost_has_settled(paper_runs) -> None:
-    _, _, runs = paper_runs
+    s, _, runs = paper_runs
     for fe in runs:
         r = fe.rrt
         assert r.stopped == "settled" and r.iterations < r.cap
-        stretch = max(500, r.first_solution_iteration)
+        stretch = max(500, r.first_solution_iteration, STRETCH_PER_OBSTACLE * len(s.obstacles))
         assert r.best_costs[-1 - stretch] - r.best_costs[-1] < 0.005 * r.best_costs[-1]
 
 

@@ -120,3 +120,33 @@ def test_interrupted_write_leaves_nothing_half_written(tmp_path, monkeypatch) ->
     assert [p.name for p in folder.iterdir()] == ["min_control"]  # no temporary folder left
     assert (folder / "min_control" / "summary.json").read_text() == before
     assert math.isfinite(json.loads(before)["total_time"])
+
+
+def test_both_objectives_on_worker_processes_write_what_one_process_writes(tmp_path) -> None:
+    """`plan --objective both` solves, checks and writes each objective on a worker of its
+    own (on a machine with two cores or more); one process (--workers 1) must write the same
+    bytes, figures and exports included."""
+    serial = tmp_path / "serial"
+    again = CliRunner().invoke(app, ["plan", str(PAPER_FIXED), "--objective", "both",
+                                     "--out", str(serial), "--workers", "1", "--export",
+                                     "ros2", "--dt", "0.5"], catch_exceptions=False)
+    assert again.exit_code == 0, again.output
+    parallel = tmp_path / "parallel"
+    result = CliRunner().invoke(app, ["plan", str(PAPER_FIXED), "--objective", "both",
+                                      "--out", str(parallel), "--export", "ros2", "--dt",
+                                      "0.5"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    for objective in ("min_control", "min_acceleration"):
+        a, b = serial / "paper_fixed" / objective, parallel / "paper_fixed" / objective
+        names = sorted(p.name for p in a.iterdir())
+        assert names == sorted(p.name for p in b.iterdir())
+        assert {"map.png", "states.png", "trajectory_resampled.csv"} <= set(names)
+        for name in names:
+            if name != "summary.json":
+                assert (a / name).read_bytes() == (b / name).read_bytes(), name
+        got, want = (json.loads((f / "summary.json").read_text()) for f in (b, a))
+        for data in (got, want):
+            data.pop("timings")
+            for solve in data["backend"]["solves"]:
+                solve.pop("solve_s")
+        assert got == want

@@ -11,6 +11,7 @@ from asvtraj.geometry import Box, Cuboid, Cylinder, point_segment_distance
 from asvtraj.loader import load_scenario
 from asvtraj.reference import shortest_path
 from asvtraj.rrtstar import (
+    STRETCH_PER_OBSTACLE,
     _NeighbourIndex,
     _Sampler,
     estimate_free_area,
@@ -163,3 +164,20 @@ def test_paper_map_with_a_cylinder_only() -> None:
     r = _plan(DiscSpace(world, 0.5), (2, 10), (18, 10), iterations=2000)
     optimum = shortest_path(world.obstacles, world.area, (2, 10), (18, 10), 0.5).length
     assert optimum - 1e-6 <= r.cost <= 1.05 * optimum
+
+
+def test_a_cluttered_map_is_searched_for_longer() -> None:
+    """The settled rule measures the improvement over a stretch that grows with the number
+    of obstacles (the sides of each the route may pass): with 400 obstacles the search goes
+    on for at least 4,000 iterations after its first solution, and stops settled."""
+    space = DiscWorld()
+    settings = PlannerSettings(seed=0)
+    few = plan_path(space, (1, 1), (9, 9), settings, np.random.default_rng(0), cap=20_000)
+    many = plan_path(space, (1, 1), (9, 9), settings, np.random.default_rng(0), cap=20_000,
+                     obstacles=400)
+    stretch = STRETCH_PER_OBSTACLE * 400
+    assert few.stopped == many.stopped == "settled"
+    assert few.iterations < stretch <= many.iterations - many.first_solution_iteration
+    assert many.best_costs[-1 - stretch] - many.best_costs[-1] < 0.005 * many.best_costs[-1]
+    # The same search, stopped later: the first iterations are the same samples.
+    np.testing.assert_array_equal(many.best_costs[:few.iterations], few.best_costs)
