@@ -12,10 +12,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from pyproj import Transformer
+
+if TYPE_CHECKING:
+    from pyproj import Transformer
 
 
 @dataclass(frozen=True)
@@ -27,6 +30,8 @@ class LocalFrame:
 
     @cached_property
     def _transformer(self) -> Transformer:
+        from pyproj import Transformer  # here: scenarios without an origin never need it
+
         pipeline = ("+proj=pipeline +step +proj=cart +ellps=WGS84 "
                     f"+step +proj=topocentric +ellps=WGS84 +lat_0={self.lat!r} "
                     f"+lon_0={self.lon!r} +h_0=0")

@@ -15,6 +15,12 @@ question (which obstacles may matter), conservatively: whatever it says is clear
 The answer for every obstacle it names is then settled by the exact formulas of
 :mod:`asvtraj.geometry` (the tests hold the two to 1e-9 of each other).
 
+The swept-disc questions (is a disc, a capsule, a box swept by a disc free?), the planner's
+hot path, ask a second BVH of the exact footprints alone (one FCL call, the first contact
+answers), and settle the cylinders by formula, finding them by their centres in a KD-tree:
+a cylinder's polygon would answer with one contact per triangle it touches, and collecting
+them cost more than the rest of the query.
+
 Queries:
 
 * :meth:`World.clearance`, :meth:`World.nearest` -- signed distance from a point to the
@@ -37,7 +43,6 @@ from functools import cached_property
 
 import fcl
 import numpy as np
-import trimesh
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
@@ -124,6 +129,8 @@ class World:
         for index, obstacle in enumerate(self.obstacles):
             base = len(vertices)
             if isinstance(obstacle, Polygon):  # trimesh's prism; its base is the footprint
+                import trimesh  # here: 0.15 s to import, and only polygons need it
+
                 prism = trimesh.creation.extrude_polygon(obstacle.shape, _HEIGHT)
                 vertices.extend(map(tuple, prism.vertices.tolist()))
                 triangles.extend(map(tuple, (prism.faces + base).tolist()))

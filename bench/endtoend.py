@@ -76,13 +76,14 @@ def main() -> None:
         prof = cProfile.Profile()
         prof.enable()
         CliRunner().invoke(app, ["plan", str(ROOT / "scenarios" / "paper.yaml"), "--objective",
-                                 "both", "--out", out])
+                                 "both", "--out", out, "--workers", "1"])
         prof.disable()
     text = io.StringIO()
     stats = pstats.Stats(prof, stream=text)
     stats.sort_stats("cumulative").print_stats(r"asvtraj/(pipeline|backend|solve|report|plots|"
                                                r"rrtstar|waypoints|verify)\.py", 18)
-    lines += ["## Profile of one in-process run (cumulative time, asvtraj functions)", "",
+    lines += ["## Profile of one in-process run, in one process (`--workers 1`; cumulative "
+              "time, asvtraj functions)", "",
               "```", *[ln for ln in text.getvalue().splitlines() if ln.strip()][-22:], "```"]
     write("endtoend.md", lines)
 

@@ -139,9 +139,9 @@ def main() -> None:
         us, calls = query_cost(world, 0.894, 30.0, rng)
         lines.append(f"| {int(side)} m | {count} | 30 | {us:.1f} | {calls:.2f} |")
     lines += ["", "The same move length on every map, so the cost shows what the obstacle count "
-              "adds: one FCL call into a single BVH of every obstacle's footprint, whose cost "
-              "grows with the logarithm of the count (and with the obstacles a move actually "
-              "reaches).", ""]
+              "adds: one FCL call into the BVH of the exact footprints and one KD-tree lookup "
+              "of the cylinders' centres, each of a cost that grows with the logarithm of the "
+              "count (and with the obstacles a move actually reaches).", ""]
 
     s = scenario(600.0, 600)
     t0 = time.perf_counter()

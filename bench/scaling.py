@@ -24,20 +24,27 @@ from asvtraj.world import DiscSpace, World
 RUNS = 96  # compare runs per throughput measurement
 
 
+REPEATS = 3  # runs of the tree-size measurement; each size reports the median
+
+
 def tree_size_rates(iterations: int = 50_000) -> list[tuple[int, float]]:
-    """Iterations per second around each tree size, from one long run's timestamps."""
+    """Iterations per second around each tree size, from the timestamps of long runs (the
+    median of :data:`REPEATS`: a window of a thousand iterations may hold a rebuild of the
+    neighbour index, or a slow moment of the machine)."""
     rng = np.random.default_rng(0)
     obstacles = [Cylinder((float(x), float(y)), 1.5) for x, y in rng.uniform(10, 90, (10, 2))]
     space = DiscSpace(World(obstacles, Box(0, 100, 0, 100)), 0.5)
     settings = PlannerSettings(seed=0, iterations=iterations, step=4.0)
-    r = plan_path(space, (2, 2), (98, 98), settings, np.random.default_rng(0))
-    nodes_at = np.linspace(1, len(r.nodes), r.iterations)  # nodes grow about linearly
-    out = []
-    for size in (1_000, 5_000, 10_000, 20_000, 45_000):
-        i = int(np.searchsorted(nodes_at, size))
-        lo, hi = max(i - 500, 1), min(i + 500, r.iterations - 1)
-        out.append((size, (hi - lo) / (r.iteration_s[hi] - r.iteration_s[lo])))
-    return out
+    sizes = (1_000, 5_000, 10_000, 20_000, 45_000)
+    rates: dict[int, list[float]] = {size: [] for size in sizes}
+    for _ in range(REPEATS):
+        r = plan_path(space, (2, 2), (98, 98), settings, np.random.default_rng(0))
+        nodes_at = np.linspace(1, len(r.nodes), r.iterations)  # nodes grow about linearly
+        for size in sizes:
+            i = int(np.searchsorted(nodes_at, size))
+            lo, hi = max(i - 500, 1), min(i + 500, r.iterations - 1)
+            rates[size].append((hi - lo) / (r.iteration_s[hi] - r.iteration_s[lo]))
+    return [(size, float(np.median(rates[size]))) for size in sizes]
 
 
 def obstacle_rates() -> list[tuple[int, float]]:
@@ -46,6 +53,7 @@ def obstacle_rates() -> list[tuple[int, float]]:
         rng = np.random.default_rng(count)
         obstacles = [Cylinder((float(x), float(y)), 0.5) for x, y in
                      rng.uniform(5, 95, (count, 2))]
+        obstacles.append(Cylinder((50.0, 50.0), 5.0))  # the diagonal blocked: RRT* must run
         space = DiscSpace(World(obstacles, Box(0, 100, 0, 100)), 0.5)
         settings = PlannerSettings(seed=0, iterations=3_000, step=4.0)
         start, goal = (1.0, 1.0), (99.0, 99.0)
@@ -76,14 +84,16 @@ def main() -> None:
     lines = header("Scaling benchmark", "RRT* in DiscSpace (capsule checks) on 100 x 100 m maps,"
                    " step 4 m; compare on random 30 x 30 m scenarios, no figures.")
     sizes = tree_size_rates()
-    lines += ["## RRT* iterations per second against tree size (10 obstacles)", "",
+    lines += [f"## RRT* iterations per second against tree size (10 obstacles, median of "
+              f"{REPEATS} runs)", "",
               "| tree nodes | iterations / s | / rate at 1k |", "|---|---|---|"]
     lines += [f"| {n} | {rate:.0f} | {rate / sizes[0][1]:.2f} |" for n, rate in sizes]
     ratio = sizes[-1][1] / sizes[0][1]
     lines += ["", f"Target: the rate at 45-50k nodes at least half the rate at 1k: "
               f"{'met' if ratio >= 0.5 else 'missed'} ({ratio:.2f}).", ""]
     obstacles = obstacle_rates()
-    lines += ["## RRT* iterations per second against obstacle count (3,000 iterations)", "",
+    lines += ["## RRT* iterations per second against obstacle count (3,000 iterations, one "
+              "more obstacle at the centre)", "",
               "| obstacles | iterations / s |", "|---|---|"]
     lines += [f"| {n} | {rate:.0f} |" for n, rate in obstacles]
     throughput = compare_throughput()
