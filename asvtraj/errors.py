@@ -88,6 +88,9 @@ class ScenarioError(Exception):
     def __str__(self) -> str:
         return "\n".join(p.render(self.file) for p in self.problems)
 
+    def __reduce__(self):  # to cross to and from worker processes
+        return ScenarioError, (self.file, self.problems)
+
 
 class PlanningFailed(Exception):
     """A valid scenario for which no feasible trajectory was found (exit status 1).
@@ -107,3 +110,6 @@ class PlanningFailed(Exception):
     def __str__(self) -> str:
         where = f"segment {self.segment}: " if self.segment is not None else ""
         return f"{self.status}: {where}{self.reason}"
+
+    def __reduce__(self):  # to cross to and from worker processes
+        return PlanningFailed, (self.status, self.reason, self.segment)

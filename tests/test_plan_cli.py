@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -12,8 +13,11 @@ from typer.testing import CliRunner
 
 from asvtraj import report
 from asvtraj.cli import app
+from asvtraj.errors import PlanningFailed, ScenarioError, Status
+from asvtraj.exports import ExportError
 from asvtraj.geometry import point_signed_distance
 from asvtraj.loader import load_scenario
+from asvtraj.solve import SolveFailed
 
 from .conftest import BASE, PAPER_FIXED
 from .helpers import dense_from_csv, read_csv
@@ -150,3 +154,15 @@ def test_both_objectives_on_worker_processes_write_what_one_process_writes(tmp_p
             for solve in data["backend"]["solves"]:
                 solve.pop("solve_s")
         assert got == want
+
+
+@pytest.mark.parametrize("error", [
+    ScenarioError.one("harbour.yaml", "obstacles[2].radius", "must be > 0, got -1", line=9),
+    PlanningFailed(Status.NO_PATH, "the goal is walled in", 3),
+    SolveFailed(Status.INFEASIBLE, 2, "corridor (x) at knot 7"),
+    ExportError("gpx needs the scenario's origin")])
+def test_errors_cross_to_and_from_worker_processes(error) -> None:
+    """What a worker raises reaches the command line whole (its message, its exit status)."""
+    again = pickle.loads(pickle.dumps(error))
+    assert type(again) is type(error) and str(again) == str(error)
+    assert getattr(again, "exit_code", None) == getattr(error, "exit_code", None)
