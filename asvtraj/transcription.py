@@ -386,7 +386,7 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
           lambda e, lim, area: (np.zeros(6 * total), np.zeros(6 * total)))
 
     middle = X[:, :-1] + half_steps() * xdot[:, :-1]  # each interval's control point P1
-    group("bound between knots", middle[[0, 1, 3, 4, 5], :], 5, between_bounds_for(intervals))
+    group("bound between knots", middle[[0, 1, 3, 4, 5], :], 5, _between_bounds(intervals))
     if shape.environment:
         # Sailing ahead, over ground: the surge through the water plus the current's
         # component along the heading (Window.surge_min).
@@ -497,7 +497,7 @@ def _hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:
     return ca.vertcat(*rows)
 
 
-def between_bounds_for(intervals: tuple[int, ...]) -> Bounds:
+def _between_bounds(intervals: tuple[int, ...]) -> Bounds:
     """The bounds of the middle control points (x, y, u, v, r), interval by interval: the
     segment's corridor and the speed limits."""
     def between_bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:

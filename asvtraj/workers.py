@@ -33,7 +33,7 @@ def start_early(preload: list[str] | None = None) -> None:
     """Start the fork server now, without waiting for it: its imports then run on another
     core while the caller does its own, and a :func:`pool` made later forks at once."""
     if "forkserver" in multiprocessing.get_all_start_methods():
-        context(preload)
+        context(preload)  # sets the server's preload
         from multiprocessing import forkserver
 
         forkserver.ensure_running()

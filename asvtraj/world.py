@@ -159,7 +159,7 @@ class World:
                            for o in self.obstacles if isinstance(o, Cylinder)), default=0.0)
         self._is_cylinder = [isinstance(o, Cylinder) for o in self.obstacles]
         self._request = fcl.CollisionRequest(num_max_contacts=_MAX_CONTACTS)
-        self._first = fcl.CollisionRequest(num_max_contacts=1)
+        self._first = fcl.CollisionRequest(num_max_contacts=1)  # "is anything there?"
         self.queries = 0  # FCL calls made, for the benchmarks
 
     def __reduce__(self):  # FCL objects do not pickle: a worker process builds its own
@@ -167,15 +167,13 @@ class World:
 
     # -- the broad phase ------------------------------------------------------------------
 
-    def _touching(self, query: fcl.CollisionObject, everything: bool = True) -> list[int]:
-        """Obstacles whose mesh footprint ``query`` touches, sorted; with ``everything``
-        false, at most one (the first FCL finds), which answers "is anything there?"."""
+    def _touching(self, query: fcl.CollisionObject) -> list[int]:
+        """Obstacles whose mesh footprint ``query`` touches, sorted."""
         if self._mesh is None:
             return []
         self.queries += 1
         result = fcl.CollisionResult()
-        request = self._request if everything else self._first
-        if not fcl.collide(query, self._mesh, request, result):
+        if not fcl.collide(query, self._mesh, self._request, result):
             return []
         return sorted({int(self._owner[c.b1]) for c in result.contacts})
 

@@ -20,6 +20,7 @@ from asvtraj.loader import load_scenario
 from asvtraj.solve import SolveFailed
 
 from .conftest import BASE, PAPER_FIXED
+from .golden import stable_summary
 from .helpers import dense_from_csv, read_csv
 
 HEADER = "segment,t,x,y,psi,u,v,r,u_dot,v_dot,r_dot,tau_u,tau_r,F1,F2"
@@ -148,12 +149,7 @@ def test_both_objectives_on_worker_processes_write_what_one_process_writes(tmp_p
         for name in names:
             if name != "summary.json":
                 assert (a / name).read_bytes() == (b / name).read_bytes(), name
-        got, want = (json.loads((f / "summary.json").read_text()) for f in (b, a))
-        for data in (got, want):
-            data.pop("timings")
-            for solve in data["backend"]["solves"]:
-                solve.pop("solve_s")
-        assert got == want
+        assert stable_summary(b / "summary.json") == stable_summary(a / "summary.json")
 
 
 @pytest.mark.parametrize("error", [

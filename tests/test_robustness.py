@@ -22,6 +22,7 @@ from asvtraj.reference import shortest_path
 from asvtraj.world import safety_radius
 
 from .conftest import BASE, PAPER
+from .golden import stable_summary
 from .helpers import dense_from_csv, read_csv
 
 STATUS_WORDS = {"no_path", "invalid_start", "invalid_goal", "no_corridor", "infeasible",
@@ -200,12 +201,7 @@ def test_same_seed_gives_byte_identical_outputs(tmp_path) -> None:
     for objective in ("min_control", "min_acceleration"):
         a, b = (tmp_path / out / "paper" / objective for out in ("a", "b"))
         assert (a / "trajectory.csv").read_bytes() == (b / "trajectory.csv").read_bytes()
-        sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
-        for s in (sa, sb):
-            s.pop("timings")
-            for solve in s["backend"]["solves"]:
-                solve.pop("solve_s")
-        assert sa == sb
+        assert stable_summary(a / "summary.json") == stable_summary(b / "summary.json")
     other = tmp_path / "c"
     assert _plan(PAPER, "--seed", "5", "--out", other).exit_code == 0
     assert (other / "paper" / "min_control" / "trajectory.csv").read_bytes() != \
