@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 # make run's own folder, apart from the committed reproduction in results/paper/
 OUT    ?= results/run
 
-.PHONY: venv run test lint reproduce bench bench-frontend clean
+.PHONY: venv run test test-slow test-all lint reproduce bench bench-frontend clean
 
 venv: $(STAMP)
 
@@ -22,8 +22,15 @@ $(STAMP): pyproject.toml
 run: $(STAMP)
 	$(BIN)/asvtraj plan scenarios/paper.yaml --objective both --out $(OUT)
 
+# The suite a newcomer waits for (minutes, both cores), then the slow tier: the 100 random
+# maps, the Monte-Carlo trials and the brute-force checks. CI runs both (make test-all).
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -m "not slow" -n auto
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m slow -n auto
+
+test-all: test test-slow
 
 lint: $(STAMP)
 	$(BIN)/ruff check asvtraj tests

@@ -13,17 +13,21 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 
-from asvtraj.backend import BackEnd, goal_pose, solve_objectives
+from asvtraj.backend.problem import RouteProblem
+from asvtraj.backend.strategies import BackEnd, solve_objectives
+from asvtraj.backend.windows import goal_pose
+from asvtraj.check.quality import Quality, quality
+from asvtraj.check.verify import Verification, verify
 from asvtraj.errors import PlanningFailed, Status
-from asvtraj.frontend import FrontEnd, front_end
-from asvtraj.margins import Kept
-from asvtraj.problem import RouteProblem
-from asvtraj.scenario import OBJECTIVES, Scenario
-from asvtraj.simulate import Experiment, run_experiment, run_trials, unsafe
-from asvtraj.verify import Quality, Verification, quality, verify
+from asvtraj.frontend.stages import FrontEnd, front_end
+from asvtraj.scenario.records import OBJECTIVES, Scenario
+from asvtraj.simulate.experiment import Experiment, run_experiment, unsafe
+from asvtraj.simulate.trials import run_trials
 from asvtraj.workers import cores
 from asvtraj.workers import pool as worker_pool
-from asvtraj.world import World, build_world, check_endpoints
+from asvtraj.world.collision import World, build_world
+from asvtraj.world.margins import Kept
+from asvtraj.world.space import check_endpoints
 
 
 @dataclass(frozen=True)
@@ -47,8 +51,18 @@ class PlanResult:
     problem: RouteProblem | None = None  # what the back-end was asked
     quality: Quality | None = None
     # The least clearance beyond the hull the trajectory keeps, up to the wanted margin, and
-    # where and why (asvtraj.margins.Margins.kept_along).
+    # where and why (asvtraj.world.margins.Margins.kept_along).
     margin_kept: Kept | None = None
+    mode_requested: str | None = None  # the mode asked for (None: the same as ``mode``)
+
+    def mode_line(self) -> str | None:
+        """One line when the back-end answered otherwise than asked (a fallback), else None."""
+        if self.back is None or not self.back.fallback:
+            return None
+        asked = self.mode_requested or self.mode
+        if asked != self.mode:
+            return f"{asked} mode was asked for, the answer is {self.mode}: {self.back.fallback}"
+        return f"{self.mode} mode, with a fallback: {self.back.fallback}"
 
     def margin_line(self) -> str | None:
         """One line on the margin this plan keeps (None: no margin was wanted)."""
@@ -146,7 +160,7 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
         simulate_s = time.perf_counter() - t2
     astern = [i for i, seg in enumerate(front.segments) if seg.astern]
     grade = quality(back.trajectory, front.route, scenario.start.heading,
-                    scenario.goal.heading, scenario.vessel, astern)
+                    scenario.goal.heading, scenario.vessel, astern, scenario.environment.current)
     kept = None
     if front.margins is not None and (front.margins.wanted or front.margins.dropped):
         _, dense, _, _ = back.trajectory.dense(4)
@@ -207,14 +221,14 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
     that finds no feasible trajectory comes back with its status word instead of "ok". With
     ``simulate``, every verified plan is also sailed on the scenario's simulated boat
-    (:mod:`asvtraj.simulate`). The back-end's fallbacks, and the rescue of an objective from
-    the other objective's trajectory, are :func:`asvtraj.backend.solve_objectives`'. The
-    objectives are solved and checked on ``workers`` processes (None: as many as pay, see
-    :func:`_workers`; a script that asks for more than one needs the usual
-    ``if __name__ == "__main__":`` guard, as with any multiprocessing), or on ``executor``'s
-    when one is given (a caller that made its pool early). With ``trials`` (and
+    (:mod:`asvtraj.simulate.experiment`). The back-end's fallbacks, and the rescue of an objective
+    from the other objective's trajectory, are
+    :func:`asvtraj.backend.strategies.solve_objectives`'. The objectives are solved and checked on
+    ``workers`` processes (None: as many as pay, see :func:`_workers`; a script that asks for more
+    than one needs the usual ``if __name__ == "__main__":`` guard, as with any multiprocessing), or
+    on ``executor``'s when one is given (a caller that made its pool early). With ``trials`` (and
     ``simulate``), every sailed plan is also sailed that many times more on a boat perturbed
-    by what the planner did not know (:func:`asvtraj.simulate.draw_trials`, seeded by
+    by what the planner did not know (:func:`asvtraj.simulate.trials.draw_trials`, seeded by
     ``seed``), on as many processes as the machine has (or ``workers``).
     """
     started = time.perf_counter()
@@ -228,7 +242,7 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                timings: dict[str, float]) -> PlanResult:
         return PlanResult(scenario, objective, mode, scenario.optimizer.model, seed, exc.status,
                           exc.reason, exc.segment, front, None, None, timings,
-                          problem=problems.get(objective))
+                          problem=problems.get(objective), mode_requested=mode)
 
     problems: dict[str, RouteProblem] = {}
     try:
@@ -276,5 +290,6 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         results.append(PlanResult(scenario, outcome.objective, back.mode,
                                   scenario.optimizer.model, seed, status, reason, None, front,
                                   back, c.verification, timings, c.experiment,
-                                  problems[outcome.objective], c.quality, c.margin_kept))
+                                  problems[outcome.objective], c.quality, c.margin_kept,
+                                  mode_requested=mode))
     return _with_trials(results, world, trials, workers) if trials > 0 else results

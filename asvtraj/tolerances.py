@@ -3,7 +3,7 @@ reason for its size. Lengths in metres, angles in radians.
 
 Two kinds live here. *Allowances* are kept by the planner so that what it guarantees at the
 collocation knots still holds between them. *Tolerances* are what the independent
-verification (:mod:`asvtraj.verify`) forgives, each matched to the allowance that covers it.
+verification (:mod:`asvtraj.check.verify`) forgives, each matched to the allowance that covers it.
 """
 
 from __future__ import annotations
@@ -33,3 +33,6 @@ CORRIDOR_TOL = DISCRETISATION_ALLOWANCE  # the corridors keep this much more cle
 GOAL_TOL = 1e-3  # m and rad: the goal is met at the last knot to this
 HEADING_TOL = BERTH_HEADING_SLACK  # a berth leg's heading between knots
 DRIFT_LIMIT = 0.10  # m; a plan whose forward simulation strays further is not trusted
+# Written out (trajectory.csv, summary.json), a value smaller than this is a zero that the
+# arithmetic left a trace of (3.7e-17, -0): it is written as 0.
+PRINTED_ZERO = 1e-12

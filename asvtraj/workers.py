@@ -1,4 +1,4 @@
-"""Worker processes for what runs independently: the runs of a batch (:mod:`asvtraj.compare`),
+"""Worker processes for what runs independently: the runs of a batch (:mod:`asvtraj.batch.compare`),
 the two objectives of one plan, the Monte-Carlo trials of one plan (:mod:`asvtraj.pipeline`).
 
 Workers are forked from a server process that has imported asvtraj once, so each starts in

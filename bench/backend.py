@@ -14,20 +14,20 @@ import numpy as np
 from _common import ROOT, header, median_time, write
 
 from asvtraj import pipeline
-from asvtraj.backend import solve_joint, solve_route, solve_sequential
-from asvtraj.calibration import route_problem
+from asvtraj.backend.calibration import route_problem
+from asvtraj.backend.problem import RouteProblem
+from asvtraj.backend.solve import IPOPT_OPTIONS, IpoptSettings, SolveFailed
+from asvtraj.backend.strategies import solve_joint, solve_route, solve_sequential
+from asvtraj.backend.transcription import transcribe
+from asvtraj.check.verify import verify
 from asvtraj.errors import PlanningFailed
-from asvtraj.frontend import front_end
-from asvtraj.generate import random_scenario_data
-from asvtraj.geometry import Box
-from asvtraj.loader import load_scenario, parse_scenario
-from asvtraj.problem import RouteProblem
-from asvtraj.scenario import Limits
-from asvtraj.solve import IPOPT_OPTIONS, IpoptSettings, SolveFailed
-from asvtraj.transcription import transcribe
-from asvtraj.verify import verify
-from asvtraj.vessel import KINGFISHER
-from asvtraj.world import build_world
+from asvtraj.frontend.stages import front_end
+from asvtraj.geometry.shapes import Box
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.records import Limits
+from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.world.collision import build_world
+from asvtraj.world.generate import random_scenario_data
 
 
 def timed_first(fn):

@@ -45,7 +45,8 @@ def main() -> None:
     plan = [str(BIN / "asvtraj"), "plan", "scenarios/paper.yaml", "--objective", "both"]
     with tempfile.TemporaryDirectory() as out:
         t = walls({"floor": [python, "-c", DEPENDENCIES],
-                   "ours": [python, "-c", "import asvtraj.cli, asvtraj.pipeline, asvtraj.report"],
+                   "ours": [python, "-c", "import asvtraj.cli, asvtraj.pipeline, "
+                            "asvtraj.output.run_files"],
                    "plan": [*plan, "--out", out],
                    "quiet": [*plan, "--out", out, "--no-figures"],
                    "fixed": [str(BIN / "asvtraj"), "plan", "scenarios/paper_fixed.yaml",

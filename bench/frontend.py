@@ -27,12 +27,13 @@ from pathlib import Path
 import numpy as np
 from _common import ompl_setup
 
-from asvtraj.generate import random_scenario_data
-from asvtraj.loader import load_scenario, parse_scenario
-from asvtraj.reference import shortest_path
-from asvtraj.rrtstar import default_step, plan_path
-from asvtraj.scenario import PlannerSettings
-from asvtraj.world import DiscSpace, build_world
+from asvtraj.frontend.reference import shortest_path
+from asvtraj.frontend.rrtstar import default_step, plan_path
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.records import PlannerSettings
+from asvtraj.world.collision import build_world
+from asvtraj.world.generate import random_scenario_data
+from asvtraj.world.space import DiscSpace
 
 ROOT = Path(__file__).resolve().parents[1]
 RADIUS = 0.49

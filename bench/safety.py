@@ -1,7 +1,7 @@
 """Safety in water: the plans of the paper map and the two harbour-like maps, with and
 without the default margin, sailed closed loop in their known current and in 20 Monte-Carlo
 trials each (an unknown current of up to 0.2 m/s, gusts, mass and damping spread, start
-errors). The margin's default (asvtraj.margins.DEFAULT_MARGIN) is sized from these numbers.
+errors). The margin's default (asvtraj.world.margins.DEFAULT_MARGIN) is sized from these numbers.
 
 Run: `make bench` (or `.venv/bin/python bench/safety.py`), about 6 minutes on 2 cores.
 """
@@ -12,8 +12,8 @@ from dataclasses import replace
 
 from _common import ROOT, header, write
 
-from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
+from asvtraj.scenario.loader import load_scenario
 
 SCENARIOS = ("paper", "marina", "harbour")
 TRIALS = 20

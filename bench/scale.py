@@ -1,7 +1,7 @@
 """Scale benchmark: the front-end on large cluttered maps against OMPL, given the same time, and
 what a collision query costs as the obstacles grow.
 
-On seeded maps (asvtraj.generate.cluttered_scenario_data: 300 m with 150 obstacles, 600 m with
+On seeded maps (asvtraj.world.generate.cluttered_scenario_data: 300 m with 150 obstacles, 600 m with
 600, 1 km with 1,500; start and goal in opposite corners, 9 % of the water covered), at
 default settings:
 
@@ -25,11 +25,12 @@ import time
 import numpy as np
 from _common import header, ompl_setup, write
 
-from asvtraj.frontend import front_end
-from asvtraj.generate import cluttered_scenario_data
-from asvtraj.loader import parse_scenario
+from asvtraj.frontend.stages import front_end
 from asvtraj.pipeline import plan
-from asvtraj.world import DiscSpace, build_world, edge_radius
+from asvtraj.scenario.loader import parse_scenario
+from asvtraj.world.collision import build_world
+from asvtraj.world.generate import cluttered_scenario_data
+from asvtraj.world.space import DiscSpace, edge_radius
 
 MAPS = ((300.0, 150), (600.0, 600), (1000.0, 1500))
 QUERIES = 4000

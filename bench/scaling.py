@@ -14,12 +14,13 @@ import numpy as np
 import yaml
 from _common import header, write
 
-from asvtraj.compare import batch_jobs, run_batch
-from asvtraj.generate import random_scenario_data
-from asvtraj.geometry import Box, Cylinder
-from asvtraj.rrtstar import plan_path
-from asvtraj.scenario import PlannerSettings
-from asvtraj.world import DiscSpace, World
+from asvtraj.batch.compare import batch_jobs, run_batch
+from asvtraj.frontend.rrtstar import plan_path
+from asvtraj.geometry.shapes import Box, Cylinder
+from asvtraj.scenario.records import PlannerSettings
+from asvtraj.world.collision import World
+from asvtraj.world.generate import random_scenario_data
+from asvtraj.world.space import DiscSpace
 
 RUNS = 96  # compare runs per throughput measurement
 

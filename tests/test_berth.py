@@ -12,24 +12,20 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from asvtraj.berth import find_berth, holds_hull
-from asvtraj.frontend import ROUTE_SLACK, HeadingHold
-from asvtraj.geometry import (
-    Box,
-    Cuboid,
-    Strip,
-    box_corners,
-    footprint_signed_distance,
-    hull_corners,
-    swept_hull,
-)
-from asvtraj.loader import load_scenario
+from asvtraj.check.verify import verify
+from asvtraj.frontend.berth import find_berth, holds_hull
+from asvtraj.frontend.segments import HeadingHold
+from asvtraj.frontend.stages import ROUTE_SLACK
+from asvtraj.geometry.distance import footprint_signed_distance
+from asvtraj.geometry.hull import hull_corners, swept_hull
+from asvtraj.geometry.shapes import Box, Cuboid, Strip, box_corners
 from asvtraj.pipeline import plan
-from asvtraj.scenario import Pose
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.scenario.records import Pose
+from asvtraj.scenario.vessel import KINGFISHER
 from asvtraj.tolerances import BERTH_HEADING_SLACK as HEADING_SLACK
-from asvtraj.verify import verify
-from asvtraj.vessel import KINGFISHER
-from asvtraj.world import DiscSpace, World, build_world, edge_radius, safety_radius
+from asvtraj.world.collision import World, build_world
+from asvtraj.world.space import DiscSpace, edge_radius, safety_radius
 
 from .conftest import BASE, PAPER_FIXED
 from .helpers import dense_from_csv, read_csv
@@ -39,7 +35,7 @@ AREA = Box(0.0, 20.0, 0.0, 20.0)
 
 
 def _space(world: World) -> DiscSpace:
-    """The planner's space (asvtraj.frontend)."""
+    """The planner's space (asvtraj.frontend.stages)."""
     return DiscSpace(world, safety_radius(KINGFISHER, 0.0) + ROUTE_SLACK,
                      edge_radius(KINGFISHER, 0.0))
 
@@ -147,7 +143,8 @@ def test_plans_out_of_and_into_berths(case, write, cli, tmp_path) -> None:
         assert berth is not None and summary["min_hull_clearance"] > 0.0
         assert summary["verification"]["max_excess"]["berth heading"] <= math.radians(1.0)
         _, data = read_csv(folder / "trajectory.csv")
-        held = [i + 1 for i, seg in enumerate(summary["segments"]) if seg["heading"]]
+        held = [i + 1 for i, seg in enumerate(summary["segments"]) if seg["heading"]
+                and seg["heading"]["at_start"] == (key == "departure") and not seg["slowing"]]
         assert held and (held[0] == 1 if key == "departure"
                          else held[-1] == len(summary["segments"]))
         rows = data[np.isin(data[:, 0], held)]

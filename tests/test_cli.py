@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from asvtraj import __version__
 
-from .conftest import PAPER, PAPER_FIXED
+from .conftest import PAPER, PAPER_FIXED, SCENARIOS
 
 
 def test_help_lists_the_commands(cli) -> None:
@@ -23,8 +23,18 @@ def test_validate_describes_the_paper_scenarios(cli) -> None:
     result = cli("validate", PAPER)
     assert result.exit_code == 0, result.output
     assert "obstacles 3" in result.stdout and "cylinder r = 2 m at (13, 12)" in result.stdout
+    assert "current   none" in result.stdout and "origin" not in result.stdout
     result = cli("validate", PAPER_FIXED)
     assert result.exit_code == 0 and "waypoints given: (8, 10), (10, 5), (12, 3)" in result.stdout
+
+
+def test_validate_shows_what_the_plan_will_sail_in(cli) -> None:
+    """The origin, the current and the wind a plan will use (issue 24)."""
+    result = cli("validate", SCENARIOS / "geo_marina.yaml")
+    assert result.exit_code == 0, result.output
+    assert "origin    60.0000000 N, 5.0000000 E" in result.stdout
+    assert "current   0.1 m/s towards 200 deg" in result.stdout and "planned for" in result.stdout
+    assert "wind      none" in result.stdout
 
 
 def test_plan_and_compare_show_their_options(cli) -> None:

@@ -9,27 +9,27 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from asvtraj.backend import (
+from asvtraj.backend.calibration import PAPER_TOTALS, route_problem
+from asvtraj.backend.dynamics import Hydro, state_derivative
+from asvtraj.backend.integrate import forward_drift
+from asvtraj.backend.problem import DEFAULT_TIME_WEIGHT, RouteProblem
+from asvtraj.backend.solve import SolveFailed
+from asvtraj.backend.strategies import (
     REFINE_DRIFT,
-    nlp_for,
     objective_value,
     refine,
     solve_joint,
     solve_sequential,
     solve_step,
 )
-from asvtraj.calibration import PAPER_TOTALS, route_problem
-from asvtraj.dynamics import Hydro, state_derivative
-from asvtraj.geometry import Box
-from asvtraj.integrate import forward_drift
-from asvtraj.loader import load_scenario
-from asvtraj.problem import DEFAULT_TIME_WEIGHT, RouteProblem
-from asvtraj.scenario import Limits
-from asvtraj.solve import SolveFailed
-from asvtraj.transcription import transcribe
-from asvtraj.verify import verify
-from asvtraj.vessel import KINGFISHER
-from asvtraj.world import build_world
+from asvtraj.backend.transcription import transcribe
+from asvtraj.backend.windows import nlp_for
+from asvtraj.check.verify import verify
+from asvtraj.geometry.shapes import Box
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.scenario.records import Limits
+from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.world.collision import build_world
 
 from .conftest import PAPER_FIXED
 

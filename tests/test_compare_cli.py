@@ -8,7 +8,7 @@ import json
 import pytest
 import yaml
 
-from asvtraj.generate import random_scenario_data
+from asvtraj.world.generate import random_scenario_data
 
 from .conftest import PAPER_FIXED
 
@@ -93,8 +93,8 @@ def test_tables_and_chart_give_spread_across_seeds_and_name_failures() -> None:
 
     import matplotlib
 
-    from asvtraj.compare import groups, mean_sd, write_table
-    from asvtraj.plots import bar_chart
+    from asvtraj.batch.compare import groups, mean_sd, write_table
+    from asvtraj.output.plots import bar_chart
 
     rows = [{"label": f"a seed {k}", "scenario": "a", "objective": "min_control",
              "status": "ok", "avg_speed": v, "min_hull_clearance": 0.3 + k / 10,

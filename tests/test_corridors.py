@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from asvtraj.corridors import check_corridor, corridors_for, grow_corridor
-from asvtraj.geometry import Box, Cuboid, Cylinder, footprint_signed_distance, hull_corners
-from asvtraj.world import World
+from asvtraj.frontend.corridors import check_corridor, corridors_for, grow_corridor
+from asvtraj.geometry.distance import footprint_signed_distance
+from asvtraj.geometry.hull import hull_corners
+from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
+from asvtraj.world.collision import World
 
 
 def _world() -> World:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from asvtraj.compare import TIMING_COLUMNS, batch_jobs, run_batch
+from asvtraj.batch.compare import TIMING_COLUMNS, batch_jobs, run_batch
 
 from .conftest import PAPER, PAPER_FIXED
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from asvtraj.dynamics import (
+from asvtraj.backend.dynamics import (
     MODELS,
     Hydro,
     body_acceleration,
@@ -16,7 +16,7 @@ from asvtraj.dynamics import (
     tau_to_thrust,
     thrust_to_tau,
 )
-from asvtraj.vessel import KINGFISHER
+from asvtraj.scenario.vessel import KINGFISHER
 
 H = Hydro.of(KINGFISHER)
 

@@ -8,19 +8,22 @@ import math
 import numpy as np
 import pytest
 
-from asvtraj.corridors import Polyline
 from asvtraj.errors import PlanningFailed, ScenarioError
-from asvtraj.frontend import ROUTE_SLACK, front_end
-from asvtraj.geometry import footprint_signed_distance, hull_corners
-from asvtraj.loader import load_scenario, parse_scenario
-from asvtraj.reference import shortest_path
-from asvtraj.rrtstar import STRETCH_PER_OBSTACLE
-from asvtraj.world import build_world, edge_radius
+from asvtraj.frontend.berth import holds_hull
+from asvtraj.frontend.corridors import Polyline
+from asvtraj.frontend.reference import shortest_path
+from asvtraj.frontend.rrtstar import STRETCH_PER_OBSTACLE
+from asvtraj.frontend.stages import ROUTE_SLACK, front_end
+from asvtraj.geometry.distance import footprint_signed_distance
+from asvtraj.geometry.hull import hull_corners
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.world.collision import build_world
+from asvtraj.world.space import edge_radius
 
 from .conftest import BASE, PAPER, PAPER_FIXED
 
 # m: the exact shortest path for the planner's disc (0.844 m) among the obstacles grown by
-# their default margins (asvtraj.margins)
+# their default margins (asvtraj.world.margins)
 PAPER_OPTIMUM = 22.314
 
 
@@ -40,6 +43,9 @@ def test_paper_routes_are_within_half_a_percent_of_the_optimum(paper_runs) -> No
     grown = runs[0].margins.world(world)  # the world the front-end plans in
     # The reference keeps the disc off the area's edges; the planner keeps the half beam.
     area = grown.area.shrunk(edge_radius(s.vessel, 0.0) - runs[0].safety_radius)
+    # The paper's goal lies 1 m from the area's edge, too near for a final approach (whose
+    # start must let the hull turn freely): the search ends at the goal.
+    assert all(fe.arrival is None for fe in runs)
     optimum = shortest_path(grown.obstacles, area, s.start.xy, s.goal.xy,
                             runs[0].safety_radius).length
     assert optimum == pytest.approx(PAPER_OPTIMUM, abs=0.005)
@@ -55,10 +61,16 @@ def _check_segments(s, world, fe) -> None:
     ends = [np.array(s.start.xy), *[seg.end for seg in fe.segments]]
     for i, seg in enumerate(fe.segments):
         box = seg.corridor
+        assert fe.corridor_limits.contains_box(box, 1e-9), i
+        if seg.heading is not None:  # a berth leg or the final approach: the held hull is
+            # what must be clear (test_berth.py holds holds_hull to brute force)
+            region = box if seg.lane is None else seg.lane.corners()
+            assert holds_hull(world, region, s.goal.heading if not seg.heading.at_start
+                              else s.start.heading, seg.heading.tol, s.vessel, 0.0), i
+            continue
         assert world.box_hits(box, fe.safety_radius * (1 - 1e-9)) == [], i
         if fe.margins is not None:  # and clear of the obstacles grown by their margins
             assert fe.margins.world(world).box_hits(box, fe.safety_radius * (1 - 1e-9)) == [], i
-        assert fe.corridor_limits.contains_box(box, 1e-9), i
         a, b = (_arc(line, p) for p in (ends[i], ends[i + 1]))
         assert box.contains(line.piece(a, b), 1e-9), i
         if i + 1 < len(fe.segments):
@@ -131,11 +143,18 @@ def test_the_rrt_stops_when_its_cost_has_settled(paper_runs) -> None:
 
 
 def test_a_free_straight_line_is_taken_at_once(write) -> None:
-    s = load_scenario(write(BASE + "obstacles: [{type: cylinder, center: [15, 15], "
-                                   "radius: 1}]\n"))
+    s = load_scenario(write(BASE.replace("x: 18, y: 1", "x: 18, y: 3") +
+                            "obstacles: [{type: cylinder, center: [15, 15], radius: 1}]\n"))
     fe = front_end(s, build_world(s))
     assert fe.rrt.stopped == "straight line" and fe.rrt.iterations == 0
-    np.testing.assert_allclose(fe.route, [s.start.xy, s.goal.xy])
+    # Straight to where the final approach begins, then along it into the goal.
+    approach = fe.arrival
+    assert approach.kind == "approach"
+    np.testing.assert_allclose(fe.route, [s.start.xy, approach.outer, approach.inner,
+                                          s.goal.xy])
+    along = (np.array(s.goal.xy) - approach.outer) / np.linalg.norm(
+        np.array(s.goal.xy) - approach.outer)
+    assert along == pytest.approx([np.cos(s.goal.heading), np.sin(s.goal.heading)])
 
 
 def test_a_straight_channel_plans_for_every_seed() -> None:
@@ -181,6 +200,15 @@ def test_given_waypoints_without_a_possible_corridor_is_bad_input(write) -> None
     assert info.value.key == "waypoints[0]" and "no sailing corridor" in str(info.value)
 
 
+def _no_path(path) -> str:
+    """The reason the front-end gives for finding no path on the scenario at ``path``."""
+    s = load_scenario(path)
+    with pytest.raises(PlanningFailed) as info:
+        front_end(s, build_world(s))
+    assert info.value.status == "no_path"
+    return info.value.reason
+
+
 def test_walled_in_goal_fails_with_what_was_measured(write) -> None:
     text = BASE.replace("x: 18, y: 1", "x: 15, y: 5") + """planner: {iterations: 400}
 obstacles:
@@ -189,9 +217,20 @@ obstacles:
   - {type: cuboid, center: [12.5, 5], size: [1, 5]}
   - {type: cuboid, center: [17.5, 5], size: [1, 5]}
 """
-    s = load_scenario(write(text))
-    with pytest.raises(PlanningFailed) as info:
-        front_end(s, build_world(s))
-    reason = info.value.reason
-    assert info.value.status == "no_path" and "400 iterations" in reason
-    assert "came within" in reason and "of the goal" in reason and "gap" in reason
+    reason = _no_path(write(text))
+    assert "ran the 400 iterations asked for" in reason
+    assert "the goal is not reachable: obstacles[0..3] close it off" in reason
+    assert "no path exists" in reason and "came within" in reason and "gap" in reason
+    assert "stopped:" not in reason and "Raise planner.iterations" not in reason
+
+
+def test_a_reachable_goal_the_search_missed_says_to_search_longer(write) -> None:
+    """A wall with a 3 m doorway: the goal can be reached, 5 iterations do not find it."""
+    text = BASE + """planner: {iterations: 5}
+obstacles:
+  - {type: cuboid, center: [4.5, 10], size: [9, 1]}
+  - {type: cuboid, center: [16, 10], size: [8, 1]}
+"""
+    reason = _no_path(write(text))
+    assert "A path exists for the planner's disc" in reason
+    assert "not reachable" not in reason and "Raise planner.iterations" in reason

@@ -21,11 +21,17 @@ from hypothesis import strategies as st
 from pymavlink import mavwp
 from pyproj import Geod
 
-from asvtraj.exports import WAYPOINT_TOLERANCE, mission_waypoints, read_trajectory
-from asvtraj.geo import LocalFrame
-from asvtraj.geometry import Box, Cylinder, Polygon, hull_corners, polygon_obstacles
-from asvtraj.loader import load_scenario
-from asvtraj.world import World
+from asvtraj.geometry.hull import hull_corners
+from asvtraj.geometry.shapes import Box, Cylinder, Polygon, polygon_obstacles
+from asvtraj.output.exports.runs import (
+    ACCEPTANCE_RADIUS,
+    WAYPOINT_TOLERANCE,
+    mission_waypoints,
+    read_trajectory,
+)
+from asvtraj.scenario.geo import LocalFrame
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.world.collision import World
 from tests.helpers import dense_from_csv, read_csv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -396,15 +402,21 @@ def test_every_export_is_written_and_ends_at_the_goal(geo_run, marina_run) -> No
 
 def test_mission_waypoints_keep_to_the_planned_path(geo_run, marina_run) -> None:
     """Straight legs between the mission's waypoints stay within the stated tolerance of the
-    planned centre path, and no leg is longer than the spacing."""
+    planned centre path (outside the acceptance circles, where the autopilot counts a
+    waypoint reached), no leg is longer than the spacing, and no two waypoints lie within one
+    acceptance radius: an autopilot would skip the second (geo_marina's last three did)."""
     trajectory = read_trajectory(marina_run / "trajectory.csv",
                                  load_scenario(geo_run[0]).environment.current)
     points, speeds = mission_waypoints(trajectory)
     _, x, _, _ = trajectory.dense(10)
     legs = shapely.LineString(points)
-    assert float(shapely.distance(legs, shapely.points(x[:, :2])).max()) <= \
+    away = np.min(np.linalg.norm(x[:, None, :2] - points[None], axis=2), axis=1) > \
+        ACCEPTANCE_RADIUS
+    assert float(shapely.distance(legs, shapely.points(x[away, :2])).max()) <= \
         WAYPOINT_TOLERANCE + 1e-9
-    assert np.linalg.norm(np.diff(points, axis=0), axis=1).max() <= 10.0 + 1e-9
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    assert steps.max() <= 10.0 + 1e-9 and steps.min() >= ACCEPTANCE_RADIUS
+    assert np.allclose(points[-1], x[-1, :2], atol=1e-9)
     assert np.all(speeds > 0) and speeds.max() <= 1.7
 
 
@@ -443,6 +455,15 @@ def test_geographic_exports_need_an_origin(cli, tmp_path) -> None:
     assert (folder / "path.yaml").is_file() and (folder / "moos.bhv").is_file()
     result = cli("export", folder, "--format", "qgc")
     assert result.exit_code == 2 and "qgc needs the scenario's origin" in result.stderr
+    # No --format: every format this run allows, the skipped ones named; --dt works too.
+    for name in ("path.yaml", "moos.bhv"):
+        (folder / name).unlink()
+    result = cli("export", folder, "--dt", "0.5")
+    assert result.exit_code == 0, result.stderr
+    assert "skipped ardupilot, qgc, gpx, geojson" in result.stderr
+    assert {p.name for p in folder.iterdir()} >= {"path.yaml", "moos.bhv",
+                                                  "trajectory_resampled.csv"}
+    assert not (folder / "route.gpx").exists() and not (folder / "mission.plan").exists()
     result = cli("export", folder, "--format", "kml")
     assert result.exit_code == 2 and "unknown export format kml" in result.stderr
 

@@ -1,5 +1,7 @@
-"""Refactors change no output: fixed plans give byte-identical trajectories and the same
-summaries (apart from timings) as the committed golden runs (``tests/golden.py``)."""
+"""Refactors change no output: fixed plans give the committed golden runs' trajectories and
+summaries, to the tolerances of ``tests/golden.py`` (a different machine's floating point
+cannot break them; a change of behaviour does), and the same keys, counts and words exactly.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +11,15 @@ import shutil
 
 import pytest
 
-from .golden import CASES, GOLDEN, OBJECTIVES, run_case, stable_summary
+from .golden import (
+    CASES,
+    GOLDEN,
+    OBJECTIVES,
+    csv_differences,
+    run_case,
+    stable_summary,
+    summary_differences,
+)
 
 UPDATE = os.environ.get("ASVTRAJ_UPDATE_GOLDEN") == "1"
 
@@ -25,8 +35,31 @@ def test_outputs_match_the_golden_run(name, tmp_path) -> None:
             (want / "summary.json").write_text(
                 json.dumps(stable_summary(got / "summary.json"), indent=2) + "\n")
             continue
-        assert (got / "trajectory.csv").read_bytes() == (want / "trajectory.csv").read_bytes(), \
-            f"{name}/{objective}: trajectory.csv differs from the golden run"
-        assert stable_summary(got / "summary.json") == \
-            json.loads((want / "summary.json").read_text()), \
-            f"{name}/{objective}: summary.json differs from the golden run"
+        wrong = csv_differences(got / "trajectory.csv", want / "trajectory.csv")
+        assert not wrong, f"{name}/{objective}: trajectory.csv: {wrong[:5]}"
+        wrong = summary_differences(stable_summary(got / "summary.json"),
+                                    stable_summary(want / "summary.json"))
+        assert not wrong, f"{name}/{objective}: summary.json: {wrong[:5]}"
+
+
+def test_the_tolerances_catch_a_real_change(tmp_path) -> None:
+    """A millimetre in one position, a hundredth of a second in one time, a changed word:
+    each is caught; a change in the seventh digit is not."""
+    want = GOLDEN / "paper_fixed" / "min_control"
+    rows = (want / "trajectory.csv").read_text().splitlines()
+    header, first = rows[0].split(","), rows[5].split(",")
+    for column, delta, caught in (("x", 1e-3, True), ("t", 0.01, True), ("x", 1e-7, False),
+                                  ("F1", 2e-7, False)):
+        edited = list(first)
+        j = header.index(column)
+        edited[j] = repr(float(edited[j]) + delta)
+        path = tmp_path / "trajectory.csv"
+        path.write_text("\n".join([rows[0], *rows[1:5], ",".join(edited), *rows[6:]]) + "\n")
+        assert bool(csv_differences(path, want / "trajectory.csv")) is caught, (column, delta)
+    summary = json.loads((want / "summary.json").read_text())
+    assert not summary_differences(summary, summary)
+    for key, value in (("status", "infeasible"), ("avg_speed", summary["avg_speed"] * 1.001),
+                       ("total_time", summary["total_time"] + 0.01)):
+        assert summary_differences({**summary, key: value}, summary), key
+    assert not summary_differences({**summary, "avg_speed": summary["avg_speed"] * (1 + 1e-7)},
+                                   summary)

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import pytest
 
-from asvtraj import backend, pipeline
-from asvtraj.backend import solve_joint, solve_route
-from asvtraj.frontend import front_end
-from asvtraj.loader import load_scenario
-from asvtraj.solve import SolveFailed
-from asvtraj.world import build_world
+from asvtraj import pipeline
+from asvtraj.backend import strategies as backend
+from asvtraj.backend.solve import SolveFailed
+from asvtraj.backend.strategies import solve_joint, solve_route
+from asvtraj.frontend.stages import front_end
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.world.collision import build_world
 
 from .conftest import PAPER_FIXED
 

@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from asvtraj import report
+from asvtraj.backend.solve import SolveFailed
 from asvtraj.cli import app
 from asvtraj.errors import PlanningFailed, ScenarioError, Status
-from asvtraj.exports import ExportError
-from asvtraj.geometry import point_signed_distance
-from asvtraj.loader import load_scenario
-from asvtraj.solve import SolveFailed
+from asvtraj.geometry.distance import point_signed_distance
+from asvtraj.output import run_files as report
+from asvtraj.output.exports.runs import ExportError
+from asvtraj.scenario.loader import load_scenario
 
 from .conftest import BASE, PAPER_FIXED
 from .golden import stable_summary

@@ -6,9 +6,10 @@ import math
 
 import pytest
 
-from asvtraj.geometry import Box, Cylinder, point_signed_distance
-from asvtraj.loader import load_scenario
-from asvtraj.reference import shortest_path
+from asvtraj.frontend.reference import shortest_path
+from asvtraj.geometry.distance import point_signed_distance
+from asvtraj.geometry.shapes import Box, Cylinder
+from asvtraj.scenario.loader import load_scenario
 
 from .conftest import PAPER
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from asvtraj.compare import (
+from asvtraj.batch.compare import (
     COLUMNS,
     PAPER_ROWS,
     TIMING_COLUMNS,
@@ -22,10 +22,11 @@ from asvtraj.compare import (
     run_batch,
     write_table,
 )
-from asvtraj.loader import load_scenario
 from asvtraj.pipeline import plan
+from asvtraj.scenario.loader import load_scenario
 
 from .conftest import PAPER_FIXED, ROOT
+from .golden import ATOL, RTOL, TIME_TOL
 
 PAPER = {
     "min_control": {"avg_speed": 0.4512, "avg_control_input": 8.3, "total_time": 49.21,
@@ -89,7 +90,12 @@ def test_committed_results_match_a_fresh_reproduction(tmp_path) -> None:
                 continue
             a, b = _numeric(old[column]), _numeric(new[column])
             if isinstance(a, list) and isinstance(b, list) and a and b:
-                assert a == pytest.approx(b, rel=1e-6, abs=1e-9), column
+                # Another machine's floating point moves these in their last digits only
+                # (tests/golden.py measures and argues the tolerances).
+                if column in ("total_time", "segment_times"):
+                    assert a == pytest.approx(b, rel=0, abs=TIME_TOL), column
+                else:
+                    assert a == pytest.approx(b, rel=RTOL, abs=ATOL), column
             else:
                 assert a == b, column
     for row in committed:

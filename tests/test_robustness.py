@@ -15,11 +15,13 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from asvtraj.cli import app
-from asvtraj.generate import random_scenario_data
-from asvtraj.geometry import Cuboid, Cylinder, footprint_signed_distance, hull_corners
-from asvtraj.loader import load_scenario
-from asvtraj.reference import shortest_path
-from asvtraj.world import safety_radius
+from asvtraj.frontend.reference import shortest_path
+from asvtraj.geometry.distance import footprint_signed_distance
+from asvtraj.geometry.hull import hull_corners
+from asvtraj.geometry.shapes import Cuboid, Cylinder
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.world.generate import random_scenario_data
+from asvtraj.world.space import safety_radius
 
 from .conftest import BASE, PAPER
 from .golden import stable_summary
@@ -122,10 +124,15 @@ def _sailable(summary: dict) -> None:
     assert q["least_speed_underway"] >= 0.25 * q["median_speed"], q
 
 
-@settings(max_examples=100, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-@given(seed=st.integers(0, 2**32 - 1))
-def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, seed) -> None:
+RANDOM_MAPS = 100  # the slow tier's count (make test-slow); the fast tier plans a few
+MOORED_MAPS = 25
+FAST_MAPS = 8
+ROBUST = settings(deadline=None, derandomize=True,
+                  suppress_health_check=[HealthCheck.too_slow,
+                                         HealthCheck.function_scoped_fixture])
+
+
+def _random_map(tmp_path_factory, seed: int, outcomes: list | None = None) -> None:
     data = random_scenario_data(np.random.default_rng(seed), name="random")
     folder = tmp_path_factory.mktemp("random")
     path = folder / "random.yaml"
@@ -137,12 +144,13 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
     run = folder / "out" / "random" / objective
     summary = json.loads((run / "summary.json").read_text())
     s = load_scenario(path)
-    optimum = shortest_path(s.obstacles, s.area, s.start.xy, s.goal.xy,
-                            safety_radius(s.vessel, 0.0))  # connected for the bare disc
-    RANDOM_OUTCOMES.append((summary["status"], math.isfinite(optimum.length)))
+    if outcomes is not None:
+        optimum = shortest_path(s.obstacles, s.area, s.start.xy, s.goal.xy,
+                                safety_radius(s.vessel, 0.0))  # connected for the bare disc
+        outcomes.append((summary["status"], math.isfinite(optimum.length)))
     if result.exit_code == 0:
         assert summary["status"] == "ok"
-        _independent_check(run, load_scenario(path))
+        _independent_check(run, s)
         _sailable(summary)
     else:
         assert summary["status"] in STATUS_WORDS and summary["reason"]
@@ -150,12 +158,7 @@ def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, see
         assert not (run / "trajectory.csv").exists()
 
 
-@settings(max_examples=25, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-@given(seed=st.integers(0, 2**32 - 1))
-def test_random_moored_starts_leave_safely_or_fail_cleanly(tmp_path_factory, seed) -> None:
-    """Starts alongside an obstacle, nearer than the planner's disc, at random headings:
-    a berth leg out (asvtraj.berth) and a verified plan, or invalid_start and exit 1."""
+def _moored_map(tmp_path_factory, seed: int, outcomes: list | None = None) -> None:
     data = random_scenario_data(np.random.default_rng(seed), name="moored", moored=True)
     folder = tmp_path_factory.mktemp("moored")
     path = folder / "moored.yaml"
@@ -164,13 +167,48 @@ def test_random_moored_starts_leave_safely_or_fail_cleanly(tmp_path_factory, see
     assert "Traceback" not in result.output and result.exit_code in (0, 1), result.output
     run = folder / "out" / "moored" / "min_control"
     summary = json.loads((run / "summary.json").read_text())
-    MOORED_OUTCOMES.append(summary["status"])
+    if outcomes is not None:
+        outcomes.append(summary["status"])
     if result.exit_code == 0:
         _independent_check(run, load_scenario(path))
     else:
         assert summary["status"] in STATUS_WORDS and summary["status"] in result.stderr
 
 
+@settings(ROBUST, max_examples=FAST_MAPS)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_few_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory,
+                                                                 seed) -> None:
+    _random_map(tmp_path_factory, seed)
+
+
+@settings(ROBUST, max_examples=FAST_MAPS // 2)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_few_random_moored_starts_leave_safely_or_fail_cleanly(tmp_path_factory,
+                                                                 seed) -> None:
+    _moored_map(tmp_path_factory, seed)
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("random maps")  # one worker, in order: the tallies below read these
+@settings(ROBUST, max_examples=RANDOM_MAPS)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_random_scenarios_succeed_verified_or_fail_cleanly(tmp_path_factory, seed) -> None:
+    _random_map(tmp_path_factory, seed, RANDOM_OUTCOMES)
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("random maps")
+@settings(ROBUST, max_examples=MOORED_MAPS)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_random_moored_starts_leave_safely_or_fail_cleanly(tmp_path_factory, seed) -> None:
+    """Starts alongside an obstacle, nearer than the planner's disc, at random headings:
+    a berth leg out (asvtraj.frontend.berth) and a verified plan, or invalid_start and exit 1."""
+    _moored_map(tmp_path_factory, seed, MOORED_OUTCOMES)
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("random maps")
 def test_moored_starts_often_get_out() -> None:
     if not MOORED_OUTCOMES:
         pytest.skip("the moored-start test did not run")
@@ -179,10 +217,13 @@ def test_moored_starts_often_get_out() -> None:
     assert MOORED_OUTCOMES.count("ok") >= 0.3 * len(MOORED_OUTCOMES)
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("random maps")
 def test_random_scenarios_plan_where_the_planners_disc_can_pass() -> None:
     """Of the random maps whose start and goal a disc of the planner's radius connects (the
     exact tangent graph says so), at least 98 % plan (each verified above)."""
-    # Runs after the property test above (same module, file order) and reads its outcomes.
+    # Runs after the property test above (same module, file order, same worker) and reads
+    # its outcomes.
     if not RANDOM_OUTCOMES:
         pytest.skip("the random-scenario test did not run")
     connected = [status for status, passable in RANDOM_OUTCOMES if passable]
@@ -191,7 +232,7 @@ def test_random_scenarios_plan_where_the_planners_disc_can_pass() -> None:
     print(f"random scenarios: {len(RANDOM_OUTCOMES)} runs, {len(connected)} connected for the "
           f"planner's disc, {ok:.0%} of those ok; outcomes "
           f"{ {s: statuses.count(s) for s in sorted(set(statuses))} }")
-    assert len(RANDOM_OUTCOMES) >= 100 and len(connected) >= 80 and ok >= 0.98
+    assert len(RANDOM_OUTCOMES) >= RANDOM_MAPS and len(connected) >= 80 and ok >= 0.98
 
 
 def test_same_seed_gives_byte_identical_outputs(tmp_path) -> None:
@@ -209,7 +250,7 @@ def test_same_seed_gives_byte_identical_outputs(tmp_path) -> None:
 
 
 def test_batch_rows_do_not_depend_on_workers(tmp_path) -> None:
-    from asvtraj.compare import TIMING_COLUMNS, batch_jobs, run_batch
+    from asvtraj.batch.compare import TIMING_COLUMNS, batch_jobs, run_batch
 
     jobs = batch_jobs([PAPER], seeds=2, objectives=("min_control",))
     one = run_batch(jobs, tmp_path / "one", workers=1)

@@ -7,19 +7,20 @@ import math
 import numpy as np
 import pytest
 
-from asvtraj.geometry import Box, Cuboid, Cylinder, point_segment_distance
-from asvtraj.loader import load_scenario
-from asvtraj.reference import shortest_path
-from asvtraj.rrtstar import (
+from asvtraj.frontend.reference import shortest_path
+from asvtraj.frontend.rrtstar import (
     STRETCH_PER_OBSTACLE,
-    _NeighbourIndex,
-    _Sampler,
     estimate_free_area,
     plan_path,
     rewire_gamma,
 )
-from asvtraj.scenario import PlannerSettings
-from asvtraj.world import DiscSpace, World
+from asvtraj.frontend.sampling import NeighbourIndex, Sampler
+from asvtraj.geometry.distance import point_segment_distance
+from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.scenario.records import PlannerSettings
+from asvtraj.world.collision import World
+from asvtraj.world.space import DiscSpace
 
 from .conftest import PAPER
 
@@ -129,7 +130,7 @@ def test_tree_edges_are_free_and_parents_cheaper() -> None:
 def test_neighbour_index_matches_brute_force() -> None:
     rng = np.random.default_rng(1)
     points = rng.uniform(0, 10, (3000, 2))
-    index = _NeighbourIndex(points)
+    index = NeighbourIndex(points)
     for n in (1, 10, 65, 200, 1100, 3000):
         x = rng.uniform(0, 10, 2)
         d = np.linalg.norm(points[:n] - x, axis=1)
@@ -139,7 +140,7 @@ def test_neighbour_index_matches_brute_force() -> None:
 
 def test_informed_samples_lie_in_the_ellipse() -> None:
     s, g = np.array([1.0, 1.0]), np.array([9.0, 4.0])
-    sampler = _Sampler(Box(0, 10, 0, 10), s, g, np.random.default_rng(0))
+    sampler = Sampler(Box(0, 10, 0, 10), s, g, np.random.default_rng(0))
     c_best = 1.1 * np.linalg.norm(g - s)
     pts = np.array([sampler.informed(c_best) for _ in range(2000)])
     total = np.linalg.norm(pts - s, axis=1) + np.linalg.norm(pts - g, axis=1)

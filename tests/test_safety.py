@@ -15,16 +15,21 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from asvtraj.backend import goal_pose
-from asvtraj.dynamics import Hydro, earth_to_body, station_keeping
-from asvtraj.frontend import front_end
-from asvtraj.geometry import Cuboid, footprint_signed_distance, hull_corners
-from asvtraj.loader import load_scenario, parse_scenario
-from asvtraj.margins import DEFAULT_MARGIN, plan_margins
+from asvtraj.backend.dynamics import Hydro, earth_to_body, station_keeping
+from asvtraj.backend.windows import goal_pose
+from asvtraj.frontend.stages import front_end
+from asvtraj.geometry.distance import footprint_signed_distance
+from asvtraj.geometry.hull import hull_corners
+from asvtraj.geometry.shapes import Cuboid
 from asvtraj.pipeline import plan
-from asvtraj.scenario import Environment
-from asvtraj.simulate import TRIAL_CURRENT, SimBoat, draw_trials, sail
-from asvtraj.world import build_world, safety_radius
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.records import Environment
+from asvtraj.simulate.boat import SimBoat
+from asvtraj.simulate.experiment import sail
+from asvtraj.simulate.trials import TRIAL_CURRENT, draw_trials
+from asvtraj.world.collision import build_world
+from asvtraj.world.margins import DEFAULT_MARGIN, plan_margins
+from asvtraj.world.space import safety_radius
 
 from .conftest import PAPER, SCENARIOS
 

@@ -8,9 +8,9 @@ import math
 import pytest
 
 from asvtraj.errors import ScenarioError
-from asvtraj.geometry import Box, Cuboid, Cylinder
-from asvtraj.loader import load_scenario, parse_scenario
-from asvtraj.vessel import KINGFISHER
+from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.vessel import KINGFISHER
 
 from .conftest import BASE, PAPER, PAPER_FIXED
 

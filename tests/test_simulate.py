@@ -9,14 +9,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from asvtraj.geometry import Box
-from asvtraj.loader import load_scenario
+from asvtraj.backend.trajectory import SegmentTrajectory, Trajectory
+from asvtraj.geometry.shapes import Box
 from asvtraj.pipeline import plan
-from asvtraj.scenario import Environment, SimulationSettings
-from asvtraj.simulate import SimBoat, run_experiment, sail
-from asvtraj.trajectory import SegmentTrajectory, Trajectory
-from asvtraj.vessel import KINGFISHER
-from asvtraj.world import World, build_world
+from asvtraj.scenario.loader import load_scenario
+from asvtraj.scenario.records import Environment, SimulationSettings
+from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.simulate.boat import SimBoat
+from asvtraj.simulate.experiment import run_experiment, sail
+from asvtraj.world.collision import World, build_world
 
 from .conftest import PAPER
 from .helpers import read_csv
@@ -51,8 +52,8 @@ def test_rich_model_closed_loop_stays_on_the_plan(paper, objective, environment)
                        world)
     assert e.boat.name == "rich" and e.boat.hydro.m11 == 34.0 and e.boat.hydro.m33 == 3.8
     closed, open_ = e.closed.metrics, e.open.metrics
-    # The plan does not know the current here (plans for a known one: asvtraj.simulate's tests
-    # below); the controller learns it, within a third of a metre of the plan.
+    # The plan does not know the current here (plans for a known one: asvtraj.simulate.experiment's
+    # tests below); the controller learns it, within a third of a metre of the plan.
     assert closed["max_cross_track"] < (0.1 if environment.current == (0.0, 0.0) else 0.35)
     assert closed["min_hull_clearance"] > 0.0 and not closed["collided"]
     assert closed["max_cross_track"] <= open_["max_cross_track"]
@@ -127,7 +128,7 @@ def too_close(tmp_path) -> object:
     """A plan forced to pass 0.3 m from a wall (given waypoint and corridors hold the centre
     there), sailed on a boat far slower to answer than the planner's (thruster lag 0.5 s,
     triple added mass): it overshoots into the wall."""
-    from asvtraj.loader import load_scenario
+    from asvtraj.scenario.loader import load_scenario
 
     path = tmp_path / "too_close.yaml"
     path.write_text(

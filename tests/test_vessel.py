@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from asvtraj.vessel import KINGFISHER, PRESETS, vessel_from
+from asvtraj.scenario.vessel import KINGFISHER, PRESETS, vessel_from
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -7,9 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from asvtraj.geometry import Box, Cuboid, Cylinder, polyline_length
-from asvtraj.reference import shortest_path
-from asvtraj.waypoints import (
+from asvtraj.frontend.reference import shortest_path
+from asvtraj.frontend.route import (
     extract_route,
     min_leg_time,
     refine,
@@ -18,7 +17,9 @@ from asvtraj.waypoints import (
     split_evenly,
     tighten,
 )
-from asvtraj.world import DiscSpace, World
+from asvtraj.geometry.shapes import Box, Cuboid, Cylinder, polyline_length
+from asvtraj.world.collision import World
+from asvtraj.world.space import DiscSpace
 
 
 def test_min_leg_time_against_the_closed_form() -> None:

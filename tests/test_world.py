@@ -9,18 +9,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from asvtraj.geometry import (
-    Box,
-    Cuboid,
-    Cylinder,
+from asvtraj.geometry.distance import (
     convex_signed_distance,
     footprint_signed_distance,
-    hull_corners,
     point_segment_distance,
     point_signed_distance,
-    rectangle_corners,
 )
-from asvtraj.world import DiscSpace, World
+from asvtraj.geometry.hull import hull_corners
+from asvtraj.geometry.shapes import Box, Cuboid, Cylinder, rectangle_corners
+from asvtraj.world.collision import World
+from asvtraj.world.space import DiscSpace
 
 TOL = 1e-6
 AREA = Box(-20, 20, -20, 20)
@@ -143,6 +141,7 @@ def _mixed_world(count: int, side: float, seed: int = 7) -> World:
     return World(obstacles, Box(0, side, 0, side))
 
 
+@pytest.mark.slow
 def test_many_mixed_obstacles_answer_as_brute_force() -> None:
     """Every query of a 300-obstacle world against the exact formulas over all obstacles."""
     world = _mixed_world(300, 120.0)

@@ -1,0 +1,167 @@
+"""What the back-end is asked (rockit's ``Stage``: the problem, apart from its transcription).
+
+A :class:`RouteProblem` is plain data: where the boat starts and must end, the front-end's
+segments (each one corridor box, :class:`~asvtraj.frontend.stages.SegmentPlan`), the limits, the
+vessel, the model, the objective and its time weight. How it becomes an NLP is
+:mod:`asvtraj.backend.transcription`; how that is solved, :mod:`asvtraj.backend.solve`; in which
+order and with which fallbacks, :mod:`asvtraj.backend.strategies`.
+
+Objectives, each integrated by the trapezoid rule, in two formulations:
+
+* ``paper`` (the paper's Sec. IV-A, kept for the reproduction):
+
+      min_control:      integral (tau_u^2 + tau_r^2) dt + lambda_1 t_i^3 / 3 per segment
+      min_acceleration: integral (u_dot^2 + v_dot^2 + r_dot^2) dt + lambda_2 t_i^3 / 3
+
+  (integral_0^t lambda s^2 ds = lambda t^3 / 3), lambda fitted to the paper's total times. The
+  time term depends on how the route is cut: two half-segments cost a quarter of one whole.
+* ``asvtraj`` (the default):
+
+      min_control:      integral (tau_u^2 + tau_r^2) dt + lambda T
+      min_acceleration: integral (u_dot^2 + v_dot^2 + r_dot^2 + w (tau_u^2 + tau_r^2)) dt
+                        + lambda T
+
+      both + lambda (K integral |r| dt + c integral (F1_dot^2 + F2_dot^2) dt)
+
+  with T the total time, so cutting a leg in two changes nothing; a radian of turning costs
+  as much as K seconds (:data:`TURN_COST_S`) and the thrust rate a little
+  (:data:`THRUST_RATE_COST_S`). The knob is a cruise speed
+  U: in steady straight running tau_u = Xu u, so a metre at speed u costs Xu^2 u (times w)
+  and lambda / u of time, least at u = sqrt(lambda) / Xu (/ sqrt(w)); hence
+  lambda = (Xu U)^2 (times w), and the boat cruises at U where nothing else intervenes. The
+  small thrust term in minimum acceleration (:data:`THRUST_WEIGHT`) closes the paper's
+  loophole: with accelerations alone, turning at a constant yaw rate, or running at any
+  constant speed, costs nothing, so a plan may spin or wiggle for free. And the boat sails
+  ahead only (surge >= 0) except on a berth leg that backs out: with time costly, braking
+  astern into the goal would otherwise be cheaper than slowing down in time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from asvtraj.frontend.segments import SegmentPlan, given_segments
+from asvtraj.geometry.shapes import Box
+from asvtraj.scenario.records import Limits, Pose
+from asvtraj.scenario.vessel import Vessel
+
+DEFAULT_INTERVALS = 40
+# Time weights lambda, fitted so that paper_fixed.yaml (sequential, fossen) takes the paper's
+# total times: 49.21 s (min_control) and 48.12 s (min_acceleration). Recompute with
+# `python -m asvtraj.backend.calibration`; see asvtraj/backend/calibration.py.
+DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
+DEFAULT_CRUISE_SPEED = 1.0  # m/s (asvtraj formulation)
+# Seconds of time that a radian of turning costs (asvtraj formulation), per objective, chosen
+# on 44 maps (the README's "Objectives"): below, plans turn wide arcs where a pivot would do;
+# above, they stop to turn. Minimum acceleration needs more: its own cost of turning on the
+# spot (r_dot^2) is large against its lambda.
+TURN_COST_S = {"min_control": 4.0, "min_acceleration": 10.0}
+# A thrust rate of one full thrust range per second, held for a second, costs this much time
+# (asvtraj formulation): negligible for any real manoeuvre, it damps the trapezoid rule's
+# knot-to-knot ringing of the thrusts, which would otherwise cost nothing.
+THRUST_RATE_COST_S = 1.0
+# w of asvtraj's minimum acceleration, (m/s^2)^2 per N^2: the thrust of cruising at 1 m/s
+# (20 N) costs as much as an acceleration of 0.1 m/s^2, a gentle one.
+THRUST_WEIGHT = (0.1 / 20.0) ** 2
+FORMULATIONS = ("asvtraj", "paper")
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class RouteProblem:
+    """Sail from ``start`` (at rest) through ``segments`` in order to ``goal`` (at rest)."""
+
+    start: Pose
+    goal: Pose
+    segments: tuple[SegmentPlan, ...]
+    area: Box
+    limits: Limits
+    vessel: Vessel
+    model: str = "fossen"
+    objective: str = "min_control"
+    time_weight: float | None = None  # None: from the cruise speed (asvtraj), or calibrated
+    intervals: int = DEFAULT_INTERVALS  # per segment, where the segment does not say
+    formulation: str = "paper"
+    cruise_speed: float = DEFAULT_CRUISE_SPEED
+    thrust_weight: float = THRUST_WEIGHT
+    turn_cost_s: float | None = None  # asvtraj: s of time a radian of turning costs
+    route: Array | None = None  # the polyline the segments follow; None: through their ends
+    # A current (m/s) and a wind (N), east and north, the planner knows of; None: calm water.
+    # u and v are then through the water (asvtraj.backend.dynamics.state_derivative).
+    environment: tuple[float, float, float, float] | None = None
+
+    @staticmethod
+    def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
+                start_heading: float, goal_heading: float, limits: Limits, vessel: Vessel,
+                **options: object) -> RouteProblem:
+        """The problem of sailing the polyline ``points`` ((S + 1, 2)), one corridor per leg,
+        every point fixed (the paper's waypoints)."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        return RouteProblem(start=Pose(float(p[0, 0]), float(p[0, 1]), start_heading),
+                            goal=Pose(float(p[-1, 0]), float(p[-1, 1]), goal_heading),
+                            segments=given_segments(p, tuple(corridors)), area=area,
+                            limits=limits, vessel=vessel, **options)
+
+    @property
+    def count(self) -> int:
+        """The number of segments."""
+        return len(self.segments)
+
+    @property
+    def points(self) -> Array:
+        """(S + 1, 2): the start, then where each segment ends on the route."""
+        return np.vstack([self.start.xy, *[s.end for s in self.segments]])
+
+    @property
+    def corridors(self) -> tuple[Box, ...]:
+        return tuple(s.corridor for s in self.segments)
+
+    @property
+    def path(self) -> Array:
+        """(M, 2) the polyline the segments follow, start to goal."""
+        return self.points if self.route is None else np.asarray(self.route, dtype=float)
+
+    def intervals_of(self, s: int) -> int:
+        n = self.segments[s].intervals
+        return self.intervals if n is None else n
+
+    @property
+    def weight(self) -> float:
+        """The time weight lambda (see the module docstring)."""
+        if self.time_weight is not None:
+            return self.time_weight
+        if self.formulation == "paper":
+            return DEFAULT_TIME_WEIGHT[self.objective]
+        steady = (self.vessel.damping[0] * self.cruise_speed) ** 2
+        return steady if self.objective == "min_control" else self.thrust_weight * steady
+
+    @property
+    def turn_s(self) -> float:
+        """Seconds of time that a radian of turning costs (asvtraj; :data:`TURN_COST_S`)."""
+        return TURN_COST_S[self.objective] if self.turn_cost_s is None else self.turn_cost_s
+
+    @property
+    def thrust_rate_s(self) -> float:
+        """Seconds of time that 1 (N/s)^2 s of thrust rate costs (asvtraj;
+        :data:`THRUST_RATE_COST_S`)."""
+        span = self.vessel.thrust_max - self.vessel.thrust_min
+        return THRUST_RATE_COST_S / (span * span)
+
+    @property
+    def time_scale(self) -> float:
+        """About how long (s) the route takes at the cruise speed: with lambda, the scale of
+        the objective (asvtraj)."""
+        path = self.path
+        length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        return max(length / max(min(self.cruise_speed, self.limits.surge[1]), 1e-3), 1.0)
+
+    @property
+    def time_term(self) -> str:
+        """The time term's form, as summary.json records it."""
+        return "lambda t_i^3 / 3 per segment" if self.formulation == "paper" \
+            else "lambda T (total time)"

@@ -1,0 +1,145 @@
+"""Solving a transcribed NLP with Ipopt (through CasADi), from one initial guess after another.
+
+The solver's options are an argument (:class:`IpoptSettings`), as python-control's
+``solve_ocp(..., minimize_method=...)`` takes them, not a module global: a benchmark compares
+settings by passing them. One Ipopt instance is built per NLP shape and settings, and kept.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.backend.layout import Nlp, Weights, Window
+from asvtraj.errors import Status
+from asvtraj.geometry.shapes import Box
+from asvtraj.scenario.records import Limits
+from asvtraj.scenario.vessel import Vessel
+
+Array = NDArray[np.float64]
+MIN_SEGMENT_TIME = 0.05  # s
+_CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
+    "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+    "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 10,
+    "ipopt.mu_strategy": "adaptive", "ipopt.max_wall_time": 60.0, "error_on_fail": False,
+    # MUMPS' default column permutation (MC64) makes hard segments pathological: once Ipopt
+    # regularises the KKT matrix heavily, the permuted factorisation runs out of workspace and
+    # every later one allocates many times the memory (seconds per solve). Without it the
+    # answers agree to 1e-8, and the slowest of 302 segment solves collected from random maps
+    # fell from 13.4 s to 1.3 s (all 302: 77 s to 33 s); bench/backend.py measures it.
+    "ipopt.mumps_permuting_scaling": 0,
+})
+
+
+@dataclass(frozen=True)
+class IpoptSettings:
+    """Ipopt's options, and its iteration limits.
+
+    Of 302 solves collected from random maps, single segments that converged took at most
+    193 iterations (99th percentile 116) and multi-segment ones at most 155; past these limits
+    a solve is cheaper to give up on (the caller falls back on a joint solve, or on a warm
+    start from the other objective, :mod:`asvtraj.backend.strategies`)."""
+
+    options: Mapping[str, object] = field(default_factory=lambda: dict(IPOPT_OPTIONS))
+    max_iter_single: int = 200
+    max_iter_multi: int = 400
+
+    def key(self) -> tuple:
+        return (tuple(sorted(self.options.items())), self.max_iter_single, self.max_iter_multi)
+
+    def for_segments(self, segments: int) -> dict[str, object]:
+        max_iter = self.max_iter_single if segments == 1 else self.max_iter_multi
+        return {**self.options, "ipopt.max_iter": max_iter}
+
+
+DEFAULT_SETTINGS = IpoptSettings()
+
+
+@dataclass(frozen=True)
+class SegmentSolution:
+    """How one segment's (or, in joint mode, the whole route's) solve went."""
+
+    index: int  # segment number from 1 (0: the joint NLP)
+    status: Status  # ok or infeasible
+    solver_status: str  # Ipopt's return status
+    iterations: int
+    solve_s: float
+    attempts: int
+    cost: float
+
+
+class SolveFailed(Exception):
+    """Raised by the solvers; the pipeline turns it into PlanningFailed."""
+
+    def __init__(self, status: Status, segment: int, reason: str):
+        super().__init__(reason)
+        self.status, self.segment, self.reason = Status(status), segment, reason
+
+    def __reduce__(self):  # to cross to and from worker processes
+        return SolveFailed, (self.status, self.segment, self.reason)
+
+
+def solver(nlp: Nlp, settings: IpoptSettings = DEFAULT_SETTINGS) -> ca.Function:
+    """The Ipopt instance of ``nlp`` for ``settings`` (built once, then kept on the NLP)."""
+    key = settings.key()
+    if key not in nlp.solvers:
+        nlp.solvers[key] = ca.nlpsol("segments", "ipopt", nlp.problem,
+                                     settings.for_segments(nlp.shape.segments))
+    return nlp.solvers[key]
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Everything that bounds one solve: the window's values, the limits, the area, and the
+    objective's weights."""
+
+    window: Window
+    limits: Limits
+    area: Box
+    vessel: Vessel
+    weights: Weights
+
+
+def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
+          settings: IpoptSettings = DEFAULT_SETTINGS,
+          give_up_on: tuple[str, ...] = ()) -> tuple[Array, SegmentSolution]:
+    """Solve from each guess in turn until one converges; a status in ``give_up_on`` ends
+    the attempts at once (another guess cannot cure it). Raises :class:`SolveFailed` naming
+    Ipopt's status and the most violated constraint group."""
+    b = bounds
+    lbx, ubx = nlp.layout.bounds(b.window, b.limits, b.vessel, MIN_SEGMENT_TIME)
+    lbg, ubg = nlp.constraint_bounds(b.window, b.limits, b.area)
+    ipopt = solver(nlp, settings)
+    params = nlp.parameters(b.window, b.weights)
+    started = time.perf_counter()
+    iterations, status, last, tried = 0, "not run", None, 0
+    for attempt, z0 in enumerate(guesses, start=1):
+        tried = attempt
+        z0 = np.clip(z0, lbx, ubx)
+        sol = ipopt(x0=z0, p=params, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        stats = ipopt.stats()
+        status = stats.get("return_status", "unknown")
+        iterations += int(stats.get("iter_count", 0))
+        z = np.asarray(sol["x"]).ravel()
+        last = (z, np.asarray(sol["g"]).ravel())
+        if status in _CONVERGED:
+            return z, SegmentSolution(label, Status.OK, status, iterations,
+                                      time.perf_counter() - started, attempt,
+                                      float(sol["f"]) * b.weights.scale)
+        if status in give_up_on:
+            break
+    z, g = last
+    worst = nlp.worst_violation(z, g, lbx, ubx, lbg, ubg)
+    raise SolveFailed(
+        Status.INFEASIBLE, label,
+        f"Ipopt ended with {status} after {tried} initial guess{'es' if tried > 1 else ''} "
+        f"and {iterations} iterations; the most violated constraint group is "
+        f"{worst.describe()}")

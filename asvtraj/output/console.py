@@ -1,0 +1,133 @@
+"""What the command line prints: a scenario described (``validate``), the table of a plan's
+objectives, and the lines on margins, simulated runs and failures. Text only: the CLI decides
+where it goes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from asvtraj.errors import Status
+from asvtraj.pipeline import PlanResult
+from asvtraj.scenario.records import Scenario
+
+OBSTACLES_LISTED = 10  # validate lists this many obstacles, then a count of the rest
+
+
+def describe(s: Scenario, path: Path | str) -> str:
+    """The scenario as ``asvtraj validate`` shows it: area, vessel, ends, obstacles, limits,
+    objective and how the front-end will run."""
+    v, lim, pl = s.vessel, s.limits, s.planner
+    lines = [
+        f"scenario {s.name!r} ({path})",
+        f"  area      x [{s.area.x_min:g}, {s.area.x_max:g}] m, y [{s.area.y_min:g}, "
+        f"{s.area.y_max:g}] m",
+        f"  vessel    {v.name}: {v.mass:g} kg, Iz {v.inertia_z:g} kg m^2, hull {v.length:g} x "
+        f"{v.width:g} m, b {v.half_beam_b:g} m, thrust [{v.thrust_min:g}, {v.thrust_max:g}] N "
+        "per thruster",
+        f"  start     ({s.start.x:g}, {s.start.y:g}) heading {math.degrees(s.start.heading):g} "
+        "deg, at rest",
+        f"  goal      ({s.goal.x:g}, {s.goal.y:g}) heading {math.degrees(s.goal.heading):g} "
+        "deg, at rest",
+        f"  obstacles {len(s.obstacles)}",
+    ]
+    shown = s.obstacles[:OBSTACLES_LISTED]
+    lines += [f"    [{i}] {o.describe()}" for i, o in enumerate(shown)]
+    if len(s.obstacles) > len(shown):
+        lines.append(f"    ... and {len(s.obstacles) - len(shown)} more")
+    lines += [
+        f"  limits    u [{lim.surge[0]:g}, {lim.surge[1]:g}] m/s, v [{lim.sway[0]:g}, "
+        f"{lim.sway[1]:g}] m/s, r [{math.degrees(lim.yaw_rate[0]):g}, "
+        f"{math.degrees(lim.yaw_rate[1]):g}] deg/s, T {lim.segment_time_max:g} s",
+        f"  objective {s.objective}, mode {s.optimizer.mode}, model {s.optimizer.model}, "
+        f"{s.optimizer.intervals} intervals per segment",
+    ]
+    if s.waypoints is not None:
+        pts = ", ".join(f"({x:g}, {y:g})" for x, y in s.waypoints)
+        lines.append(f"  waypoints given: {pts} (the front-end is skipped)")
+    else:
+        runs = "until its cost settles" if pl.iterations is None else \
+            f"{pl.iterations} iterations"
+        margin = "the default margin where the water allows" if pl.margin is None else \
+            f"margin {pl.margin:g} m"
+        lines.append(f"  planner   {pl.variant}, seed {pl.seed}, {runs}, {margin}")
+    if s.corridors is not None:
+        lines.append(f"  corridors given: {len(s.corridors)}")
+    lines += _surroundings(s)
+    return "\n".join(lines)
+
+
+def _vector(east: float, north: float, unit: str) -> str:
+    size = math.hypot(east, north)
+    towards = math.degrees(math.atan2(north, east)) % 360.0
+    return f"{size:g} {unit} towards {towards:g} deg (from +x, anticlockwise)"
+
+
+def _surroundings(s: Scenario) -> list[str]:
+    """Where the plan is and what it sails in: the origin, the current and the wind."""
+    lines = []
+    if s.origin is not None:
+        lat, lon = s.origin.lat, s.origin.lon
+        lines.append(f"  origin    {abs(lat):.7f} {'N' if lat >= 0 else 'S'}, "
+                     f"{abs(lon):.7f} {'E' if lon >= 0 else 'W'}: x east and y north of it, "
+                     "metres")
+    env = s.environment
+    lines.append("  current   " + (_vector(*env.current, "m/s") + ", planned for"
+                                   if any(env.current) else "none"))
+    lines.append("  wind      " + (_vector(*env.wind, "N") + ", planned for"
+                                   if any(env.wind) else "none"))
+    return lines
+
+
+def fmt(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def headline_table(results: Sequence[PlanResult], out: Path | None = None) -> str:
+    """The short table `plan` prints at the end: the figures of each objective, its status
+    word, and where its files went."""
+    rows = [("objective", "status", "total s", "avg m/s", "min obst m", "min hull m",
+             "avg ctrl N", "segments", "solve s", "folder")]
+    for r in results:
+        v = r.verification
+        folder = "-" if out is None else str(Path(out) / r.scenario.name / r.objective)
+        rows.append((r.objective, str(r.status), fmt(v and v.total_time, 2),
+                     fmt(v and v.avg_speed, 4), fmt(v and v.min_obstacle_distance),
+                     fmt(v and v.min_hull_clearance), fmt(v and v.avg_control_input, 2),
+                     "-" if r.back is None else str(len(r.back.trajectory.segments)),
+                     fmt(r.timings.get("solve_s")), folder))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
+                     for row in rows)
+
+
+def sailed_lines(r: PlanResult) -> list[str]:
+    """How a simulated plan was sailed: closed loop, open loop, and the trials."""
+    if r.experiment is None:
+        return []
+    c, o = r.experiment.closed.metrics, r.experiment.open.metrics
+    lines = [f"{r.objective}: sailed on the {r.experiment.boat.name} model: closed loop max "
+             f"cross-track {c['max_cross_track']:.3f} m, final error "
+             f"{c['final_position_error']:.3f} m, "
+             f"{'COLLIDED' if c['collided'] else 'hull clear'}; open-loop replay max "
+             f"cross-track {o['max_cross_track']:.3f} m, along-track "
+             f"{o['max_along_track_error']:.3f} m, final error "
+             f"{o['final_position_error']:.3f} m"]
+    t = r.experiment.trials
+    if t is not None:
+        d = t.as_dict()
+        cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
+        lines.append(f"{r.objective}: {d['runs']} trials (seed {t.seed}): {d['collided']} "
+                     f"collided; max cross-track p50 {fmt(cross['p50'])} m, p95 "
+                     f"{fmt(cross['p95'])} m, max {fmt(cross['max'])} m; least hull clearance "
+                     f"{fmt(hull['min'])} m")
+    return lines
+
+
+def failure_line(r: PlanResult) -> str:
+    """Why an objective failed, for stderr."""
+    where = f" (segment {r.failed_segment})" if r.failed_segment else ""
+    what = "unsafe" if r.status is Status.UNSAFE_IN_SIMULATION else "planning failed"
+    return f"{what} for {r.objective}{where}: {r.status}: {r.reason}"

@@ -1,0 +1,207 @@
+"""What every export reads from a run folder (:class:`RunFiles`: the summary, the trajectory,
+the local frame) and what several formats share.
+
+**Mission waypoints** come from the trajectory, not from the front-end's few waypoints: the
+planned centre path is simplified (Douglas-Peucker, shapely) so that the straight legs
+between consecutive waypoints stay within :data:`WAYPOINT_TOLERANCE` of it, and a leg
+longer than :data:`WAYPOINT_SPACING` is split evenly. Each carries the planned speed over
+its leg.
+
+``--dt`` also writes ``trajectory_resampled.csv``: the trajectory at a fixed time step, by
+the trapezoidal scheme's own interpolation (quadratic states, linear thrusts).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from asvtraj.backend.trajectory import SegmentTrajectory, Trajectory
+from asvtraj.errors import UsageError
+from asvtraj.output.run_files import CSV_HEADER
+from asvtraj.scenario.geo import LocalFrame
+
+WAYPOINT_TOLERANCE = 0.10  # m, largest distance of the planned path from the mission's legs
+WAYPOINT_SPACING = 10.0  # m, longest mission leg
+ACCEPTANCE_RADIUS = 0.5  # m, NAV_WAYPOINT param2 and MOOS capture_radius
+CIRCLE_SIDES = 36  # a cylinder as a polygon where a format has no circle
+
+
+class ExportError(UsageError):
+    """An export that cannot be written as asked (no origin, no trajectory, bad format)."""
+
+
+@dataclass(frozen=True)
+class RunFiles:
+    """What a successful run folder holds, read back from its files."""
+
+    folder: Path
+    summary: dict
+    trajectory: Trajectory
+    frame: LocalFrame | None
+
+    @property
+    def name(self) -> str:
+        return f"{self.summary['scenario']}_{self.summary['objective']}"
+
+    @staticmethod
+    def read(folder: Path) -> RunFiles:
+        folder = Path(folder)
+        summary_path = folder / "summary.json"
+        if not summary_path.is_file():
+            raise ExportError(f"{folder}: no summary.json; give an objective's folder "
+                              "(DIR/<scenario>/<objective>) written by asvtraj plan")
+        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+        if not (folder / "trajectory.csv").is_file():
+            raise ExportError(f"{folder}: no trajectory.csv (status {summary.get('status')}: "
+                              f"{summary.get('reason') or 'no verified trajectory'}); "
+                              "there is nothing to export")
+        origin = summary.get("origin")
+        frame = None if origin is None else LocalFrame(origin["lat"], origin["lon"])
+        current = (summary.get("environment") or {}).get("current_vector") or (0.0, 0.0)
+        trajectory = read_trajectory(folder / "trajectory.csv", current)
+        return RunFiles(folder, summary, trajectory, frame)
+
+    @cached_property
+    def mission(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:func:`mission_waypoints` of the trajectory, shared by every format."""
+        return mission_waypoints(self.trajectory)
+
+    @cached_property
+    def knots(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:func:`_unique_knots` of the trajectory, shared by every format."""
+        return _unique_knots(self.trajectory)
+
+    def geographic(self, x: NDArray[np.float64], y: NDArray[np.float64]
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        if self.frame is None:
+            raise ExportError("geographic formats need the scenario's origin: add "
+                              "origin: {lat: .., lon: ..} to the scenario and plan again")
+        return self.frame.to_geodetic(x, y)
+
+
+def read_trajectory(path: Path, current: Sequence[float] = (0.0, 0.0)) -> Trajectory:
+    """The :class:`Trajectory` of a ``trajectory.csv``: the knots and, for the quadratic
+    interpolation, the state derivatives (position rates from the velocities, plus the
+    planner's current when there was one; accelerations from their columns)."""
+    with path.open(encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    col = {name: header.index(name) for name in CSV_HEADER}
+    data = np.array([[float(r[col[n]]) for n in CSV_HEADER] for r in rows[1:]])
+    segments = []
+    for number in np.unique(data[:, 0]):
+        d = data[data[:, 0] == number]
+        x = d[:, 2:8]
+        c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
+        xdot = np.column_stack([c * x[:, 3] - s * x[:, 4] + current[0],
+                                s * x[:, 3] + c * x[:, 4] + current[1], x[:, 5], d[:, 8:11]])
+        segments.append(SegmentTrajectory(d[:, 1], x, d[:, 13:15], xdot, d[:, 11:13]))
+    return Trajectory(tuple(segments))
+
+
+def mission_waypoints(trajectory: Trajectory, tolerance: float = WAYPOINT_TOLERANCE,
+                      spacing: float = WAYPOINT_SPACING) -> tuple[NDArray[np.float64],
+                                                                   NDArray[np.float64]]:
+    """(K, 2) positions and (K,) planned speeds (m/s, over the leg into each; the first is
+    the first leg's) of the mission: see the module docstring."""
+    t, x, _, _ = trajectory.dense(10)
+    path = shapely.LineString(x[:, :2])
+    kept = np.asarray(path.simplify(tolerance, preserve_topology=False).coords)
+    # Where each kept vertex lies along the path, for the time between them.
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(x[:, :2], axis=0),
+                                                            axis=1))])
+    s_kept = np.array([path.project(shapely.Point(p)) for p in kept])
+    points, speeds = [kept[0]], []
+    for a, b, sa, sb in zip(kept[:-1], kept[1:], s_kept[:-1], s_kept[1:], strict=True):
+        pieces = max(1, math.ceil(math.dist(a, b) / spacing - 1e-9))
+        ta, tb = np.interp([sa, sb], along, t)
+        speed = (sb - sa) / (tb - ta) if tb > ta else 0.0
+        for k in range(1, pieces + 1):
+            points.append(a + (b - a) * k / pieces)
+            speeds.append(speed)
+    speeds.insert(0, speeds[0] if speeds else 0.0)
+    return _merged(np.array(points), np.array(speeds), ACCEPTANCE_RADIUS)
+
+
+def _merged(points: NDArray[np.float64], speeds: NDArray[np.float64], radius: float
+            ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The waypoints with those nearer than ``radius`` to the one kept before them merged
+    into it (an autopilot would count them reached together), the first and the last (the
+    start, the goal) always kept: each kept point has the speed of the last leg into it."""
+    keep = [0]
+    for k in range(1, len(points)):
+        if k == len(points) - 1:
+            while len(keep) > 1 and math.dist(points[keep[-1]], points[k]) < radius:
+                keep.pop()  # the goal stays, a waypoint just before it goes
+            keep.append(k)
+        elif math.dist(points[keep[-1]], points[k]) >= radius:
+            keep.append(k)
+    out_speeds = [speeds[0]] + [speeds[k] for k in keep[1:]]
+    return points[keep], np.array(out_speeds)
+
+
+def cruise_speed(speeds: NDArray[np.float64]) -> float:
+    return float(np.median(speeds[1:])) if len(speeds) > 1 else float(speeds[0])
+
+
+def obstacle_rings(obstacle: dict) -> list[NDArray[np.float64]]:
+    """Exterior ring (first) and holes of an obstacle from summary.json, local metres."""
+    kind = obstacle["type"]
+    if kind == "cylinder":
+        theta = np.linspace(0.0, 2.0 * math.pi, CIRCLE_SIDES, endpoint=False)
+        c, r = obstacle["center"], obstacle["radius"]
+        return [np.column_stack([c[0] + r * np.cos(theta), c[1] + r * np.sin(theta)])]
+    if kind == "cuboid":
+        (cx, cy), (sx, sy) = obstacle["center"], obstacle["size"]
+        a = math.radians(obstacle.get("yaw_deg", 0.0))
+        local = np.array([[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]]) * (sx, sy)
+        rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+        return [local @ rot.T + (cx, cy)]
+    return [np.asarray(obstacle["points"], dtype=float),
+            *(np.asarray(h, dtype=float) for h in obstacle.get("holes", []))]
+
+
+def area_ring(area: dict) -> NDArray[np.float64]:
+    x0, x1, y0, y1 = area["x_min"], area["x_max"], area["y_min"], area["y_max"]
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+
+
+def _unique_knots(trajectory: Trajectory) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Knot times and states, each junction once."""
+    _, t, x, _, _, _ = trajectory.knots()
+    keep = np.concatenate([[True], np.diff(t) > 1e-12])
+    return t[keep], x[keep]
+
+
+def resampled_rows(trajectory: Trajectory, dt: float) -> list[list[object]]:
+    """``trajectory.csv``'s rows at times 0, dt, 2 dt, ... and the end."""
+    t = np.arange(trajectory.t_start, trajectory.t_end, dt)
+    t = np.append(t, trajectory.t_end) if trajectory.t_end - t[-1] > 1e-9 else t
+    return sampled_rows(trajectory, t)
+
+
+def sampled_rows(trajectory: Trajectory, t: NDArray[np.float64]) -> list[list[object]]:
+    """``trajectory.csv``'s rows at times ``t`` (s, in order, within the trajectory): states
+    by the scheme's quadratic interpolation, thrusts and accelerations linear between knots;
+    a junction's time belongs to the segment that ends there."""
+    x, F, tau = trajectory.sample(t)  # noqa: N806
+    ends = np.array([s.t[-1] for s in trajectory.segments])
+    segment = np.minimum(np.searchsorted(ends, t - 1e-12, side="left"),
+                         len(ends) - 1) + 1
+    nu_dot = np.empty((len(t), 3))
+    for i, seg in enumerate(trajectory.segments):
+        mask = segment == i + 1
+        if mask.any():  # accelerations are linear between knots, like the thrusts
+            for j in range(3):
+                nu_dot[mask, j] = np.interp(t[mask], seg.t, seg.nu_dot[:, j])
+    return [[int(segment[k]), t[k], *x[k], *nu_dot[k], *tau[k], *F[k]] for k in range(len(t))]

@@ -1,0 +1,295 @@
+"""Scenario files in, a validated :class:`~asvtraj.scenario.records.Scenario` out.
+
+Reading happens in three layers, each refusing what it cannot vouch for:
+
+1. **YAML** (:func:`asvtraj.scenario.safe_yaml.read_yaml`): plain tags only, no duplicate keys, no
+   alias bombs, every key's line remembered.
+2. **Schema** (:mod:`asvtraj.scenario.schema`): exactly the documented keys, strict types, finite
+   numbers, positive sizes; unknown keys refused with a suggestion.
+3. **Meaning** (:func:`_build`, here): degrees become radians here and nowhere else, presets
+   are applied, and cross-field rules (area min < max, start inside the area, one corridor
+   per segment) are checked.
+
+Geometric checks that need the collision world (is the start's hull clear of obstacle 2?)
+are done by :func:`asvtraj.world.space.check_endpoints`, which raises the same
+:class:`ScenarioError`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import types
+from collections.abc import Mapping
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import shapely
+from pydantic import ValidationError
+
+from asvtraj.errors import Problem, ScenarioError
+from asvtraj.geometry.shapes import (
+    Box,
+    Cuboid,
+    Cylinder,
+    Obstacle,
+    polygon_obstacles,
+    polygon_problem,
+)
+from asvtraj.scenario.geo import LocalFrame
+from asvtraj.scenario.geojson import read_obstacles
+from asvtraj.scenario.records import (
+    Environment,
+    Limits,
+    OptimizerSettings,
+    PlannerSettings,
+    Pose,
+    Scenario,
+    SimulationSettings,
+    line_of,
+)
+from asvtraj.scenario.safe_yaml import read_yaml
+from asvtraj.scenario.schema import (
+    CuboidSpec,
+    CylinderSpec,
+    LatLonSpec,
+    PoseSpec,
+    ScenarioSpec,
+    schema_errors,
+    value_kind,
+)
+from asvtraj.scenario.vessel import OVERRIDABLE, PRESETS, Vessel, vessel_from
+
+
+def _range(pair: tuple[float, float], key: str, problems: list[tuple[str, str]],
+           must_hold_zero: bool = False, strict: bool = True) -> None:
+    lo, hi = pair
+    if (lo >= hi) if strict else (lo > hi):
+        problems.append((key, f"min must be less than max, got [{lo:g}, {hi:g}]"))
+    elif must_hold_zero and not lo <= 0.0 <= hi:
+        problems.append((key, f"[{lo:g}, {hi:g}] must include 0: the vessel starts and ends "
+                         "at rest"))
+
+
+def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
+    problems: list[tuple[str, str]] = []
+    _range(spec.area.x, "area.x", problems)
+    _range(spec.area.y, "area.y", problems)
+    area = Box(spec.area.x[0], spec.area.x[1], spec.area.y[0], spec.area.y[1])
+
+    if isinstance(spec.vessel, str):
+        preset, overrides = spec.vessel, {}
+        preset_key = "vessel"
+    else:
+        preset = spec.vessel.preset
+        overrides = {k: v for k in OVERRIDABLE
+                     if (v := getattr(spec.vessel, k)) is not None}
+        preset_key = "vessel.preset"
+    vessel: Vessel | None = None
+    if preset not in PRESETS:
+        close = difflib.get_close_matches(preset, list(PRESETS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        problems.append((preset_key, f"unknown vessel preset {preset!r}{hint} "
+                         f"(presets: {', '.join(PRESETS)})"))
+    else:
+        vessel = vessel_from(preset, **overrides)
+        if not vessel.thrust_min <= 0.0 < vessel.thrust_max:
+            problems.append(("vessel", f"thrust_min ({vessel.thrust_min:g} N) must be <= 0 < "
+                             f"thrust_max ({vessel.thrust_max:g} N): the vessel must be able "
+                             "to stop"))
+
+    frame = None if spec.origin is None else LocalFrame(spec.origin.lat, spec.origin.lon)
+
+    def position(p: tuple[float, float] | LatLonSpec, key: str) -> tuple[float, float]:
+        """Local metres of a position given either way (lat/lon needs the origin)."""
+        if not isinstance(p, LatLonSpec):
+            return (float(p[0]), float(p[1]))
+        if frame is None:
+            problems.append((key, "lat/lon needs the scenario's origin: add origin: "
+                             "{lat: .., lon: ..} at the top level (or give x, y in metres)"))
+            return (math.nan, math.nan)
+        return frame.point(p.lat, p.lon)
+
+    def pose(p: PoseSpec, key: str) -> Pose:
+        local, geographic = (p.x, p.y), (p.lat, p.lon)
+        given = [any(v is not None for v in pair) for pair in (local, geographic)]
+        if given[0] == given[1] or None in (local if given[0] else geographic):
+            problems.append((key, "give either x and y (metres) or lat and lon (degrees, "
+                             "with an origin), not both or a mix"))
+            return Pose(math.nan, math.nan, 0.0)
+        x, y = position(LatLonSpec(lat=p.lat, lon=p.lon), key) if p.x is None else (p.x, p.y)
+        if math.isfinite(x) and not area.contains((x, y)):
+            problems.append((key, f"({x:g}, {y:g}) is outside the area "
+                             f"x [{area.x_min:g}, {area.x_max:g}], "
+                             f"y [{area.y_min:g}, {area.y_max:g}]"))
+        return Pose(x, y, math.radians(p.heading_deg))
+
+    start, goal = pose(spec.start, "start"), pose(spec.goal, "goal")
+    if math.hypot(start.x - goal.x, start.y - goal.y) < 1e-6:  # False for NaN
+        problems.append(("goal", "is the same point as the start; a plan needs somewhere to go"))
+
+    obstacles: list[Obstacle] = []
+    for i, o in enumerate(spec.obstacles):
+        if isinstance(o, CuboidSpec):
+            obstacles.append(Cuboid(o.center, o.size, math.radians(o.yaw_deg)))
+        elif isinstance(o, CylinderSpec):
+            obstacles.append(Cylinder(o.center, o.radius))
+        else:
+            key = f"obstacles[{i}].points"
+            points = [position(p, f"{key}[{k}]") for k, p in enumerate(o.points)]
+            if any(math.isnan(p[0]) for p in points):
+                continue
+            problem = polygon_problem(points)
+            if problem:
+                problems.append((key, problem))
+                continue
+            obstacles.append(polygon_obstacles(shapely.Polygon(points))[0])
+    if spec.obstacles_from and frame is None:
+        problems.append(("obstacles_from", "GeoJSON is in lat/lon: add origin: {lat: .., "
+                         "lon: ..} at the top level to place it"))
+    elif spec.obstacles_from and not problems:
+        here = Path(file).parent
+        for name in spec.obstacles_from:
+            obstacles.extend(read_obstacles(here / name, frame, area))
+
+    ls = spec.limits
+    _range(ls.surge, "limits.surge", problems, must_hold_zero=True)
+    _range(ls.sway, "limits.sway", problems, must_hold_zero=True)
+    _range(ls.yaw_rate_deg, "limits.yaw_rate_deg", problems, must_hold_zero=True)
+    for key, pair in (("limits.surge_accel", ls.surge_accel), ("limits.sway_accel", ls.sway_accel),
+                      ("limits.yaw_accel_deg", ls.yaw_accel_deg)):
+        if pair is not None:
+            _range(pair, key, problems, must_hold_zero=True)
+
+    def rad(pair: tuple[float, float] | None) -> tuple[float, float] | None:
+        return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
+
+    limits = Limits(surge=ls.surge, sway=ls.sway, yaw_rate=rad(ls.yaw_rate_deg),
+                    segment_time_max=ls.segment_time_max, surge_accel=ls.surge_accel,
+                    sway_accel=ls.sway_accel, yaw_accel=rad(ls.yaw_accel_deg))
+
+    waypoints = None
+    if spec.waypoints is not None:
+        waypoints = tuple(position(w, f"waypoints[{i}]")
+                          for i, w in enumerate(spec.waypoints))
+        for i, w in enumerate(waypoints):
+            if math.isfinite(w[0]) and not area.contains(w):
+                problems.append((f"waypoints[{i}]", f"({w[0]:g}, {w[1]:g}) is outside the area"))
+
+    corridors = None
+    if spec.corridors is not None:
+        if waypoints is None:
+            problems.append(("corridors", "given without waypoints; corridors are one per "
+                             "segment, so give the waypoints too"))
+        elif len(spec.corridors) != len(waypoints) + 1:
+            problems.append(("corridors", f"{len(spec.corridors)} corridors for "
+                             f"{len(waypoints) + 1} segments; give one per segment"))
+        else:
+            points = [start.xy, *waypoints, goal.xy]
+            boxes = []
+            for i, c in enumerate(spec.corridors):
+                box = Box(area.x_min if c.x_min is None else c.x_min,
+                          area.x_max if c.x_max is None else c.x_max,
+                          area.y_min if c.y_min is None else c.y_min,
+                          area.y_max if c.y_max is None else c.y_max)
+                if box.x_min >= box.x_max or box.y_min >= box.y_max:
+                    problems.append((f"corridors[{i}]", "min must be less than max"))
+                elif not box.contains([points[i], points[i + 1]]):
+                    problems.append((f"corridors[{i}]", f"does not hold its segment's ends "
+                                     f"{points[i]} -> {points[i + 1]}; widen it"))
+                boxes.append(box)
+            corridors = tuple(boxes)
+
+    if problems:
+        raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in problems])
+    assert vessel is not None
+    p = spec.planner
+    planner = PlannerSettings(seed=p.seed, iterations=p.iterations, step=p.step,
+                              goal_bias=p.goal_bias, variant=p.variant,
+                              time_budget_s=p.time_budget_s, margin=p.margin,
+                              rewire_factor=p.rewire_factor)
+    o = spec.optimizer
+    optimizer = OptimizerSettings(mode=o.mode, model=o.model, intervals=o.intervals,
+                                  lambda_control=o.lambda_control,
+                                  lambda_acceleration=o.lambda_acceleration,
+                                  formulation=o.formulation, cruise_speed=o.cruise_speed,
+                                  thrust_weight=o.thrust_weight, turn_cost_s=o.turn_cost_s)
+    env = spec.environment
+
+    def vector(magnitude: float, direction_deg: float) -> tuple[float, float]:
+        a = math.radians(direction_deg)
+        return (magnitude * math.cos(a), magnitude * math.sin(a))
+
+    environment = Environment(
+        current=(0.0, 0.0) if env.current is None else vector(env.current.speed,
+                                                               env.current.direction_deg),
+        wind=(0.0, 0.0) if env.wind is None else vector(env.wind.force, env.wind.direction_deg))
+    sim = spec.simulation
+    simulation = SimulationSettings(model=sim.model, added_mass=sim.added_mass,
+                                    quadratic_damping=sim.quadratic_damping,
+                                    thruster_time_constant=sim.thruster_time_constant,
+                                    dt=sim.dt, settle_s=sim.settle_s)
+    return Scenario(name=spec.name, area=area, vessel=vessel, start=start, goal=goal,
+                    obstacles=tuple(obstacles), limits=limits, planner=planner,
+                    optimizer=optimizer, objective=spec.objective, waypoints=waypoints,
+                    corridors=corridors, environment=environment, simulation=simulation,
+                    origin=frame, source=file, lines=types.MappingProxyType(lines))
+
+
+def parse_scenario(data: Any, file: str = "<memory>",
+                   lines: Mapping[str, int] | None = None) -> Scenario:
+    """Validate already-parsed data (a mapping, as YAML gives it) into a :class:`Scenario`."""
+    lines = dict(lines or {})
+    if not isinstance(data, dict):
+        raise ScenarioError.one(file, "", f"expected a mapping of keys (name, area, start, "
+                                f"goal, ...) at the top level, got {value_kind(data)}",
+                                lines.get(""))
+    try:
+        spec = ScenarioSpec.model_validate(_tuples(data))
+    except ValidationError as exc:
+        found = schema_errors(exc, data)
+        raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in found]) from None
+    scenario = _build(spec, file, lines)
+    note = _radians_note(data)
+    return replace(scenario, notes=(note,)) if note else scenario
+
+
+def _angles(value: Any, under_deg: bool = False) -> list[float]:
+    """Every number under a key ending in ``_deg``."""
+    if isinstance(value, dict):
+        return [a for k, v in value.items() for a in _angles(v, str(k).endswith("_deg"))]
+    if isinstance(value, (list, tuple)):
+        return [a for v in value for a in _angles(v, under_deg)]
+    if under_deg and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return [float(value)]
+    return []
+
+
+def _radians_note(data: Any) -> str | None:
+    """A warning when the file's angles look like radians: every one within +-2 pi, at
+    least one not zero, and none a whole number of degrees."""
+    angles = _angles(data)
+    if not angles or not any(angles) or any(abs(a) > 2 * math.pi for a in angles) or \
+            any(abs(a - round(a)) < 1e-9 and a != 0 for a in angles):
+        return None
+    shown = ", ".join(f"{a:g}" for a in angles[:4])
+    return (f"every angle in this file ({shown}{', ...' if len(angles) > 4 else ''}) is "
+            "within +-2 pi and none is a whole number of degrees: were they written in "
+            "radians? Keys ending in _deg are read as degrees.")
+
+
+def _tuples(value: Any) -> Any:
+    """Lists become tuples (what YAML reading gives; lets tests pass plain dicts and lists)."""
+    if isinstance(value, dict):
+        return {k: _tuples(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return tuple(_tuples(v) for v in value)
+    return value
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file. Raises :class:`ScenarioError` naming file, key, line."""
+    path = Path(path)
+    data, lines = read_yaml(path)
+    return parse_scenario(data, str(path), lines)
