@@ -49,6 +49,7 @@ bench: bench-frontend
 	$(BIN)/python bench/scaling.py
 	$(BIN)/python bench/scale.py
 	$(BIN)/python bench/safety.py
+	$(BIN)/python bench/drag.py
 
 reproduce: $(STAMP)
 	rm -rf results/paper

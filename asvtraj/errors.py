@@ -30,6 +30,8 @@ class Status(StrEnum):
     VERIFICATION_FAILED = "verification_failed"  # a trajectory failed the independent checks
     # A verified plan whose simulated closed-loop run touched an obstacle or left the area.
     UNSAFE_IN_SIMULATION = "unsafe_in_simulation"
+    # No plan keeps the safety distance from the other vessels (the reason names which, when).
+    TRAFFIC_CONFLICT = "traffic_conflict"
     BAD_INPUT = "bad_input"  # a batch row whose scenario file is invalid
     ERROR = "error"  # a batch row that crashed (a bug)
 

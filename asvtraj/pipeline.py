@@ -17,6 +17,7 @@ from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.strategies import BackEnd, solve_objectives
 from asvtraj.backend.windows import goal_pose
 from asvtraj.check.quality import Quality, quality
+from asvtraj.check.traffic import TrafficCheck, check_traffic
 from asvtraj.check.verify import Verification, verify
 from asvtraj.errors import PlanningFailed, Status
 from asvtraj.frontend.stages import FrontEnd, front_end
@@ -54,6 +55,7 @@ class PlanResult:
     # where and why (asvtraj.world.margins.Margins.kept_along).
     margin_kept: Kept | None = None
     mode_requested: str | None = None  # the mode asked for (None: the same as ``mode``)
+    traffic: TrafficCheck | None = None  # the plan against the other vessels (with traffic)
 
     def mode_line(self) -> str | None:
         """One line when the back-end answered otherwise than asked (a fallback), else None."""
@@ -63,6 +65,21 @@ class PlanResult:
         if asked != self.mode:
             return f"{asked} mode was asked for, the answer is {self.mode}: {self.back.fallback}"
         return f"{self.mode} mode, with a fallback: {self.back.fallback}"
+
+    def traffic_line(self) -> str | None:
+        """One line on the other vessels: the least hull-to-hull clearance, to which vessel
+        and when, and the COLREGs kept or broken (None: no traffic, or no plan)."""
+        t = self.traffic
+        if t is None or not t.passages:
+            return None
+        near = min(t.passages, key=lambda p: p.clearance)
+        rules = "COLREGs not planned for (colregs.rules: false)" \
+            if not self.scenario.colregs.rules else \
+            ("COLREGs broken: " + "; ".join(t.broken) if t.broken else "COLREGs kept")
+        note = self.front.traffic.note if self.front and self.front.traffic else None
+        return (f"traffic: {len(t.passages)} vessels, least clearance {near.clearance:.2f} m "
+                f"(safety distance {t.safety_distance:.2f} m) to {near.vessel.name} at "
+                f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else ""))
 
     def margin_line(self) -> str | None:
         """One line on the margin this plan keeps (None: no margin was wanted)."""
@@ -105,8 +122,13 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteP
                         area=front.area or scenario.area, limits=scenario.limits,
                         vessel=scenario.vessel, model=o.model, objective=objective,
                         time_weight=weight, intervals=o.intervals, formulation=o.formulation,
-                        cruise_speed=o.cruise_speed, turn_cost_s=o.turn_cost_s,
-                        route=front.route, environment=known if any(known) else None, **extra)
+                        cruise_speed=o.cruise(scenario.vessel), turn_cost_s=o.turn_cost_s,
+                        thrust_reserve=o.reserve,
+                        route=front.route, environment=known if any(known) else None,
+                        traffic=scenario.traffic,
+                        safety_distance=scenario.colregs.distance(scenario.vessel.length),
+                        schedule=None if front.traffic is None else front.traffic.schedule,
+                        **extra)
 
 
 def _what_to_change(scenario: Scenario) -> str:
@@ -144,6 +166,7 @@ class _Checked:
     verify_s: float
     simulate_s: float | None
     margin_kept: Kept | None
+    traffic: TrafficCheck | None = None
 
 
 def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
@@ -152,6 +175,12 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
     t1 = time.perf_counter()
     check = verify(back.trajectory, world, scenario.vessel, scenario.limits, front.segments,
                    goal_pose(problem), scenario.optimizer.model, problem.environment)
+    traffic = None
+    if scenario.traffic and front.traffic is not None:
+        plan_ = front.traffic
+        traffic = check_traffic(back.trajectory, scenario.vessel, scenario.traffic,
+                                plan_.encounters, plan_.safety_distance, plan_.nominal_route,
+                                problem.cruise_speed)
     verify_s = time.perf_counter() - t1
     experiment, simulate_s = None, None
     if simulate and check.passed:
@@ -166,7 +195,7 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
         _, dense, _, _ = back.trajectory.dense(4)
         kept = front.margins.kept_along(dense[:, :3], world, scenario.vessel.length,
                                         scenario.vessel.width)
-    return _Checked(check, experiment, grade, verify_s, simulate_s, kept)
+    return _Checked(check, experiment, grade, verify_s, simulate_s, kept, traffic)
 
 
 def _sailed_safely(experiment: Experiment) -> tuple[Status, str | None]:
@@ -285,11 +314,15 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
             (c.simulate_s or 0.0)
         status, reason = (Status.OK, None) if c.verification.passed else \
             (Status.VERIFICATION_FAILED, "; ".join(c.verification.problems))
+        if status.ok and c.traffic is not None and not c.traffic.passed:
+            status, reason = Status.TRAFFIC_CONFLICT, "; ".join(c.traffic.problems) + (
+                ": the plan could not keep the safety distance; lower "
+                "colregs.safety_distance, or change the departure, the start or the goal")
         if status.ok and c.experiment is not None:
             status, reason = _sailed_safely(c.experiment)
         results.append(PlanResult(scenario, outcome.objective, back.mode,
                                   scenario.optimizer.model, seed, status, reason, None, front,
                                   back, c.verification, timings, c.experiment,
                                   problems[outcome.objective], c.quality, c.margin_kept,
-                                  mode_requested=mode))
+                                  mode_requested=mode, traffic=c.traffic))
     return _with_trials(results, world, trials, workers) if trials > 0 else results

@@ -4,7 +4,7 @@
 # The cylinder is not given by the paper: centre (13, 12), radius 2 (see paper.yaml).
 name: paper_fixed
 area: {x: [0, 20], y: [0, 20]}
-vessel: kingfisher
+vessel: kingfisher_paper  # the paper's own model: linear damping alone (see the README)
 start: {x: 2, y: 15, heading_deg: 0}
 goal: {x: 18, y: 1, heading_deg: 0}
 obstacles:

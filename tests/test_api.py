@@ -88,7 +88,8 @@ def test_sampling_follows_the_scheme_and_matches_the_resampled_csv(paper_results
     folder = asvtraj.write_run(paper_results["min_acceleration"], tmp_path, figures=False,
                                dt=0.5)
     rows = list(csv.reader((folder / "trajectory_resampled.csv").open()))
-    t = np.array([float(r[1]) for r in rows[1:]])
+    # (the CSV's 10 digits may put the last time a hair past the end)
+    t = np.clip([float(r[1]) for r in rows[1:]], trajectory.t[0], trajectory.t[-1])
     x = np.array([float(r[2]) for r in rows[1:]])
     np.testing.assert_allclose(trajectory.sample(t).x, x, rtol=1e-9, atol=1e-9)
 

@@ -12,6 +12,9 @@ from .conftest import BASE
 
 OBST = "obstacles:\n  - {type: cuboid, center: [4.7, 8], size: [5, 4], yaw_deg: 0}\n"
 
+TRAFFIC = "traffic:\n  - {name: ferry, x: 12, y: 5, heading_deg: 180, speed: 0.5, length: 6, " \
+    "width: 2.5}\n"
+
 # (id, file text, text the message must contain, line or None)
 CASES: list[tuple[str, str, str, int | None]] = [
     ("syntax_error", "name: x\narea: {x: [0, 20], y: [0, 20]\nstart: {x: 2, y: 15}\n",
@@ -86,6 +89,27 @@ CASES: list[tuple[str, str, str, int | None]] = [
      "planner.iterations: expected a whole number", 5),
     ("point_not_pair", BASE + "waypoints: [[1, 2, 3]]\n", "waypoints[0]: expected 2 values", 5),
     ("not_utf8", "name: caf\xe9\n", "is not UTF-8", None),
+    ("traffic_negative_speed", BASE + TRAFFIC.replace("speed: 0.5", "speed: -0.5"),
+     "traffic[0].speed: must be >= 0", 6),
+    ("traffic_zero_size", BASE + TRAFFIC.replace("length: 6", "length: 0"),
+     "traffic[0].length: must be > 0", 6),
+    ("traffic_on_the_start", BASE + TRAFFIC.replace("x: 12, y: 5", "x: 2.5, y: 15"),
+     "traffic[0]: ferry overlaps own hull at the start", 6),
+    ("traffic_track_back_in_time", BASE + "traffic:\n  - name: launch\n    length: 4\n"
+     "    width: 2\n    track:\n      - {t: 0, x: 10, y: 2}\n      - {t: 30, x: 10, y: 9}\n"
+     "      - {t: 20, x: 10, y: 12}\n", "traffic[0].track[2].t: 20 s does not come after", 12),
+    ("traffic_track_and_position", BASE + "traffic:\n  - {name: a, x: 9, y: 9, length: 2, "
+     "width: 1, track: [{t: 0, x: 1, y: 1}, {t: 9, x: 2, y: 2}]}\n",
+     "traffic[0]: give either a track or a position", 6),
+    ("traffic_from_without_departure", "origin: {lat: 63.44, lon: 10.4}\n" + BASE +
+     "traffic_from: [ais.csv]\n", "traffic_from: needs departure", 6),
+    ("bad_departure", "origin: {lat: 63.44, lon: 10.4}\n" + BASE +
+     "departure: yesterday\n", "departure: not an ISO 8601 time", 6),
+    ("traffic_from_missing_file", "origin: {lat: 63.44, lon: 10.4}\n" + BASE +
+     "departure: 2020-01-02T08:40:00Z\ntraffic_from: [nowhere.csv]\n",
+     "traffic_from[0]: ", 7),
+    ("traffic_duplicate_names", BASE + TRAFFIC + TRAFFIC.replace("traffic:\n", ""),
+     "two vessels are called 'ferry'", 7),
 ]
 
 

@@ -27,8 +27,8 @@ from asvtraj.backend.windows import nlp_for
 from asvtraj.check.verify import verify
 from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.loader import load_scenario
-from asvtraj.scenario.records import Limits
-from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.scenario.records import Limits, OptimizerSettings
+from asvtraj.scenario.vessel import KINGFISHER, KINGFISHER_PAPER, Vessel
 from asvtraj.world.collision import build_world
 
 from .conftest import PAPER_FIXED
@@ -45,11 +45,13 @@ def paper():
     return s, build_world(s), runs
 
 
-def _open_water(length: float = 30.0, time_max: float = 60.0) -> RouteProblem:
+def _open_water(length: float = 30.0, time_max: float = 60.0,
+                vessel: Vessel = KINGFISHER_PAPER, **options: object) -> RouteProblem:
     area = Box(-5, length + 5, -10, 10)
     return RouteProblem.through([[0.0, 0.0], [length, 0.0]], (area,), area=area,
                                 start_heading=0.0, goal_heading=0.0,
-                                limits=Limits(segment_time_max=time_max), vessel=KINGFISHER)
+                                limits=Limits(segment_time_max=time_max), vessel=vessel,
+                                **options)
 
 
 def test_trapezoidal_defect_at_a_hand_built_point() -> None:
@@ -60,7 +62,7 @@ def test_trapezoidal_defect_at_a_hand_built_point() -> None:
     F = rng.normal(size=(5, 2)) * 5  # noqa: N806
     T = np.array([2.0])  # noqa: N806
     g = np.asarray(nlp.functions(nlp.pack(X, F, T), 0.0)[1]).ravel()
-    h = Hydro.of(KINGFISHER)
+    h = Hydro.of(KINGFISHER_PAPER)
     f = [np.array(state_derivative(h, "fossen", X[k].tolist(), F[k].tolist())) for k in range(5)]
     for k in range(4):
         by_hand = X[k + 1] - X[k] - 0.5 * (2.0 / 4) * (f[k] + f[k + 1])
@@ -75,6 +77,24 @@ def test_straight_run_settles_at_steady_surge() -> None:
     # u = tau_u / Xu wherever the boat cruises (surge equation with v = r = 0).
     assert seg.x[steady, 3] == pytest.approx(seg.tau[steady, 0] / 20.0, rel=1e-3)
     assert np.abs(seg.x[:, 4]).max() < 1e-6 and np.abs(seg.x[:, 5]).max() < 1e-6
+
+
+def test_with_the_real_drag_the_boat_cruises_where_its_thrust_holds_it() -> None:
+    """The real Kingfisher (X_u|u| = 16.9): wherever it cruises, tau_u = Xu u + X_u|u| u^2;
+    at the default cruise speed (0.74 m/s, where straight running takes 60 % of the forward
+    thrust), with the thrusts kept within 80 % of their limits (the controller's reserve)."""
+    cruise = OptimizerSettings().cruise(KINGFISHER)
+    assert cruise == pytest.approx(0.739, abs=1e-3)
+    spec = _open_water(vessel=KINGFISHER, formulation="asvtraj", cruise_speed=cruise,
+                       thrust_reserve=0.2)
+    seg = solve_joint(spec).trajectory.segments[0]
+    steady = (np.abs(seg.nu_dot[:, 0]) < 1e-3) & (seg.x[:, 3] > 0.1)  # cruising, not at rest
+    assert steady.sum() > 5
+    u = seg.x[steady, 3]
+    assert seg.tau[steady, 0] == pytest.approx(20.0 * u + 16.9 * u * u, rel=1e-3)
+    assert u == pytest.approx(cruise, rel=0.05)
+    assert seg.F.max() <= 0.8 * KINGFISHER.thrust_max + 1e-6
+    assert seg.F.min() >= 0.8 * KINGFISHER.thrust_min - 1e-6
 
 
 @pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])

@@ -8,17 +8,20 @@ import numpy as np
 import pytest
 
 from asvtraj.backend.dynamics import (
+    DRAG_SMOOTHING,
     MODELS,
     Hydro,
     body_acceleration,
     dynamics_function,
     state_derivative,
+    station_keeping,
     tau_to_thrust,
     thrust_to_tau,
 )
-from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.scenario.vessel import KINGFISHER, KINGFISHER_PAPER, OTTER
 
-H = Hydro.of(KINGFISHER)
+H = Hydro.of(KINGFISHER_PAPER)  # the paper's model: linear damping, the hand values below
+REAL = Hydro.of(KINGFISHER)  # the real boat's: its measured quadratic drag too
 
 
 @pytest.mark.parametrize("model, m22", [("fossen", 29.0), ("fossen", 34.0), ("paper", 29.0)])
@@ -85,3 +88,47 @@ def test_casadi_function_and_floats_agree(model: str) -> None:
         assert xdot == pytest.approx(state_derivative(H, model, x.tolist(), F.tolist()))
         c, s = math.cos(x[2]), math.sin(x[2])
         assert xdot[:2] == pytest.approx([c * x[3] - s * x[4], s * x[3] + c * x[4]])
+
+
+def test_the_planners_model_has_the_quadratic_drag_by_hand() -> None:
+    """Fossen (2011, Sec. 6.4): D(nu) nu = D_l nu + D_q |nu| nu; the Kingfisher's measured
+    X_u|u| = 16.9, N_r|r| = 139 (|x| smoothed by sqrt(x^2 + e^2), e = 0.01)."""
+    assert (REAL.d11_quad, REAL.d22_quad, REAL.d33_quad) == (16.9, 0.0, 139.0)
+    du, dv, dr = body_acceleration(REAL, "fossen", (1.0, 0.2, 0.1), 40.0, 3.0)
+    smooth = math.hypot(1.0, DRAG_SMOOTHING)
+    assert du == pytest.approx((40.0 + 29 * 0.2 * 0.1 - 20 * 1.0 - 16.9 * smooth) / 29)
+    assert dv == pytest.approx((-29 * 1.0 * 0.1 - 20 * 0.2) / 29)  # no sway term measured
+    assert dr == pytest.approx((3.0 - 20 * 0.1 - 139 * math.hypot(0.1, DRAG_SMOOTHING) * 0.1)
+                               / 2.8)
+
+
+def test_the_smoothing_changes_the_drag_by_less_than_its_bound() -> None:
+    """x (sqrt(x^2 + e^2) - |x|) <= e^2 / 2 at every speed, so the force is within
+    D_q e^2 / 2 of the exact quadratic drag."""
+    for x in np.linspace(-3.0, 3.0, 601):
+        exact = 139.0 * abs(x) * x
+        got = -(body_acceleration(Hydro(1, 1, 1, 0, 0, 0, 1, 0, 0, 139.0), "fossen",
+                                  (0.0, 0.0, x), 0.0, 0.0)[2])
+        assert abs(got - exact) <= 139.0 * DRAG_SMOOTHING ** 2 / 2 + 1e-12
+
+
+def test_real_drag_steady_surge_and_turn() -> None:
+    """Full thrust holds 1.06 m/s (16.9 u^2 + 20 u = 40 N) and turns at 0.23 rad/s at most:
+    the issue's numbers (1 m/s takes 36.9 N; 0.3 rad/s 18.5 N m)."""
+    u = KINGFISHER.steady_surge_max
+    assert u == pytest.approx(1.057, abs=1e-3)
+    assert body_acceleration(REAL, "fossen", (u, 0.0, 0.0), 40.0, 0.0)[0] == \
+        pytest.approx(0.0, abs=1e-4)
+    assert KINGFISHER.surge_drag(1.0) == pytest.approx(36.9)
+    assert pytest.approx(18.51) == 20 * 0.3 + 139 * 0.3 ** 2
+    assert math.degrees(KINGFISHER.steady_yaw_rate_max) == pytest.approx(13.3, abs=0.1)
+
+
+def test_holding_station_balances_every_axis_with_quadratic_sway_drag() -> None:
+    """With the Otter's 200.7 N s^2/m^2 of sway drag and a wind across the current the
+    closed form of the heading is not exact; the heading found holds station exactly."""
+    h = Hydro.of(OTTER)
+    psi, nu, thrust = station_keeping(h, "fossen", (0.1, -0.15), (1.0, 0.5))
+    xdot = state_derivative(h, "fossen", [0.0, 0.0, psi, *nu], list(thrust),
+                            (0.1, -0.15, 1.0, 0.5))
+    assert xdot == pytest.approx([0.0] * 6, abs=1e-9)

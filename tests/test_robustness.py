@@ -115,13 +115,30 @@ def _independent_check(folder, scenario) -> None:
 def _sailable(summary: dict) -> None:
     """A plan a boat should sail: it turns at most max(45 deg, 25 %) more than its route
     (never a full circle more), never backs up, and never slows below a quarter of its
-    median speed between reaching that speed and slowing for the goal."""
+    median speed between reaching that speed and slowing for the goal, unless its route has
+    a corner of :data:`PIVOT_CORNER_DEG` or more to turn."""
     q = summary["quality"]
     extra = q["turning_deg"] - q["route_turning_deg"]
     assert extra < 360.0, f"a full turn beyond the route: {q}"
     assert extra <= max(45.0, 0.25 * q["route_turning_deg"]), q
     assert q["reversals"] == 0, q
-    assert q["least_speed_underway"] >= 0.25 * q["median_speed"], q
+    if _sharpest_corner_deg(summary) < PIVOT_CORNER_DEG:
+        assert q["least_speed_underway"] >= 0.25 * q["median_speed"], q
+
+
+# A corner of the route this sharp may be turned nearly on the spot: the real Kingfisher
+# turns at 13 deg/s at most (its quadratic yaw drag), so a skipper slows right down for it.
+PIVOT_CORNER_DEG = 60.0
+
+
+def _sharpest_corner_deg(summary: dict) -> float:
+    route = np.asarray(summary["frontend"]["route"], dtype=float)
+    legs = np.diff(route, axis=0)
+    legs = legs[np.hypot(legs[:, 0], legs[:, 1]) > 1e-9]
+    if len(legs) < 2:
+        return 0.0
+    courses = np.unwrap(np.arctan2(legs[:, 1], legs[:, 0]))
+    return float(np.degrees(np.abs(np.diff(courses)).max()))
 
 
 RANDOM_MAPS = 100  # the slow tier's count (make test-slow); the fast tier plans a few

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -24,6 +25,7 @@ from asvtraj.geometry.shapes import Cuboid
 from asvtraj.pipeline import plan
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.scenario.records import Environment
+from asvtraj.scenario.vessel import KINGFISHER
 from asvtraj.simulate.boat import SimBoat
 from asvtraj.simulate.experiment import sail
 from asvtraj.simulate.trials import TRIAL_CURRENT, draw_trials
@@ -294,16 +296,58 @@ def test_simulate_trials_writes_what_the_trials_did(tmp_path, cli) -> None:
         (folder / "trials.csv").read_bytes()
 
 
+def _real_paper():
+    """The paper's map with the real Kingfisher (its measured drag) instead of the paper's."""
+    return replace(load_scenario(PAPER), name="paper_real", vessel=KINGFISHER)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("path", [PAPER, MARINA, HARBOUR], ids=["paper", "marina", "harbour"])
-def test_twenty_trials_in_an_unknown_current_do_not_collide(path) -> None:
+@pytest.mark.parametrize(("load", "at_the_goal"), [
+    (lambda: load_scenario(PAPER), False), (_real_paper, True),
+    (lambda: load_scenario(MARINA), False), (lambda: load_scenario(HARBOUR), False)],
+    ids=["paper", "paper_real_drag", "marina", "harbour"])
+def test_twenty_trials_in_an_unknown_current_do_not_collide(load, at_the_goal) -> None:
     """``simulate --trials 20``: a current of up to 0.2 m/s nobody told the planner of, gusts,
     mass and damping spread, start errors; with the default margin, no trial touches
-    anything or leaves the area."""
-    results = plan(load_scenario(path), ("min_control", "min_acceleration"), simulate=True,
+    anything or leaves the area (the marina and the harbour sail the real Kingfisher).
+
+    One exception, measured and reported: on the paper's map the goal lies 1.0 m from the
+    area's south edge, and the real Kingfisher, coming to rest there at the goal heading
+    (east) in an unknown current of 0.14-0.18 m/s setting south, is pushed 0.3-0.5 m towards
+    the edge before its controller has turned it into the current: 4 of the 40 trials (seed
+    0) cross the edge, by 0.02-0.17 m, all within 1.5 m of the goal. Those runs are reported
+    (``unsafe_in_simulation``, as they should be); an obstacle touched, or the area left
+    anywhere else or by more, fails.
+    """
+    results = plan(load(), ("min_control", "min_acceleration"), simulate=True,
                    trials=20, workers=None)
     for r in results:
-        assert r.ok, r.reason
         t = r.experiment.trials
-        assert len(t.runs) == 20 and t.collided == 0
-        assert all(run.row["min_area_margin"] > 0.0 for run in t.runs)
+        assert len(t.runs) == 20
+        assert all(run.row["min_hull_clearance"] > 0.0 for run in t.runs), r.objective
+        if not at_the_goal:
+            assert r.ok and t.collided == 0, r.reason
+            assert all(run.row["min_area_margin"] > 0.0 for run in t.runs)
+            continue
+        assert r.ok or r.status == "unsafe_in_simulation", r.reason
+        goal = np.array(r.scenario.goal.xy)
+        for run in t.runs:
+            if run.row["min_area_margin"] > 0.0:
+                continue
+            near = re.search(r"leaves the area at t = [\d.]+ s near \(([-\d.]+), ([-\d.]+)\)",
+                             run.unsafe)
+            assert near and run.row["min_area_margin"] > -0.25, run.unsafe
+            assert np.hypot(*(np.array([float(near[1]), float(near[2])]) - goal)) < 1.5
+
+
+@pytest.mark.slow
+def test_the_real_boat_follows_its_plans_round_chelsea_piers() -> None:
+    """600 m past the piers of the Hudson in a 0.2 m/s ebb, the real Kingfisher's drag known
+    to the planner: closed loop within 0.1 m, the hull clear, both objectives."""
+    scenario = load_scenario(SCENARIOS / "chelsea_piers.yaml")
+    assert scenario.vessel == KINGFISHER
+    for r in plan(scenario, ("min_control", "min_acceleration"), simulate=True,
+                  workers=None):
+        assert r.ok, r.reason
+        closed = r.experiment.closed.metrics
+        assert closed["max_cross_track"] <= 0.1 and not closed["collided"], r.objective

@@ -10,7 +10,7 @@ import pytest
 from asvtraj.errors import ScenarioError
 from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
 from asvtraj.scenario.loader import load_scenario, parse_scenario
-from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.scenario.vessel import KINGFISHER, KINGFISHER_PAPER
 
 from .conftest import BASE, PAPER, PAPER_FIXED
 
@@ -25,7 +25,7 @@ def test_paper_scenario_loads_with_paper_values() -> None:
     assert s.limits.surge == (-0.1, 1.7) and s.limits.sway == (-1.0, 1.0)
     assert s.limits.yaw_rate == pytest.approx((-math.pi / 6, math.pi / 6))
     assert s.limits.segment_time_max == 35
-    assert s.vessel == KINGFISHER
+    assert s.vessel == KINGFISHER_PAPER  # the paper's scenarios name the paper's model
     assert s.waypoints is None and s.corridors is None
 
 

@@ -14,7 +14,7 @@ from asvtraj.geometry.shapes import Box
 from asvtraj.pipeline import plan
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.scenario.records import Environment, SimulationSettings
-from asvtraj.scenario.vessel import KINGFISHER
+from asvtraj.scenario.vessel import KINGFISHER, KINGFISHER_PAPER
 from asvtraj.simulate.boat import SimBoat
 from asvtraj.simulate.experiment import run_experiment, sail
 from asvtraj.world.collision import World, build_world
@@ -74,7 +74,7 @@ def test_a_boat_at_rest_drifts_with_the_current() -> None:
     s = load_scenario(PAPER)
     world = World([], Box(-50, 50, -50, 50))
     still = _straight(thrust=0.0)
-    boat = SimBoat.of(KINGFISHER, SimulationSettings(), Environment(current=(0.1, -0.2)))
+    boat = SimBoat.of(KINGFISHER_PAPER, SimulationSettings(), Environment(current=(0.1, -0.2)))
     run = sail(still, replace(s, obstacles=(), area=world.area), world, boat,
                closed_loop=False)
     # Zero thrust from rest over ground: drag brings the hull up to the water's speed with

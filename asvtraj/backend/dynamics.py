@@ -6,7 +6,8 @@ verification and the simulator alike (the paper's Eq. 1; Fossen 2011, ch. 6-7).
 
 with eta = (x, y, psi) in the earth frame (x east, y north, psi anticlockwise from +x) and
 nu = (u, v, r) in the body frame (surge, sway to port, yaw rate anticlockwise).
-M = diag(m11, m22, m33) and D = diag(d11, d22, d33) (linear damping).
+M = diag(m11, m22, m33) and D(nu) nu = D_l nu + D_q |nu| nu, the linear and quadratic
+damping (Fossen 2011, Sec. 6.4), |nu| smoothed for the optimiser (:data:`DRAG_SMOOTHING`).
 
 Two Coriolis-centripetal matrices are offered (:data:`MODELS`):
 
@@ -63,9 +64,11 @@ class Hydro:
 
     @staticmethod
     def of(vessel: Vessel) -> Hydro:
-        """The planner's model of ``vessel``: rigid-body inertia, linear damping."""
+        """The planner's model of ``vessel``: rigid-body inertia, its linear and quadratic
+        damping."""
         xu, yv, nr = vessel.damping
-        return Hydro(vessel.mass, vessel.mass, vessel.inertia_z, xu, yv, nr, vessel.half_beam_b)
+        return Hydro(vessel.mass, vessel.mass, vessel.inertia_z, xu, yv, nr, vessel.half_beam_b,
+                     *vessel.quadratic_damping)
 
 
 def thrust_to_tau(F1, F2, b):  # noqa: N803 - the paper's names
@@ -93,8 +96,24 @@ def _coriolis_paper(h: Hydro, u, v, r):
 MODELS: dict[str, Callable] = {"fossen": _coriolis_fossen, "paper": _coriolis_paper}
 
 
+# m/s, rad/s: |x| in the quadratic damping D_q |x| x is taken as sqrt(x^2 + e^2), smooth for
+# Ipopt (|x| x has a second derivative that jumps at 0) and the same in every model that uses
+# these equations. It changes the force by less than D_q e^2 / 2 at any speed (at most
+# 0.007 N m for the Otter's 464 N m s^2/rad^2 and 8.5e-4 N for the Kingfisher's surge):
+# x (sqrt(x^2 + e^2) - |x|) <= e^2 / 2.
+DRAG_SMOOTHING = 0.01
+
+
 def _abs(x):
-    return ca.fabs(x) if _symbolic(x) else abs(x)
+    """|x|, smoothed (see :data:`DRAG_SMOOTHING`)."""
+    e2 = DRAG_SMOOTHING * DRAG_SMOOTHING
+    return ca.sqrt(x * x + e2) if _symbolic(x) else math.sqrt(x * x + e2)
+
+
+def _less_quadratic(force, coefficient: float, x):
+    """``force`` less the quadratic damping D_q |x| x (with D_q = 0, ``force`` itself: the
+    linear models' expressions stay exactly what they were)."""
+    return force - coefficient * _abs(x) * x if coefficient else force
 
 
 def body_acceleration(h: Hydro, model: str, nu, tau_u, tau_r, tau_v=0.0):
@@ -106,9 +125,9 @@ def body_acceleration(h: Hydro, model: str, nu, tau_u, tau_r, tau_v=0.0):
     """
     u, v, r = nu[0], nu[1], nu[2]
     cu, cv, cr = MODELS[model](h, u, v, r)
-    du = tau_u - cu - h.d11 * u - h.d11_quad * _abs(u) * u
-    dv = tau_v - cv - h.d22 * v - h.d22_quad * _abs(v) * v
-    dr = tau_r - cr - h.d33 * r - h.d33_quad * _abs(r) * r
+    du = _less_quadratic(tau_u - cu - h.d11 * u, h.d11_quad, u)
+    dv = _less_quadratic(tau_v - cv - h.d22 * v, h.d22_quad, v)
+    dr = _less_quadratic(tau_r - cr - h.d33 * r, h.d33_quad, r)
     return du / h.m11, dv / h.m22, dr / h.m33
 
 
@@ -164,12 +183,35 @@ def station_keeping(h: Hydro, model: str, current: tuple[float, float],
     moment, zero when m11 = m22)."""
     speed = math.hypot(*current)
     psi = Environment(current, wind).holding_heading(h.d22 + h.d22_quad * speed)
+    if h.d22_quad:
+        psi = _sway_balanced(h, psi, current, wind)
     u, v = earth_to_body(psi, -current[0], -current[1])
     wind_u, wind_v = earth_to_body(psi, *wind)
     cu, _, cr = MODELS[model](h, u, v, 0.0)
-    tau_u = cu + h.d11 * u + h.d11_quad * abs(u) * u - wind_u
-    tau_r = cr
-    return psi, (u, v, 0.0), tau_to_thrust(tau_u, tau_r, h.b)
+    drag = cu + h.d11 * u
+    if h.d11_quad:
+        drag += h.d11_quad * _abs(u) * u
+    return psi, (u, v, 0.0), tau_to_thrust(drag - wind_u, cr, h.b)
+
+
+def _sway_balanced(h: Hydro, psi: float, current: tuple[float, float],
+                   wind: tuple[float, float]) -> float:
+    """The heading near ``psi`` at which the sway forces balance exactly, the quadratic sway
+    damping included (the closed form holds for linear damping; with a quadratic term and a
+    wind the sway speed through the water is not the current's): Newton on
+    d22 v + d22q |v| v = W_v, a few steps from the linear answer."""
+    def residual(angle: float) -> float:
+        _, v = earth_to_body(angle, -current[0], -current[1])
+        _, wind_v = earth_to_body(angle, *wind)
+        return h.d22 * v + h.d22_quad * _abs(v) * v - wind_v
+
+    for _ in range(20):
+        f = residual(psi)
+        slope = (residual(psi + 1e-6) - residual(psi - 1e-6)) / 2e-6
+        if abs(f) < 1e-12 or slope == 0.0:
+            break
+        psi -= max(-0.5, min(0.5, f / slope))
+    return psi
 
 
 @lru_cache(maxsize=64)

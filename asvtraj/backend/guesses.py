@@ -58,6 +58,8 @@ def straight_guess(nlp: Nlp, window: Window, waypoints: Array, limits: Limits,
             X[k, 2] = heading
             X[k, 3] = math.copysign(min(dist / T[s], abs(surge)), surge)
             F[k] = 0.5 * v.damping[0] * X[k, 3]
+            if v.quadratic_damping[0]:  # the quadratic drag's share too
+                F[k] += 0.5 * v.quadratic_damping[0] * abs(X[k, 3]) * X[k, 3]
         here = end
     if e.goal_heading is not None:
         X[-1, 2] = e.goal_heading
@@ -71,12 +73,15 @@ GUESS_BLEND = 1.0  # m: over this distance the guess turns from the start headin
 
 
 def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limits,
-                vessel: Vessel, speed: float, at_rest_end: bool) -> Array:
+                vessel: Vessel, speed: float, at_rest_end: bool,
+                clock: tuple[Array, Array] | None = None) -> Array:
     """An initial guess that follows the route: positions along the polyline ``path`` ((M, 2),
     from the window's start), each segment ending at arc length ``ends[s]``; the heading along
     the route (smoothed over corners, blended from the start's heading and into the goal's);
     a speed that rises from the start state's at :data:`GUESS_ACCEL` to ``speed`` and, with
-    ``at_rest_end``, falls to rest at the end; yaw rate and thrusts from that motion."""
+    ``at_rest_end``, falls to rest at the end; yaw rate and thrusts from that motion. With
+    ``clock`` (arc lengths and the times the boat passes them: the front-end's timing among
+    other vessels) the knots keep that timing instead, and the speed follows from it."""
     p = np.asarray(path, dtype=float)
     cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
     total = float(cum[-1])
@@ -111,6 +116,12 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
     # Times: the arc over the mean of the speeds at an interval's ends.
     ds = np.diff(s_knot)
     dt = np.where(ds > 0.0, 2.0 * ds / (along[:-1] + along[1:]), 0.0)
+    if clock is not None:  # the schedule's timing, and the speeds it implies
+        timed = np.interp(s_knot, clock[0], clock[1])
+        dt = np.maximum(np.diff(timed), 1e-3)
+        pace = np.minimum(ds / dt, limits.surge[1])
+        along = np.concatenate([[v0], 0.5 * (pace[:-1] + pace[1:]),
+                                [0.0 if at_rest_end else pace[-1]]])
     t = np.concatenate([[0.0], np.cumsum(dt)])
     T = np.array([max(t[first[s + 1]] - t[first[s]], 0.05)  # noqa: N806
                   for s in range(nlp.shape.segments)])
@@ -140,8 +151,12 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
     X = np.column_stack([at(s_knot), psi, u, v, r])  # noqa: N806
     X[0] = window.start_state
     accel = np.gradient(u, t) if len(t) > 1 else np.zeros_like(u)
+    qu, _, qr = vessel.quadratic_damping
     tau_u = vessel.damping[0] * u + vessel.mass * accel
     tau_r = vessel.damping[2] * r
+    if qu or qr:  # the quadratic drag too (with none, the linear guesses exactly as before)
+        tau_u = tau_u + qu * np.abs(u) * u
+        tau_r = tau_r + qr * np.abs(r) * r
     F = np.clip(np.column_stack([0.5 * (tau_u + tau_r / vessel.half_beam_b),  # noqa: N806
                                  0.5 * (tau_u - tau_r / vessel.half_beam_b)]),
                 vessel.thrust_min, vessel.thrust_max)

@@ -26,6 +26,22 @@ STATE_BOUND_NAMES = ("corridor (x)", "corridor (y)", "heading", "surge bound", "
 
 
 @dataclass(frozen=True)
+class TrafficTerm:
+    """One other vessel as the NLP holds it (``RouteProblem.traffic_terms``): its track's
+    knots (t, x, y) and the footprint's direction (cos, sin) on each leg; the footprint
+    covered by discs centred at ``offsets`` (m, ahead of its centre); ``reach``, the least
+    distance (m) own ship's centre keeps from each disc's centre (own circumscribed radius +
+    the discs' radius + the safety distance); ``speed``, its fastest (m/s), for the
+    allowance between knots."""
+
+    knots: tuple[tuple[float, float, float], ...]
+    directions: tuple[tuple[float, float], ...]  # one per leg (len(knots) - 1)
+    offsets: tuple[float, ...]
+    reach: float
+    speed: float
+
+
+@dataclass(frozen=True)
 class Shape:
     """What fixes the NLP's structure; everything else is bounds and parameters."""
 
@@ -44,6 +60,8 @@ class Shape:
     # Per segment: whether its surge may not rise from knot to knot (a final approach); None:
     # no segment's.
     slowing: tuple[bool, ...] | None = None
+    traffic: tuple[TrafficTerm, ...] = ()  # other vessels (the window's start time a parameter)
+    own_speed: float = 0.0  # m/s over ground at most: the allowance between knots with traffic
 
     @property
     def segments(self) -> int:
@@ -58,9 +76,9 @@ class Shape:
     @property
     def parameters(self) -> int:
         """The objective's weights, then the environment's four numbers (with one), then two
-        per strip."""
+        per strip, then (with traffic) the time of the window's first knot."""
         return self.weights + (4 if self.environment else 0) + \
-            (2 * self.segments if self.lanes else 0)
+            (2 * self.segments if self.lanes else 0) + (1 if self.traffic else 0)
 
 
 @dataclass(frozen=True)
@@ -95,6 +113,7 @@ class Window:
     goal_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     goal_thrust: tuple[float, float] = (0.0, 0.0)
     environment: tuple[float, float, float, float] | None = None  # current, wind (east, north)
+    start_time: float = 0.0  # s from the departure: when the first knot is
 
     def is_ahead(self, s: int) -> bool:
         return s < len(self.ahead) and self.ahead[s]
@@ -275,6 +294,8 @@ class Nlp:
             for s in range(self.shape.segments):
                 lane = window.lane(s)
                 out += [1.0, 0.0] if lane is None else list(lane.axes[0])
+        if self.shape.traffic:
+            out.append(window.start_time)
         return np.array(out)
 
     def worst_violation(self, z: Array, g: Array, lbx: Array, ubx: Array, lbg: Array,

@@ -26,9 +26,11 @@ Objectives, each integrated by the trapezoid rule, in two formulations:
   with T the total time, so cutting a leg in two changes nothing; a radian of turning costs
   as much as K seconds (:data:`TURN_COST_S`) and the thrust rate a little
   (:data:`THRUST_RATE_COST_S`). The knob is a cruise speed
-  U: in steady straight running tau_u = Xu u, so a metre at speed u costs Xu^2 u (times w)
-  and lambda / u of time, least at u = sqrt(lambda) / Xu (/ sqrt(w)); hence
-  lambda = (Xu U)^2 (times w), and the boat cruises at U where nothing else intervenes. The
+  U: in steady straight running tau_u = D(u) = Xu u + X_u|u| u^2, so a metre at speed u
+  costs D(u)^2 / u (times w) and lambda / u of time, least at u = U when
+  lambda = 2 U D(U) D'(U) - D(U)^2 (times w), (Xu U)^2 for linear drag, and the boat cruises
+  at U where nothing else intervenes. The thrusts are bounded by the vessel's less a
+  reserve (:attr:`RouteProblem.thrust_reserve`) that the tracking controller keeps. The
   small thrust term in minimum acceleration (:data:`THRUST_WEIGHT`) closes the paper's
   loophole: with accelerations alone, turning at a constant yaw rate, or running at any
   constant speed, costs nothing, so a plan may spin or wiggle for free. And the boat sails
@@ -38,15 +40,19 @@ Objectives, each integrated by the trapezoid rule, in two formulations:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from asvtraj.backend.layout import TrafficTerm
 from asvtraj.frontend.segments import SegmentPlan, given_segments
+from asvtraj.frontend.spacetime import Schedule
 from asvtraj.geometry.shapes import Box
-from asvtraj.scenario.records import Limits, Pose
+from asvtraj.scenario.records import Limits, Pose, TrafficVessel
+from asvtraj.scenario.tracks import STILL_SPEED, velocities
 from asvtraj.scenario.vessel import Vessel
 
 DEFAULT_INTERVALS = 40
@@ -88,12 +94,21 @@ class RouteProblem:
     intervals: int = DEFAULT_INTERVALS  # per segment, where the segment does not say
     formulation: str = "paper"
     cruise_speed: float = DEFAULT_CRUISE_SPEED
+    # The share of each thruster's range the plan leaves to the tracking controller: the
+    # NLP's thrust bounds are the vessel's times (1 - reserve).
+    thrust_reserve: float = 0.0
     thrust_weight: float = THRUST_WEIGHT
     turn_cost_s: float | None = None  # asvtraj: s of time a radian of turning costs
     route: Array | None = None  # the polyline the segments follow; None: through their ends
     # A current (m/s) and a wind (N), east and north, the planner knows of; None: calm water.
     # u and v are then through the water (asvtraj.backend.dynamics.state_derivative).
     environment: tuple[float, float, float, float] | None = None
+    # Other vessels: own hull keeps ``safety_distance`` (m, hull to hull) from each at every
+    # knot's time, with an allowance for between knots (asvtraj.backend.transcription);
+    # ``schedule`` is the front-end's timing of the route, for the initial guess.
+    traffic: tuple[TrafficVessel, ...] = ()
+    safety_distance: float = 0.0
+    schedule: Schedule | None = None
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
@@ -137,8 +152,22 @@ class RouteProblem:
             return self.time_weight
         if self.formulation == "paper":
             return DEFAULT_TIME_WEIGHT[self.objective]
-        steady = (self.vessel.damping[0] * self.cruise_speed) ** 2
+        # Straight running at u costs, per metre, D(u)^2 / u of effort and lambda / u of time
+        # (D the surge drag); least at u = U when lambda = 2 U D D' - D^2, at U: (Xu U)^2 for
+        # linear drag (see the module docstring).
+        u = self.cruise_speed
+        drag = self.vessel.surge_drag(u)
+        slope = self.vessel.damping[0] + 2.0 * self.vessel.quadratic_damping[0] * u
+        steady = 2.0 * u * drag * slope - drag * drag if self.vessel.quadratic_damping[0] \
+            else (self.vessel.damping[0] * u) ** 2
         return steady if self.objective == "min_control" else self.thrust_weight * steady
+
+    @property
+    def thrust_bounds(self) -> tuple[float, float]:
+        """The thrust range (N, per thruster) the plan may use: the vessel's, less the
+        reserve (:attr:`thrust_reserve`) at both ends."""
+        keep = 1.0 - self.thrust_reserve
+        return self.vessel.thrust_min * keep, self.vessel.thrust_max * keep
 
     @property
     def turn_s(self) -> float:
@@ -159,6 +188,40 @@ class RouteProblem:
         path = self.path
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         return max(length / max(min(self.cruise_speed, self.limits.surge[1]), 1e-3), 1.0)
+
+    @property
+    def own_speed_max(self) -> float:
+        """The fastest own ship moves over ground (m/s): the speed limit or what full thrust
+        holds, the lesser, plus the current's speed."""
+        v = self.vessel
+        env = self.environment or (0.0, 0.0, 0.0, 0.0)
+        through = min(max(abs(a) for a in self.limits.surge), v.steady_surge_max)
+        return math.hypot(through, max(abs(a) for a in self.limits.sway)) + \
+            math.hypot(env[0], env[1])
+
+    @property
+    def traffic_terms(self) -> tuple[TrafficTerm, ...]:
+        """Each vessel as the NLP holds it: its footprint covered by ceil(2 L / W) discs along
+        its length (each of radius hypot(L / 2n, W / 2), at most 0.56 W: conservative by at
+        most 0.06 W abeam), own hull by its circumscribed circle."""
+        own = self.vessel.circumscribed_radius
+        out = []
+        for v in self.traffic:
+            n = max(1, math.ceil(2.0 * v.length / v.width))
+            piece = v.length / n
+            offsets = tuple(-0.5 * v.length + piece * (i + 0.5) for i in range(n))
+            radius = math.hypot(0.5 * piece, 0.5 * v.width)
+            times = [k[0] for k in v.track]
+            directions = []
+            for i in range(len(times) - 1):
+                w = velocities(v, [0.5 * (times[i] + times[i + 1])])[0]
+                a = math.atan2(w[1], w[0]) if math.hypot(*w) >= STILL_SPEED else v.heading
+                directions.append((math.cos(a), math.sin(a)))
+            fastest = max(math.hypot(*w) for w in velocities(v, times))
+            out.append(TrafficTerm(tuple(tuple(map(float, k)) for k in v.track),
+                                   tuple(directions), offsets,
+                                   own + radius + self.safety_distance, float(fastest)))
+        return tuple(out)
 
     @property
     def time_term(self) -> str:

@@ -73,7 +73,7 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     # cos and sin of each segment's strip angle.
     params = ca.SX.sym("p", shape.parameters)
     lam = params[0]
-    lanes_at = shape.parameters - 2 * S if shape.lanes else shape.parameters
+    lanes_at = shape.weights + (4 if shape.environment else 0)
     dyn = dynamics_function(h, shape.model, shape.environment)
     env = [ca.repmat(params[shape.weights:shape.weights + 4], 1, K)] if shape.environment \
         else []
@@ -174,6 +174,10 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
             return np.concatenate(lo), np.concatenate(hi)
 
         group("berth lane", ca.horzcat(*rows), 2, lane_bounds)
+    if shape.traffic:
+        rows = _traffic_clearance(shape, X, T, params[shape.parameters - 1])
+        group("traffic clearance", rows, int(rows.size1()),
+              lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)))
 
     cost = 0
     for s in range(S):
@@ -199,6 +203,47 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                             ["f", "g"])
     return Nlp(shape=shape, layout=layout, problem=problem, functions=functions,
                groups=tuple(groups), build_s=time.perf_counter() - started)
+
+
+def _traffic_clearance(shape: Shape, X: ca.SX, T: ca.SX, t_start: ca.SX) -> ca.SX:  # noqa: N803
+    """(rows, K): at every knot, own centre's distance to each disc covering each vessel's
+    footprint at the knot's time, less the disc's reach and half the most the two can close
+    in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
+    distance holds between knots too, since it changes no faster than that
+    (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
+    the boat may pass later or sooner; a track's position is piecewise linear in time, written
+    as ramps (exact, continuous), its direction changing at the track's knots."""
+    S, n = shape.segments, shape.intervals  # noqa: N806
+    times, steps = [], []
+    clock = t_start
+    for s in range(S):
+        h = T[s] / n[s]
+        for j in range(n[s]):
+            times.append(clock + h * j)
+            steps.append(ca.fmax(h, T[s - 1] / n[s - 1]) if j == 0 and s > 0 else h)
+        clock = clock + T[s]
+    times.append(clock)
+    steps.append(T[S - 1] / n[S - 1])
+    tk, hk = ca.horzcat(*times), ca.horzcat(*steps)
+    rows = []
+    for term in shape.traffic:
+        k = np.asarray(term.knots, dtype=float)
+        legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
+        px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
+        py = k[0, 2] + legs[0, 1] * (tk - k[0, 0])
+        cx, cy = term.directions[0]
+        for j in range(1, len(legs)):
+            ramp = ca.fmax(tk - k[j, 0], 0.0)
+            px, py = px + (legs[j, 0] - legs[j - 1, 0]) * ramp, \
+                py + (legs[j, 1] - legs[j - 1, 1]) * ramp
+            after = tk >= k[j, 0]
+            cx = ca.if_else(after, term.directions[j][0], cx)
+            cy = ca.if_else(after, term.directions[j][1], cy)
+        allowance = 0.5 * hk * (shape.own_speed + term.speed)
+        for offset in term.offsets:
+            dx, dy = X[0, :] - (px + offset * cx), X[1, :] - (py + offset * cy)
+            rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance)
+    return ca.vertcat(*rows)
 
 
 TURN_SMOOTHING = 0.01  # rad/s: |r| is taken as sqrt(r^2 + e^2) - e, smooth for Ipopt

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,7 +51,8 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   (problem.vessel.length, problem.vessel.width), accel,
                   any(s.lane is not None for s in problem.segments), problem.formulation,
                   None if all(near) else near, problem.environment is not None,
-                  slowing if any(slowing) else None)
+                  slowing if any(slowing) else None, problem.traffic_terms,
+                  problem.own_speed_max if problem.traffic_terms else 0.0)
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
@@ -66,7 +68,11 @@ def nlp_bounds(problem: RouteProblem, window: Window) -> Bounds:
         weights = Weights(problem.weight, problem.thrust_weight if problem.objective ==
                           "min_acceleration" else 0.0, problem.turn_s, problem.thrust_rate_s,
                           problem.weight * problem.time_scale)
-    return Bounds(window, problem.limits, problem.area, problem.vessel, weights)
+    low, high = problem.thrust_bounds  # the vessel's, less the controller's reserve
+    planned = problem.vessel if (low, high) == (problem.vessel.thrust_min,
+                                                problem.vessel.thrust_max) else \
+        replace(problem.vessel, thrust_min=low, thrust_max=high)
+    return Bounds(window, problem.limits, problem.area, planned, weights)
 
 
 def straight_guesses(nlp: Nlp, problem: RouteProblem, window: Window,
@@ -81,8 +87,38 @@ def route_guesses(nlp: Nlp, problem: RouteProblem, window: Window) -> list[Array
     path, ends = problem.path, _arc_lengths(problem)
     speed = problem.cruise_speed if problem.formulation == "asvtraj" \
         else CRUISE_SHARE * problem.limits.surge[1]
-    return [route_guess(nlp, window, path, ends, problem.limits, problem.vessel, v, True)
-            for v in (speed, 0.5 * speed)]
+    guesses = [route_guess(nlp, window, path, ends, problem.limits, problem.vessel, v, True)
+               for v in (speed, 0.5 * speed)]
+    clock = _clock(problem)
+    if clock is not None:  # among traffic, the front-end's timing first
+        guesses.insert(0, route_guess(nlp, window, path, ends, problem.limits,
+                                      problem.vessel, speed, True, clock))
+    return guesses
+
+
+def _clock(problem: RouteProblem) -> tuple[Array, Array] | None:
+    """The front-end's timing (its schedule) as arc lengths along the problem's path and the
+    times the boat passes them; the path's vertices the schedule does not hold (berth legs,
+    a final approach) at the cruise speed from their neighbours. None without a schedule."""
+    if problem.schedule is None:
+        return None
+    path = problem.path
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    times = np.full(len(path), np.nan)
+    for p, t in zip(problem.schedule.points, problem.schedule.times, strict=True):
+        hit = np.nonzero(np.hypot(*(path - p).T) < 1e-6)[0]
+        if hit.size:
+            times[hit[0]] = t
+    known = np.nonzero(np.isfinite(times))[0]
+    if known.size == 0:
+        return None
+    cruise = max(problem.cruise_speed, 1e-3)
+    first, last = known[0], known[-1]
+    times[:first] = times[first] - (cum[first] - cum[:first]) / cruise
+    times[last + 1:] = times[last] + (cum[last + 1:] - cum[last]) / cruise
+    inner = np.isnan(times)
+    times[inner] = np.interp(cum[inner], cum[~inner], times[~inner])
+    return cum, np.maximum.accumulate(times - times[0])
 
 
 def _arc_lengths(problem: RouteProblem) -> Array:
@@ -188,7 +224,7 @@ def window_for(problem: RouteProblem, first: int, take: int, start: tuple[Array,
                   tuple(s.lane for s in segments) if any(s.lane for s in problem.segments)
                   else (),
                   tuple(problem.formulation == "asvtraj" and not s.astern for s in segments),
-                  velocity, thrust, problem.environment)
+                  velocity, thrust, problem.environment, float(start[2]))
 
 
 def _held_end(segment: SegmentPlan) -> Array:

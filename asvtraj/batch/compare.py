@@ -52,7 +52,9 @@ COLUMNS = ("label", "scenario", "objective", "mode", "seed", "status", "avg_spee
            # how the plan sails (summary.json's quality and objective_function blocks)
            "objective_value", "time_term", "time_weight", "turning_deg", "route_turning_deg",
            "median_speed", "least_speed_underway", "reversals", "thrust_reversals",
-           "least_margin_m")
+           "least_margin_m",
+           # with other vessels: the least hull-to-hull distance, and the COLREGs broken
+           "min_traffic_clearance", "colregs_broken")
 TIMING_COLUMNS = ("solve_s", "total_s")
 
 
@@ -108,6 +110,9 @@ def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
         row.update(result.quality.as_dict())
     if result.margin_kept is not None:
         row["least_margin_m"] = result.margin_kept.least
+    if result.traffic is not None:
+        row["min_traffic_clearance"] = result.traffic.min_clearance
+        row["colregs_broken"] = "; ".join(result.traffic.broken)
     return row
 
 

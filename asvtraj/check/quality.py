@@ -42,6 +42,9 @@ class Quality:
     arrival_heading_spread_deg: float = 0.0  # the most the heading strays from the final one
     arrival_thrust_reversals: int = 0
     arrival_speed_steps: int = 0  # times the speed rose again (by SPEED_STEP) on the way in
+    # The most of a thruster's forward (or reverse) limit the plan asks for, at any time:
+    # 1 - this is what it leaves the tracking controller.
+    thrust_share_max: float = 0.0
 
     def as_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -95,7 +98,14 @@ def quality(trajectory: Trajectory, route: np.ndarray, start_heading: float,
                                                                     t[final]))),
                    arrival_heading_spread_deg=float(spread.max()),
                    arrival_thrust_reversals=_thrust_flips(F[final], band),
-                   arrival_speed_steps=_rises(speed[final], SPEED_STEP))
+                   arrival_speed_steps=_rises(speed[final], SPEED_STEP),
+                   thrust_share_max=thrust_share(F, vessel))
+
+
+def thrust_share(F: np.ndarray, vessel: Vessel) -> float:  # noqa: N803
+    """The most of its forward or reverse limit either thruster reaches in ``F`` ((n, 2))."""
+    share = np.where(F >= 0.0, F / vessel.thrust_max, F / vessel.thrust_min)
+    return float(share.max()) if share.size else 0.0
 
 
 def _thrust_flips(F: np.ndarray, band: float) -> int:  # noqa: N803

@@ -193,7 +193,7 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                                     else [planned])]
         typer.echo(headline_table(results, run.out))
         for r in results:
-            for line in (r.margin_line() if r.ok else None, r.mode_line()):
+            for line in (r.margin_line() if r.ok else None, r.mode_line(), r.traffic_line()):
                 if line:
                     typer.echo(f"{r.objective}: {line}")
         for r in results:

@@ -96,6 +96,14 @@ def guard(ctx: typer.Context, debug: bool = False) -> Iterator[None]:
     except KeyboardInterrupt:
         err("interrupted; nothing was written")
         raise typer.Exit(130) from None
+    except BrokenPipeError:  # `asvtraj plan ... | head`: the reader stopped reading
+        import os
+        import sys
+
+        # Point stdout at nothing, so that Python's own flush at exit raises nothing either,
+        # and end as a process the pipe's signal stopped does (128 + SIGPIPE).
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        raise typer.Exit(141) from None
     except Exception as exc:
         if debug:
             raise

@@ -1,5 +1,6 @@
 """The front-end: a route and its sailing corridors (the paper's Sec. III-B, IV-B): berth
-legs, RRT*, the taut route, corridor chains, and one record per segment for the back-end.
+legs, RRT*, the taut route, its timing among traffic, corridor chains, and one record per
+segment for the back-end.
 
 The names below are what this stage offers the stages after it, each loaded on first use;
 inside the package, code imports them from their modules.
@@ -15,4 +16,6 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "corridors": ["corridor_chain", "Polyline"],
     "berth": ["Berth", "find_berth"],
     "reference": ["shortest_path"],
+    "timing": ["TrafficPlan", "plan_traffic"],
+    "spacetime": ["Schedule", "plan_timed"],
 })

@@ -17,6 +17,9 @@ The stages, in order:
    :func:`~asvtraj.world.space.safety_radius` + :data:`ROUTE_SLACK`, the straight line tried first.
 3. **Route** (:mod:`asvtraj.frontend.route`): shortcut, tightened and refined to the taut string of
    its homotopy for that disc.
+   With other vessels, **their timing** (:mod:`asvtraj.frontend.timing`): the route as it is
+   at cruise if it keeps clear of every predicted hull, else a route and a timing from the
+   search in space and time.
 4. **Corridors** (:mod:`asvtraj.frontend.corridors`): chains of boxes clear of the obstacles grown
    by the safety radius. The route keeps :data:`ROUTE_SLACK` more than the boxes need: a box
    holding a stretch of route that passes an obstacle's corner diagonally holds about
@@ -49,6 +52,7 @@ from asvtraj.frontend.segments import (
     given_segments,
     with_pivots,
 )
+from asvtraj.frontend.timing import TrafficPlan, plan_traffic
 from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import Scenario
 from asvtraj.world.collision import World
@@ -64,6 +68,9 @@ LEG_TIME_SHARE = 0.8
 CRUISE_TIME_SHARE = 0.5
 TIGHTEN_STEP = 0.5  # m, first pattern-search step when pulling the route taut
 ROUTE_SLACK = 0.05  # m the route keeps beyond the corridors' radius (see the docstring)
+# rad: a route that must turn more than this onto the final approach (it would pass the goal
+# and come back) arrives without one: the approach is for turning early, not for a U-turn.
+APPROACH_TURN_MAX = math.radians(100.0)
 
 Array = NDArray[np.float64]
 
@@ -84,6 +91,7 @@ class FrontEnd:
     arrival: Berth | None = None  # the straight last leg into one
     margins: Margins | None = None  # the clearance kept beyond the hull (asvtraj.world.margins)
     area: Box | None = None  # where the hull keeps to: the area, less the edges' margins
+    traffic: TrafficPlan | None = None  # the route's timing among other vessels (timing.py)
 
     @property
     def waypoints(self) -> Array:
@@ -102,10 +110,11 @@ class FrontEnd:
 
 def _leg_time(scenario: Scenario, astern: bool = False) -> Callable[[float], float]:
     """Shortest time to sail a straight stretch of a given length from rest
-    (waypoints.min_leg_time), ahead or astern."""
+    (route.min_leg_time), ahead or astern: full thrust, at most the speed limit or the speed
+    that thrust holds against the vessel's drag (its quadratic part too)."""
     v, lim = scenario.vessel, scenario.limits
-    speed = abs(lim.surge[0]) if astern else lim.surge[1]
     thrust = 2.0 * (abs(v.thrust_min) if astern else v.thrust_max)
+    speed = min(abs(lim.surge[0]) if astern else lim.surge[1], v.steady_surge(thrust))
     return lambda distance: min_leg_time(distance, speed, thrust, v.mass, v.damping[0])
 
 
@@ -130,7 +139,9 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None,
     try:
         return _front_end(scenario, world, seed, margins, started)
     except (PlanningFailed, ScenarioError) as exc:
-        if not (margins.adaptive and margins.any):
+        # (a traffic conflict is about other vessels' hulls: a smaller margin would not help)
+        if not (margins.adaptive and margins.any) or \
+                getattr(exc, "status", None) is Status.TRAFFIC_CONFLICT:
             raise
         dropped = Margins.none(len(world.obstacles),
                                f"with it, {getattr(exc, 'status', 'bad_input')}: {exc}")
@@ -147,7 +158,7 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     limits = space.bounds
     area = margins.area(true_world.area)
     time_max = LEG_TIME_SHARE * lim.segment_time_max
-    cruise = max(min(scenario.optimizer.cruise_speed, lim.surge[1]), 1e-3)
+    cruise = max(min(scenario.optimizer.cruise(v), lim.surge[1]), 1e-3)
 
     def ahead(distance: float) -> float:
         return distance / cruise
@@ -158,10 +169,11 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
         route = np.vstack([scenario.start.xy, np.array(scenario.waypoints).reshape(-1, 2),
                            scenario.goal.xy])
         segments = _given(scenario, route, world, radius, limits, ahead, cruise_max, cap)
+        traffic = plan_traffic(scenario, space, route, 0.0, cruise, 0.0, None)
         return FrontEnd(route=route, segments=tuple(segments), rrt=None, route_info=None,
                         safety_radius=radius, route_radius=space.radius,
                         corridor_limits=limits, elapsed_s=time.perf_counter() - started,
-                        margins=margins, area=area)
+                        margins=margins, area=area, traffic=traffic)
 
     berths: dict[str, Berth | Approach] = {}
     for name, pose in (("start", scenario.start), ("goal", scenario.goal)):
@@ -195,16 +207,32 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
 
     settings = scenario.planner if seed is None else replace(scenario.planner, seed=seed)
     rrt_start = berths["start"].point if "start" in berths else np.array(scenario.start.xy)
-    rrt_goal = berths["goal"].point if "goal" in berths else np.array(scenario.goal.xy)
     step = settings.step if settings.step is not None else default_step(
         limits, len(scenario.obstacles), _covered_area(scenario), space.radius)
-    rrt = plan_path(space, rrt_start, rrt_goal, settings, np.random.default_rng(settings.seed),
-                    cap=iteration_cap(limits, step, len(scenario.obstacles)), step=step,
-                    obstacles=len(scenario.obstacles))
-    if not rrt.status.ok:
-        raise PlanningFailed(Status.NO_PATH, _no_path_reason(rrt, space, world, rrt_start,
-                                                             rrt_goal, settings.seed))
-    info = extract_route(rrt.path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step))
+
+    def search(goal: Array) -> tuple[RrtResult, Route]:
+        rrt = plan_path(space, rrt_start, goal, settings, np.random.default_rng(settings.seed),
+                        cap=iteration_cap(limits, step, len(scenario.obstacles)), step=step,
+                        obstacles=len(scenario.obstacles))
+        if not rrt.status.ok:
+            raise PlanningFailed(Status.NO_PATH, _no_path_reason(rrt, space, world, rrt_start,
+                                                                 goal, settings.seed))
+        return rrt, extract_route(rrt.path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step))
+
+    rrt, info = search(berths["goal"].point if "goal" in berths else np.array(scenario.goal.xy))
+    if "goal" in berths and berths["goal"].kind == "approach" and \
+            _turn_onto(info.points, berths["goal"].pose.heading) > APPROACH_TURN_MAX:
+        # The route would run past the goal and turn back onto its approach: a U-turn in
+        # the last metres is what the approach was to spare; the boat turns at the goal.
+        del berths["goal"]
+        rrt, info = search(np.array(scenario.goal.xy))
+    # With traffic, a timing clear of every vessel, and the route that timing needs.
+    t0 = _leg_time(scenario, berths["start"].astern)(float(np.hypot(
+        *(rrt_start - np.array(scenario.start.xy))))) if "start" in berths else 0.0
+    traffic = plan_traffic(scenario, space, info.points, t0, cruise, step,
+                           np.random.default_rng(settings.seed))
+    if traffic.searched:
+        info = replace(info, points=traffic.schedule.points)
     links = corridor_chain(info.points, world, radius, limits)
     if links is None:
         raise PlanningFailed(Status.NO_CORRIDOR, "no chain of sailing corridors can hold the "
@@ -231,7 +259,7 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     return FrontEnd(route=route, segments=tuple(segments), rrt=rrt, route_info=info,
                     safety_radius=radius, route_radius=space.radius, corridor_limits=limits,
                     elapsed_s=time.perf_counter() - started, departure=berths.get("start"),
-                    arrival=berths.get("goal"), margins=margins, area=area)
+                    arrival=berths.get("goal"), margins=margins, area=area, traffic=traffic)
 
 
 def _given(scenario: Scenario, route: Array, world: World, radius: float, limits: Box,
@@ -254,6 +282,14 @@ def _given(scenario: Scenario, route: Array, world: World, radius: float, limits
                                  "waypoint, or give corridors")
         segments += chain_segments(links, np.vstack([a, b]), leg_time, time_max, cap, True)
     return segments
+
+
+def _turn_onto(route: Array, heading: float) -> float:
+    """How far (rad) the boat turns from the route's last leg onto ``heading``."""
+    d = route[-1] - route[-2] if len(route) > 1 else np.zeros(2)
+    if not d.any():
+        return 0.0
+    return abs((heading - math.atan2(d[1], d[0]) + math.pi) % (2.0 * math.pi) - math.pi)
 
 
 STOPPED = {  # RrtResult.stopped, in words

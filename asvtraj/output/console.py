@@ -27,6 +27,11 @@ def describe(s: Scenario, path: Path | str) -> str:
         f"  vessel    {v.name}: {v.mass:g} kg, Iz {v.inertia_z:g} kg m^2, hull {v.length:g} x "
         f"{v.width:g} m, b {v.half_beam_b:g} m, thrust [{v.thrust_min:g}, {v.thrust_max:g}] N "
         "per thruster",
+        f"            damping {_triple(v.damping)} linear, {_triple(v.quadratic_damping)} "
+        f"quadratic; full thrust holds {v.steady_surge_max:.2f} m/s and "
+        f"{math.degrees(v.steady_yaw_rate_max):.1f} deg/s",
+        f"            plans cruise at {s.optimizer.cruise(v):.2f} m/s and keep "
+        f"{s.optimizer.reserve:.0%} of each thruster's range for the controller",
         f"  start     ({s.start.x:g}, {s.start.y:g}) heading {math.degrees(s.start.heading):g} "
         "deg, at rest",
         f"  goal      ({s.goal.x:g}, {s.goal.y:g}) heading {math.degrees(s.goal.heading):g} "
@@ -78,7 +83,30 @@ def _surroundings(s: Scenario) -> list[str]:
                                    if any(env.current) else "none"))
     lines.append("  wind      " + (_vector(*env.wind, "N") + ", planned for"
                                    if any(env.wind) else "none"))
+    lines.append(f"  traffic   {len(s.traffic)} vessels" if s.traffic else "  traffic   none")
+    for v in s.traffic[:OBSTACLES_LISTED]:
+        (t0, x0, y0), (t1, x1, y1) = v.track[0], v.track[1]
+        speed = math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
+        lines.append(f"    {v.name}: {v.length:g} x {v.width:g} m, at ({x0:.1f}, {y0:.1f}) at "
+                     f"t = {t0:g} s, {speed:.2f} m/s, {len(v.track)} track points "
+                     f"({v.source})")
+    if len(s.traffic) > OBSTACLES_LISTED:
+        lines.append(f"    ... and {len(s.traffic) - OBSTACLES_LISTED} more")
+    if s.charts is not None:
+        c = s.charts
+        names = ", ".join(Path(f["file"]).name for f in c["files"])
+        lines.append(f"  charts    {names}: {c['obstacle_polygons']} obstacle polygons; "
+                     f"{c['rule']}")
+    if s.traffic:
+        c = s.colregs
+        lines.append(f"  colregs   {'rules kept' if c.rules else 'safety alone'}, safety "
+                     f"distance {c.distance(s.vessel.length):g} m hull to hull"
+                     + ("" if c.safety_distance is not None else " (own length + 1 m)"))
     return lines
+
+
+def _triple(values: tuple[float, float, float]) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in values) + ")"
 
 
 def fmt(value: float | None, digits: int = 3) -> str:

@@ -19,7 +19,9 @@ from asvtraj.backend.trajectory import Trajectory
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.geometry.shapes import Cuboid
 from asvtraj.geometry.shapes import Polygon as ObstaclePolygon
+from asvtraj.output.chart_preview import draw_depths
 from asvtraj.output.style import PLANNED, SAILED, SEGMENT_COLOURS, plt
+from asvtraj.output.traffic_plots import draw_traffic
 from asvtraj.pipeline import FrontEnd, PlanResult
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.records import Scenario
@@ -242,6 +244,10 @@ def map_figure(result: PlanResult, detail: str = "auto") -> plt.Figure:
     aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
     fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
     front = result.front
+    if s.charts is not None:
+        need = s.charts["draught"] + s.charts["under_keel_clearance"]
+        draw_depths(ax, s.chart_depths, f"grey where < {need:g} m (draught + under-keel "
+                    f"clearance, water level {s.charts['water_level']:g} m)")
     _draw_obstacles(ax, s, front)
     if front is not None:
         if detail == "auto":
@@ -264,6 +270,7 @@ def map_figure(result: PlanResult, detail: str = "auto") -> plt.Figure:
     _draw_boat(ax, (s.goal.x, s.goal.y, s.goal.heading), v.length, v.width, "black",
                fill=True, zorder=7, label="goal")
     _draw_flows(ax, s)
+    draw_traffic(ax, result)
     _frame_area(ax, s.area, s.origin)
     mode = result.mode
     if result.back is not None and result.back.fallback:
@@ -274,6 +281,8 @@ def map_figure(result: PlanResult, detail: str = "auto") -> plt.Figure:
         title += f"\ntotal {ver.total_time:.2f} s, {ver.avg_speed:.3f} m/s"
         if ver.min_hull_clearance is not None:
             title += f", hull clearance >= {ver.min_hull_clearance:.2f} m"
+        if result.traffic is not None and result.traffic.min_clearance is not None:
+            title += f", traffic >= {result.traffic.min_clearance:.2f} m"
     elif not result.ok:
         title += f"\n{result.status}"
     ax.set_title(title, fontsize=10)

@@ -26,6 +26,7 @@ from asvtraj.output.maps import map_figure, trials_figure
 from asvtraj.output.plots import states_figure, tracking_figure
 from asvtraj.output.style import save
 from asvtraj.output.summary import summary
+from asvtraj.output.traffic_plots import traffic_figure
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.tolerances import PRINTED_ZERO
@@ -116,6 +117,8 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
                 save(states_figure(result), tmp / "states.png")
         if result.front is not None and figures:
             save(map_figure(result, detail), tmp / "map.png")
+        if result.back is not None and result.scenario.traffic and figures:
+            save(traffic_figure(result), tmp / "traffic.png")
         if result.experiment is not None:
             write_experiment_csv(result.experiment.closed, tmp / "experiment.csv")
             write_experiment_csv(result.experiment.open, tmp / "open_loop.csv")

@@ -13,7 +13,9 @@ import casadi
 import numpy as np
 
 from asvtraj import __version__
+from asvtraj.check.traffic import summary_records
 from asvtraj.pipeline import PlanResult
+from asvtraj.scenario.tracks import sampled_track
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE, PRINTED_ZERO
 
 SIGNIFICANT_DIGITS = 10  # of every number in summary.json, as in trajectory.csv
@@ -119,6 +121,7 @@ def summary(result: PlanResult) -> dict[str, object]:
         out["objective_function"] = {
             "name": p.objective, "formulation": p.formulation, "time_term": p.time_term,
             "time_weight": p.weight, "value": None if back is None else back.cost,
+            "thrust_reserve": p.thrust_reserve, "thrust_bounds": list(p.thrust_bounds),
             **({"cruise_speed": p.cruise_speed, "turn_cost_s_per_rad": p.turn_s,
                 "thrust_rate_cost_s": p.thrust_rate_s,
                 "thrust_weight": p.thrust_weight if p.objective == "min_acceleration"
@@ -132,6 +135,10 @@ def summary(result: PlanResult) -> dict[str, object]:
                         "attempts": sv.attempts, "solve_s": round(sv.solve_s, 6),
                         "cost": sv.cost} for sv in back.solves],
         }
+    if s.traffic or s.traffic_sources:
+        out.update(_traffic(result))
+    if s.charts is not None:
+        out["charts"] = dict(s.charts)
     if result.quality is not None:
         out["quality"] = result.quality.as_dict()
     if result.experiment is not None:
@@ -144,11 +151,39 @@ def summary(result: PlanResult) -> dict[str, object]:
     return {k: out[k] for k in _ORDER(out)}
 
 
+def _traffic(result: PlanResult) -> dict[str, object]:
+    """``min_traffic_clearance``, ``traffic`` and ``colregs`` (``CONTRACT.md``, round 3):
+    measured on the plan when there is one; the predicted tracks and encounters otherwise."""
+    s, front = result.scenario, result.front
+    plan = None if front is None else front.traffic
+    t_end = result.verification.total_time if result.verification is not None else 60.0
+    if result.traffic is not None:
+        records = summary_records(result.traffic, t_end)
+    else:
+        kinds = {} if plan is None else {e.name: e for e in plan.encounters}
+        records = {"min_traffic_clearance": None, "colregs_broken": [], "traffic": [
+            {"name": v.name, "length": v.length, "width": v.width,
+             "track": sampled_track(v, t_end).tolist(), "clearance": None,
+             "clearance_time": None,
+             "encounter": kinds[v.name].kind if v.name in kinds else None, "passed": None,
+             "source": v.source} for v in s.traffic]}
+    broken = records.pop("colregs_broken")
+    return {**records, "colregs": {
+        "rules": s.colregs.rules,
+        "safety_distance": s.colregs.distance(s.vessel.length),
+        "safety_distance_given": s.colregs.safety_distance is not None,
+        "broken": broken, "note": None if plan is None else plan.note,
+        "frontend": None if plan is None else plan.as_dict()},
+        "departure": s.departure, "traffic_from": list(s.traffic_sources)}
+
+
 def _ORDER(out: dict[str, object]) -> list[str]:  # noqa: N802
     """The contract's keys first, in its order, then ours."""
     first = ["scenario", "objective", "status", "model", "vessel", "waypoints", "corridors",
              "segment_times", "total_time", "path_length", "avg_speed",
              "min_obstacle_distance", "min_hull_clearance", "avg_control_input", "timings"]
+    if "min_traffic_clearance" in out:
+        first.insert(first.index("avg_control_input") + 1, "min_traffic_clearance")
     return first + [k for k in out if k not in first]
 
 

@@ -37,6 +37,7 @@ from asvtraj.geometry.shapes import (
     polygon_obstacles,
     polygon_problem,
 )
+from asvtraj.scenario.charts import ChartSettings, read_charts
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.geojson import read_obstacles
 from asvtraj.scenario.records import (
@@ -59,6 +60,7 @@ from asvtraj.scenario.schema import (
     schema_errors,
     value_kind,
 )
+from asvtraj.scenario.traffic_reader import colregs_settings, read_traffic
 from asvtraj.scenario.vessel import OVERRIDABLE, PRESETS, Vessel, vessel_from
 
 
@@ -152,6 +154,16 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
         here = Path(file).parent
         for name in spec.obstacles_from:
             obstacles.extend(read_obstacles(here / name, frame, area))
+    chart = None
+    if spec.charts_from and frame is None:
+        problems.append(("charts_from", "charts are placed in lat/lon: add origin: {lat: .., "
+                         "lon: ..} at the top level"))
+    elif spec.charts_from and not problems and vessel is not None:
+        here = Path(file).parent
+        c = spec.charts
+        chart = read_charts([here / name for name in spec.charts_from], frame, area,
+                            vessel.draught, ChartSettings(**c.model_dump()))
+        obstacles.extend(chart.obstacles)
 
     ls = spec.limits
     _range(ls.surge, "limits.surge", problems, must_hold_zero=True)
@@ -201,6 +213,9 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                 boxes.append(box)
             corridors = tuple(boxes)
 
+    traffic, traffic_sources, traffic_notes = read_traffic(
+        spec.traffic, spec.traffic_from, spec.departure, file, frame, area, start, vessel,
+        problems, lambda k: line_of(lines, k))
     if problems:
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in problems])
     assert vessel is not None
@@ -214,6 +229,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                                   lambda_control=o.lambda_control,
                                   lambda_acceleration=o.lambda_acceleration,
                                   formulation=o.formulation, cruise_speed=o.cruise_speed,
+                                  thrust_reserve=o.thrust_reserve,
                                   thrust_weight=o.thrust_weight, turn_cost_s=o.turn_cost_s)
     env = spec.environment
 
@@ -234,7 +250,11 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                     obstacles=tuple(obstacles), limits=limits, planner=planner,
                     optimizer=optimizer, objective=spec.objective, waypoints=waypoints,
                     corridors=corridors, environment=environment, simulation=simulation,
-                    origin=frame, source=file, lines=types.MappingProxyType(lines))
+                    origin=frame, traffic=traffic, colregs=colregs_settings(spec.colregs),
+                    departure=spec.departure, traffic_sources=traffic_sources,
+                    charts=None if chart is None else chart.record,
+                    chart_depths=() if chart is None else chart.depths,
+                    notes=traffic_notes, source=file, lines=types.MappingProxyType(lines))
 
 
 def parse_scenario(data: Any, file: str = "<memory>",
@@ -252,7 +272,7 @@ def parse_scenario(data: Any, file: str = "<memory>",
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in found]) from None
     scenario = _build(spec, file, lines)
     note = _radians_note(data)
-    return replace(scenario, notes=(note,)) if note else scenario
+    return replace(scenario, notes=(note, *scenario.notes)) if note else scenario
 
 
 def _angles(value: Any, under_deg: bool = False) -> list[float]:

@@ -72,6 +72,15 @@ class PlannerSettings:
     rewire_factor: float = 2.0  # gamma over its theoretical lower bound (asvtraj.frontend.rrtstar)
 
 
+# The plan's thrusts keep this share of each thruster's range (forward and reverse) for the
+# tracking controller; straight running at the default cruise speed takes this share of
+# the forward thrust (the rest for the plan's own turns and speed changes); and the default
+# cruise speed is at most this (m/s). See the README's "Plans the real boat can follow".
+THRUST_RESERVE = 0.2
+CRUISE_THRUST_SHARE = 0.6
+CRUISE_SPEED_CAP = 1.0
+
+
 @dataclass(frozen=True)
 class OptimizerSettings:
     """Back-end settings (``optimizer:``). ``None`` weights: from ``cruise_speed``
@@ -84,9 +93,31 @@ class OptimizerSettings:
     lambda_control: float | None = None
     lambda_acceleration: float | None = None
     formulation: str = "asvtraj"  # asvtraj | paper
-    cruise_speed: float = 1.0  # m/s
+    # m/s; None: the speed at which straight running takes CRUISE_THRUST_SHARE of the forward
+    # thrust against the vessel's drag, at most CRUISE_SPEED_CAP (the loader resolves it)
+    cruise_speed: float | None = None
+    # Of each thruster's range, the share the plan leaves to the tracking controller; None:
+    # THRUST_RESERVE with formulation asvtraj, 0 with paper (the loader resolves it)
+    thrust_reserve: float | None = None
     thrust_weight: float | None = None  # asvtraj's min_acceleration; None: problem's default
     turn_cost_s: float | None = None  # asvtraj: s of time a radian of turning costs
+
+    def cruise(self, vessel: Vessel) -> float:
+        """The cruise speed (m/s): as given, or the speed at which straight running takes
+        :data:`CRUISE_THRUST_SHARE` of ``vessel``'s forward thrust against its drag, at most
+        :data:`CRUISE_SPEED_CAP`."""
+        if self.cruise_speed is not None:
+            return self.cruise_speed
+        return min(CRUISE_SPEED_CAP,
+                   vessel.steady_surge(CRUISE_THRUST_SHARE * 2.0 * vessel.thrust_max))
+
+    @property
+    def reserve(self) -> float:
+        """The share of each thruster's range the plan leaves unused: as given, or
+        :data:`THRUST_RESERVE` (formulation asvtraj) or 0 (the paper's)."""
+        if self.thrust_reserve is not None:
+            return self.thrust_reserve
+        return THRUST_RESERVE if self.formulation == "asvtraj" else 0.0
 
 
 @dataclass(frozen=True)
@@ -124,10 +155,53 @@ class SimulationSettings:
 
     model: str = "rich"  # rich | planner
     added_mass: tuple[float, float, float] = (5.0, 5.0, 1.0)  # X_udot, Y_vdot, N_rdot
-    quadratic_damping: tuple[float, float, float] = (0.0, 0.0, 0.0)  # X_u|u|, Y_v|v|, N_r|r|
+    # X_u|u|, Y_v|v|, N_r|r| of the simulated boat; None: the vessel's own (the planner's)
+    quadratic_damping: tuple[float, float, float] | None = None
     thruster_time_constant: float = 0.05  # s
     dt: float = 0.01  # s, the controller's period and the integrator's step
     settle_s: float = 0.0  # s simulated after the plan's end (thrusters off)
+
+
+@dataclass(frozen=True)
+class TrafficVessel:
+    """Another vessel (``traffic:`` or ``traffic_from:``), as predicted from the departure.
+
+    ``track`` is its knots (t, x, y), t in s from the departure, in increasing time: piecewise
+    linear between them, at the nearest leg's constant velocity before the first and after the
+    last (a vessel at constant velocity has two knots). Its footprint is a ``length`` x
+    ``width`` rectangle centred on its position, along its velocity, or along ``heading``
+    (rad) while it is still (``CONTRACT.md``, round 3; :mod:`asvtraj.scenario.tracks`).
+    """
+
+    name: str
+    length: float
+    width: float
+    track: tuple[tuple[float, float, float], ...]
+    heading: float = 0.0
+    source: str = "scenario"  # where it came from: the scenario, or an AIS file and MMSI
+    mmsi: int | None = None
+    report_age_s: float | None = None  # AIS: how old its last report was at the departure
+    sized: bool = True  # AIS: whether it sent its dimensions (else a default size)
+
+
+# The default safety distance (m, hull to hull): one own-ship length of water to manoeuvre
+# in, plus what the tracking controller may stray (the worst closed-loop cross-track of the
+# Monte-Carlo trials, 1.03 m on the marina; the README's "Traffic").
+TRACKING_ALLOWANCE = 1.0
+
+
+@dataclass(frozen=True)
+class ColregsSettings:
+    """``colregs:``: whether the planner keeps the COLREGs (Rules 8, 13-17) as well as the
+    ``safety_distance`` (m, hull to hull, at every instant) from every vessel."""
+
+    rules: bool = True
+    safety_distance: float | None = None  # None: own length + TRACKING_ALLOWANCE
+
+    def distance(self, own_length: float) -> float:
+        """The safety distance kept (m) by a boat ``own_length`` m long."""
+        return own_length + TRACKING_ALLOWANCE if self.safety_distance is None \
+            else self.safety_distance
 
 
 @dataclass(frozen=True)
@@ -149,6 +223,14 @@ class Scenario:
     environment: Environment = Environment()
     simulation: SimulationSettings = SimulationSettings()
     origin: LocalFrame | None = None  # WGS84 origin of the local frame (asvtraj.scenario.geo)
+    traffic: tuple[TrafficVessel, ...] = ()  # other vessels, predicted from t = 0
+    colregs: ColregsSettings = ColregsSettings()
+    departure: str | None = None  # UTC, ISO 8601: when t = 0 is (with traffic_from)
+    traffic_sources: tuple[Mapping[str, object], ...] = ()  # what each AIS file gave
+    # charts_from: what the charts gave (summary.json's charts record) and their depth areas
+    # ((local polygon, least depth m) for the map); None without charts.
+    charts: Mapping[str, object] | None = field(default=None, compare=False)
+    chart_depths: tuple = field(default=(), compare=False, repr=False)
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
     notes: tuple[str, ...] = field(default=(), compare=False)  # warnings for the user

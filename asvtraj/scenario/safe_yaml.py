@@ -110,6 +110,8 @@ def _convert(node: yaml.Node, path: tuple[str | int, ...], loader: _Loader,
                       for i, v in enumerate(node.value))
         active.discard(id(node))
         return items
+    if node.tag == "tag:yaml.org,2002:timestamp":  # a date (departure): kept as written
+        return str(node.value)
     if node.tag not in _SCALAR_TAGS:
         raise _YamlRefused(key, f"tag {_tag(node.tag)!r} is not allowed in a scenario "
                            "(only plain numbers, strings, lists and mappings)", line)

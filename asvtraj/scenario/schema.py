@@ -4,6 +4,10 @@ translation of pydantic's errors into messages a user can act on.
 Strict types, finite numbers, positive sizes; unknown keys are refused with a suggestion.
 Every default is taken from the frozen types in :mod:`asvtraj.scenario.records` (or, for keys in
 degrees, from their constants there), so each is written once.
+
+This module is longer than 400 lines: the models of every key and the translation of their
+errors walk the same tree (``_model_at`` finds a key's model to suggest its spelling), and
+split in two they would have to be kept in step by hand.
 """
 
 from __future__ import annotations
@@ -58,6 +62,7 @@ class VesselSpec(_Spec):
     thrust_min: Number | None = None
     thrust_max: Positive | None = None
     quadratic_damping: tuple[NonNegative, NonNegative, NonNegative] | None = None
+    draught: Annotated[float, Field(ge=0.0, le=30.0)] | None = None  # m
 
 
 Latitude = Annotated[float, Field(ge=-90.0, le=90.0)]
@@ -136,7 +141,8 @@ class OptimizerSpec(_Spec):
     lambda_acceleration: Annotated[float, Field(ge=0.0, le=1.0e6)] | None = \
         _OPTIMIZER.lambda_acceleration
     formulation: Literal["asvtraj", "paper"] = _OPTIMIZER.formulation
-    cruise_speed: Annotated[float, Field(gt=0.0, le=100.0)] = _OPTIMIZER.cruise_speed
+    cruise_speed: Annotated[float, Field(gt=0.0, le=100.0)] | None = _OPTIMIZER.cruise_speed
+    thrust_reserve: Annotated[float, Field(ge=0.0, le=0.9)] | None = _OPTIMIZER.thrust_reserve
     thrust_weight: Annotated[float, Field(ge=0.0, le=1.0e6)] | None = _OPTIMIZER.thrust_weight
     turn_cost_s: Annotated[float, Field(ge=0.0, le=1.0e4)] | None = _OPTIMIZER.turn_cost_s
 
@@ -159,7 +165,7 @@ class EnvironmentSpec(_Spec):
 class SimulationSpec(_Spec):
     model: Literal["rich", "planner"] = _SIMULATION.model
     added_mass: tuple[NonNegative, NonNegative, NonNegative] = _SIMULATION.added_mass
-    quadratic_damping: tuple[NonNegative, NonNegative, NonNegative] = \
+    quadratic_damping: tuple[NonNegative, NonNegative, NonNegative] | None = \
         _SIMULATION.quadratic_damping
     thruster_time_constant: Annotated[float, Field(ge=0.0, le=10.0)] = \
         _SIMULATION.thruster_time_constant
@@ -172,6 +178,43 @@ class CorridorSpec(_Spec):
     x_max: Number | None = None
     y_min: Number | None = None
     y_max: Number | None = None
+
+
+class TrackPointSpec(_Spec):
+    t: Annotated[float, Field(ge=-1.0e5, le=1.0e5)]  # s from the departure
+    x: Number
+    y: Number
+
+
+class TrafficSpec(_Spec):
+    """A vessel at constant velocity (``x, y`` or ``lat, lon``, ``heading_deg``, ``speed``) or
+    on a timed ``track``; the loader insists on one of the two."""
+
+    name: Annotated[str, Field(min_length=1, max_length=100)]
+    length: Positive
+    width: Positive
+    x: Number | None = None
+    y: Number | None = None
+    lat: Latitude | None = None
+    lon: Longitude | None = None
+    heading_deg: AngleDeg | None = None
+    speed: Annotated[float, Field(ge=0.0, le=30.0)] | None = None  # m/s over ground
+    track: Annotated[tuple[TrackPointSpec, ...], Field(min_length=2, max_length=100_000)] | \
+        None = None
+
+
+class ColregsSpec(_Spec):
+    rules: bool = True
+    safety_distance: Annotated[float, Field(ge=0.0, le=1.0e4)] | None = None
+
+
+class ChartsSpec(_Spec):
+    under_keel_clearance: Annotated[float, Field(ge=0.0, le=100.0)] = 0.3
+    water_level: Annotated[float, Field(ge=-20.0, le=20.0)] = 0.0
+    buoy_radius: Annotated[float, Field(gt=0.0, le=100.0)] = 2.0
+    rock_radius: Annotated[float, Field(gt=0.0, le=100.0)] = 2.0
+    line_width: Annotated[float, Field(gt=0.0, le=100.0)] = 2.0
+    simplify: Annotated[float, Field(ge=0.0, le=50.0)] = 0.5
 
 
 class ScenarioSpec(_Spec):
@@ -191,6 +234,12 @@ class ScenarioSpec(_Spec):
     objective: Literal["min_control", "min_acceleration"] = "min_control"
     environment: EnvironmentSpec = EnvironmentSpec()
     simulation: SimulationSpec = SimulationSpec()
+    traffic: tuple[TrafficSpec, ...] = ()
+    traffic_from: tuple[Annotated[str, Field(min_length=1)], ...] = ()
+    departure: Annotated[str, Field(min_length=1)] | None = None
+    colregs: ColregsSpec = ColregsSpec()
+    charts_from: tuple[Annotated[str, Field(min_length=1)], ...] = ()
+    charts: ChartsSpec = ChartsSpec()
 
 
 _UNION_TAGS = {"cuboid": CuboidSpec, "cylinder": CylinderSpec, "polygon": PolygonSpec}

@@ -46,7 +46,8 @@ class SimBoat:
             return SimBoat("planner", base, 0.0, vessel.thrust_min, vessel.thrust_max,
                            environment.current, environment.wind)
         xa, ya, na = settings.added_mass
-        qu, qv, qr = settings.quadratic_damping
+        qu, qv, qr = vessel.quadratic_damping if settings.quadratic_damping is None \
+            else settings.quadratic_damping
         hydro = Hydro(base.m11 + xa, base.m22 + ya, base.m33 + na, base.d11, base.d22,
                       base.d33, base.b, qu, qv, qr)
         return SimBoat("rich", hydro, settings.thruster_time_constant, vessel.thrust_min,

@@ -12,8 +12,9 @@ real boat, whose model differs from the planner's, can follow the plan. Here:
   ``urdf/usv_gazebo_dynamics_plugin.xacro``: xDotU = yDotV = 5, nDotR = 1), with its Coriolis
   terms: for diagonal M_A, C_RB + C_A is Fossen's skew-symmetric form with
   m11 = m + X_udot, m22 = m + Y_vdot (Fossen 2011, Sec. 6.4);
-* optional quadratic damping (``simulation.quadratic_damping``; the real Kingfisher was
-  measured at X_u|u| = 16.9 N s^2/m^2 and N_r|r| = 139 N m s^2, bsb808/pub_usv_modeling);
+* the vessel's quadratic damping (the real Kingfisher was measured at X_u|u| = 16.9
+  N s^2/m^2 and N_r|r| = 139 N m s^2, bsb808/pub_usv_modeling), or another through
+  ``simulation.quadratic_damping``;
 * first-order thruster lag, T = 0.05 s (the Heron's Gazebo thrusters, heron/heron
   ``heron_description/urdf/snippets.xacro``), and thrust saturation at the vessel's limits;
 * a current, modelled through the velocity relative to the water, nu_r = nu - nu_c:
@@ -29,6 +30,8 @@ yaw rate), never the current, which it estimates from its own mispredictions.
 
 **The runs**: closed loop, and open-loop replay of the planned thrusts, on the same boat.
 Integration is fixed-step RK4 at ``simulation.dt`` (0.01 s), the controller running each step.
+A closed-loop boat that fell behind the schedule sails on past the plan's end until it
+arrives (at most :data:`LATE_SHARE` of the plan's duration longer).
 """
 
 from __future__ import annotations
@@ -43,17 +46,21 @@ from scipy.spatial import cKDTree
 
 from asvtraj.backend.dynamics import earth_to_body
 from asvtraj.backend.trajectory import Trajectory
+from asvtraj.check.quality import thrust_share
 from asvtraj.geometry.hull import hull_area_margin
 from asvtraj.geometry.shapes import wrap_angle
 from asvtraj.scenario.records import Scenario
 from asvtraj.simulate.boat import SimBoat, boat_derivative
 from asvtraj.simulate.tracker import DEFAULT_MPC, MpcSettings, Tracker
+from asvtraj.traffic.clearance import hull_to_hull
 from asvtraj.world.collision import World
 
 if TYPE_CHECKING:  # the trials sail through this module's sail()
     from asvtraj.simulate.trials import Trials
 
 Array = NDArray[np.float64]
+
+LATE_SHARE = 0.5  # of the plan's duration a late closed-loop boat may sail on for
 
 
 @dataclass(frozen=True)
@@ -121,6 +128,9 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
     v, settings = scenario.vessel, scenario.simulation
     dt = settings.dt
     steps = int(math.ceil((plan.duration + settings.settle_s) / dt))
+    # A boat that fell behind the schedule (see Tracker) sails on until it has caught up
+    # with the plan's end, for at most half as long again.
+    most = steps + (int(math.ceil(LATE_SHARE * plan.duration / dt)) if closed_loop else 0)
     start = plan.segments[0].x[0]
     s = np.concatenate([start[:3] + np.asarray(start_error), [0.0, 0.0, 0.0], [0.0, 0.0]])
     # Relative velocity: the boat starts at rest over ground, so it moves against the water.
@@ -128,17 +138,17 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
     known = scenario.environment
     tracker = Tracker(plan, v, settings_mpc, current=known.current, wind=known.wind) \
         if closed_loop else None
-    t_all = plan.t_start + dt * np.arange(steps + 1)
-    states = np.empty((steps + 1, 6))
-    commands = np.empty((steps + 1, 2))
-    thrusts = np.empty((steps + 1, 2))
+    t_all = plan.t_start + dt * np.arange(most + 1)
+    states = np.empty((most + 1, 6))
+    commands = np.empty((most + 1, 2))
+    thrusts = np.empty((most + 1, 2))
 
     def measure(state: Array) -> Array:
         over_u, over_v = earth_to_body(state[2], *boat.current)
         return np.array([state[0], state[1], state[2], state[3] + over_u, state[4] + over_v,
                          state[5]])
 
-    for k in range(steps + 1):
+    for k in range(most + 1):
         t = t_all[k]
         meas = measure(s)
         if tracker is not None:
@@ -150,7 +160,7 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
         if boat.thruster_time_constant <= 0.0:
             s[6:] = cmd
         thrusts[k] = s[6:]
-        if k == steps:
+        if k == most or (k >= steps and (tracker is None or not tracker.late)):
             break
         k1 = boat_derivative(boat, s, cmd, t)
         k2 = boat_derivative(boat, s + 0.5 * dt * k1, cmd, t + 0.5 * dt)
@@ -160,9 +170,11 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
         if boat.thruster_time_constant <= 0.0:
             s[6:] = cmd
     extra = {} if tracker is None else {"controller_solves": tracker.solves,
-                                        "controller_failed_solves": tracker.failures}
-    return _measure_run("closed_loop" if closed_loop else "open_loop", t_all, states,
-                        commands, thrusts, plan, scenario, world, extra)
+                                        "controller_failed_solves": tracker.failures,
+                                        "max_schedule_slip_s": tracker.max_slip_s}
+    n = k + 1
+    return _measure_run("closed_loop" if closed_loop else "open_loop", t_all[:n], states[:n],
+                        commands[:n], thrusts[:n], plan, scenario, world, extra)
 
 
 def _path_arc(points: Array, path: Array) -> Array:
@@ -218,6 +230,8 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
     if contact is not None:
         contact["obstacle"] = world.hull_nearest(states[int(np.searchsorted(
             t, contact["t"])), :3], v.length, v.width)[0]
+    if scenario.traffic:  # the other vessels sail their predicted tracks meanwhile
+        extra = {**extra, **_traffic_metrics(t, states, scenario)}
     metrics: dict[str, object] = {
         "max_cross_track": float(cross.max()),
         "mean_cross_track": float(cross.mean()),
@@ -231,7 +245,10 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
                                                        states[on_time, 1] - end[1])),
         "min_hull_clearance": min_hull if math.isfinite(min_hull) else None,
         "min_area_margin": float(area.min()),
-        "collided": bool(min_hull < 0.0 or area.min() < 0.0),
+        # the most of a thruster's limit the controller commanded (the plan keeps a reserve)
+        "max_thrust_share": thrust_share(commands, scenario.vessel),
+        "collided": bool(min_hull < 0.0 or area.min() < 0.0
+                         or extra.get("traffic_contact") is not None),
         "contact": contact,  # the first touch of an obstacle: when, where, how deep
         "left_area": _first(area < 0.0, t, states, -area),
         "duration_s": float(t[-1] - t[0]),
@@ -249,6 +266,22 @@ def run_experiment(plan: Trajectory, scenario: Scenario, world: World,
                       sail(plan, scenario, world, boat, False, settings_mpc))
 
 
+def _traffic_metrics(t: Array, states: Array, scenario: Scenario) -> dict[str, object]:
+    """The sailed run against the other vessels, each on its predicted track: the least
+    hull-to-hull distance, whether it came within the safety distance, and the first touch."""
+    v, distance = scenario.vessel, scenario.colregs.distance(scenario.vessel.length)
+    least, contact, closest = math.inf, None, None
+    for other in scenario.traffic:
+        d = hull_to_hull(states[:, :3], t, v.length, v.width, other)
+        if d.min() < least:
+            least, closest = float(d.min()), other.name
+        touch = _first(d < 0.0, t, states, -d)
+        if touch is not None and (contact is None or touch["t"] < contact["t"]):
+            contact = {**touch, "vessel": other.name}
+    return {"min_traffic_clearance": least, "nearest_vessel": closest,
+            "within_safety_distance": bool(least < distance), "traffic_contact": contact}
+
+
 def unsafe(run: Run) -> str | None:
     """What was unsafe about a sailed run, in words (None: nothing): the first touch of an
     obstacle and where the hull left the area."""
@@ -263,6 +296,10 @@ def unsafe(run: Run) -> str | None:
         a = m["left_area"]
         parts.append(f"the hull leaves the area at t = {a['t']:.1f} s near ({a['x']:.2f}, "
                      f"{a['y']:.2f}), by up to {a['depth_m']:.3f} m")
+    if m.get("traffic_contact"):
+        c = m["traffic_contact"]
+        parts.append(f"the hull touches {c['vessel']} at t = {c['t']:.1f} s near "
+                     f"({c['x']:.2f}, {c['y']:.2f}), {c['depth_m']:.3f} m deep")
     return "; ".join(parts) or None
 
 

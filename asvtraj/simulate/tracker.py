@@ -21,6 +21,12 @@ from asvtraj.scenario.vessel import Vessel
 Array = NDArray[np.float64]
 
 CRAB_SPEED = 0.05  # m/s through the water below which the heading reference is not turned
+# How far (m along the path) the boat may fall behind the plan's schedule before the
+# reference waits for it (see Tracker): well above the along-track error of a boat that
+# keeps up (a few cm), well below a corner cut.
+SCHEDULE_LEAD = 0.5
+SCHEDULE_DT = 0.05  # s between the plan samples the boat's progress is measured on
+PACE_MIN, PACE_GAIN = 0.3, 0.3  # a late boat's reference pace: its floor, its filter gain
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,13 @@ class Tracker:
     The current is never measured: whatever part of the position the last solve mispredicted is
     blamed, with ``current_gain``, on a current (an offset-free MPC disturbance estimate), and
     the model's velocities are taken relative to that water.
+
+    A boat that cannot keep the schedule (a current or drag stronger than the plan's thrust
+    reserve covers) is not chased along it: a time-indexed reference running ahead of a slow
+    boat pulls it across the inside of every bend, into whatever the corridor kept it from.
+    The reference is read at the tracker's own plan clock, which runs with time but waits
+    while the boat is more than :data:`SCHEDULE_LEAD` metres behind along the path; the boat
+    then sails the planned path late (``slip_s``) instead of cutting it.
     """
 
     def __init__(self, plan: Trajectory, vessel: Vessel, settings: MpcSettings = DEFAULT_MPC,
@@ -73,8 +86,54 @@ class Tracker:
         self.warm: Array | None = None
         self.solves = 0
         self.failures = 0
+        self.clock = plan.t_start  # s, the plan time the reference is read at
+        self.slip_s = 0.0  # s the clock is behind time (the boat's lateness)
+        self.max_slip_s = 0.0
+        self._arc_t = np.append(np.arange(plan.t_start, plan.t_end, SCHEDULE_DT), plan.t_end)
+        self._arc_xy = plan.sample(self._arc_t)[0][:, :2]
+        self._arc_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self._arc_xy,
+                                                                          axis=0).T))])
+        self._progress = 0.0  # m along the planned path the boat has come
+        self.pace = 1.0  # the share of the plan's speed the reference horizon runs at
+        self._seen: tuple[float, float] | None = None  # (t, progress) at the last solve
 
-    def _references(self, t0: float) -> tuple[Array, Array, Array]:
+    @property
+    def late(self) -> bool:
+        """Whether the boat is still on its way on a plan clock that has fallen behind."""
+        return self.clock < self.plan.t_end - 1e-9 and self.slip_s > 0.0
+
+    def _advance_clock(self, t: float, xy: Array) -> None:
+        """Move the plan clock to ``t`` unless the boat is more than SCHEDULE_LEAD behind:
+        then to where the plan is SCHEDULE_LEAD ahead of the boat (never backwards)."""
+        arc, now = self._arc_s, float(np.interp(min(t, self.plan.t_end), self._arc_t,
+                                                self._arc_s))
+        # The boat's progress: the nearest plan sample in a window ahead of the last, so that
+        # a path that passes near itself cannot make it jump.
+        window = (arc >= self._progress - SCHEDULE_LEAD) & \
+            (arc <= min(now, self._progress + 2.0) + SCHEDULE_LEAD)
+        if window.any():
+            k = np.flatnonzero(window)
+            near = k[np.argmin(np.hypot(*(self._arc_xy[k] - xy).T))]
+            self._progress = max(self._progress, float(arc[near]))
+        target = self._progress + SCHEDULE_LEAD
+        waits = target < now
+        held = float(self._arc_t[np.searchsorted(arc, target)]) if waits else t
+        self.clock = max(self.clock, min(t, held))
+        self.slip_s = t - self.clock
+        self.max_slip_s = max(self.max_slip_s, self.slip_s)
+        # A late boat's horizon runs at the pace it is making good, so that the reference
+        # ahead does not pull it off the path for speed it does not have.
+        pace = 1.0
+        if waits and self._seen is not None and t > self._seen[0]:
+            made = (self._progress - self._seen[1]) / (t - self._seen[0])
+            ahead = min(self.clock + 1.0, self.plan.t_end)
+            planned = (np.interp(ahead, self._arc_t, arc) - np.interp(self.clock, self._arc_t,
+                                                                      arc)) / 1.0
+            pace = float(np.clip(made / planned, PACE_MIN, 1.0)) if planned > 1e-6 else 1.0
+        self.pace += PACE_GAIN * (pace - self.pace)
+        self._seen = (t, self._progress)
+
+    def _references(self, t0: float, pace: float = 1.0) -> tuple[Array, Array, Array]:
         """The plan over the horizon: states (its heading turned for the current the tracker
         estimates, see below), thrusts, and the heading weight's fade.
 
@@ -82,7 +141,7 @@ class Tracker:
         for) is turned into the one that makes the same velocity over ground in the current
         now estimated, and the heading reference turned with it: the boat crabs as the plan
         would have, instead of being set sideways while it holds the planned heading."""
-        times = t0 + self.period * np.arange(1, self.settings.steps + 1)
+        times = t0 + pace * self.period * np.arange(1, self.settings.steps + 1)
         x, f, _ = self.plan.sample(np.clip(times, self.plan.t_start, self.plan.t_end))
         f[times > self.plan.t_end] = 0.0
         c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
@@ -97,9 +156,13 @@ class Tracker:
 
     def command(self, t: float, meas: Array, dt: float) -> Array:
         plan, v, st = self.plan, self.vessel, self.settings
-        f_now = plan.sample([min(max(t, plan.t_start), plan.t_end)])[1][0] \
-            if t <= plan.t_end else np.zeros(2)
-        if t + 1e-9 >= self.next_solve:
+        solving = t + 1e-9 >= self.next_solve
+        if solving:
+            self._advance_clock(t, meas[:2])
+        at = t - self.slip_s  # the plan time now on the tracker's clock
+        f_now = plan.sample([min(max(at, plan.t_start), plan.t_end)])[1][0] \
+            if at <= plan.t_end else np.zeros(2)
+        if solving:
             if self.predicted is not None:  # the disturbance estimate
                 miss = meas[:2] - self.predicted
                 self.current = np.clip(self.current + st.current_gain * miss / self.period,
@@ -108,7 +171,7 @@ class Tracker:
             water = meas.copy()  # velocity through the water = over ground - current
             water[3] -= c * self.current[0] + s * self.current[1]
             water[4] -= -s * self.current[0] + c * self.current[1]
-            ref, f_ref, fade = self._references(t)
+            ref, f_ref, fade = self._references(at, self.pace)
             params = np.concatenate([water, self.current, self.wind, ref[:, 0], ref[:, 1],
                                      ref[:, 2],
                                      fade, f_ref[:, 0], f_ref[:, 1], self.held,
@@ -152,6 +215,20 @@ class _Mpc:
         return np.concatenate([np.tile(x0, self.steps + 1), f_ref.ravel()])
 
 
+RK4_SAFE = 2.0  # |h lambda| kept below this (RK4's real stability bound is 2.78)
+# The speeds at which the damping's slope is taken for the stiffness: m/s, m/s, rad/s.
+STIFF_AT = (2.0, 1.0, 0.25)
+
+
+def _stiffness(hydro: Hydro) -> float:
+    """The largest rate (1/s) at which the damping pulls a speed back, d(D(nu) nu)/d nu over
+    the mass, at the speeds of :data:`STIFF_AT`: what an explicit step must resolve."""
+    u, v, r = STIFF_AT
+    return max((hydro.d11 + 2.0 * hydro.d11_quad * u) / hydro.m11,
+               (hydro.d22 + 2.0 * hydro.d22_quad * v) / hydro.m22,
+               (hydro.d33 + 2.0 * hydro.d33_quad * r) / hydro.m33)
+
+
 @lru_cache(maxsize=8)
 def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min: float,
                 thrust_max: float) -> _Mpc:
@@ -169,16 +246,26 @@ def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min:
         return ca.vertcat(*state_derivative(hydro, model, [x[i] for i in range(6)],
                                             [u[0], u[1]], [cur[0], cur[1], wind[0], wind[1]]))
 
+    def step(x, u, h):
+        k1 = rhs(x, u)
+        k2 = rhs(x + 0.5 * h * k1, u)
+        k3 = rhs(x + 0.5 * h * k2, u)
+        k4 = rhs(x + h * k3, u)
+        return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    # Explicit RK4 is stable for h lambda within -2.78: a boat whose quadratic drag makes its
+    # yaw stiff (the Kingfisher's N_r|r| = 139 on Iz = 2.8: lambda ~ 30 /s at its top yaw
+    # rate) takes several sub-steps per control period.
+    substeps = max(1, math.ceil(period * _stiffness(hydro) / RK4_SAFE))
     g = [xs[:, 0] - x0]
     cost = 0
     previous = held
     for j in range(m):
         x, u = xs[:, j], us[:, j]
-        k1 = rhs(x, u)
-        k2 = rhs(x + 0.5 * period * k1, u)
-        k3 = rhs(x + 0.5 * period * k2, u)
-        k4 = rhs(x + period * k3, u)
-        g.append(xs[:, j + 1] - (x + period / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)))
+        nxt = x
+        for _ in range(substeps):
+            nxt = step(nxt, u, period / substeps)
+        g.append(xs[:, j + 1] - nxt)
         nxt = xs[:, j + 1]
         cost += w[0] * ((nxt[0] - rx[j]) ** 2 + (nxt[1] - ry[j]) ** 2)
         cost += w[1] * fade[j] * 2.0 * (1.0 - ca.cos(nxt[2] - rpsi[j]))

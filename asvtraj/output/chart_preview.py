@@ -1,0 +1,96 @@
+"""The preview ``asvtraj chart`` draws: the chart in lat/lon, depth areas shaded by their
+least depth (darker is deeper), land in a land colour, shoreline structures and dangers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import shapely
+from matplotlib.colors import Normalize
+
+from asvtraj.scenario.charts import LayerInfo, transformer_to_wgs84
+
+LAND = "#e8d8a8"
+DEPTH_MAP = "Blues"
+AREAS = ("DEPARE", "DRGARE", "dybdeareal")
+LANDS = ("LNDARE", "landareal", "torrfall")
+
+
+def _rings(geom: shapely.Geometry):
+    for part in getattr(geom, "geoms", [geom]):
+        if part.geom_type == "Polygon":
+            yield np.asarray(part.exterior.coords)
+        elif part.geom_type in ("LineString", "LinearRing") or part.geom_type == "Point":
+            yield np.asarray(part.coords)
+
+
+def chart_figure(path: Path, layers: tuple[LayerInfo, ...]) -> plt.Figure:
+    """The preview of the chart at ``path`` (its ``layers`` from ``chart_layers``)."""
+    import pyogrio
+    fig, ax = plt.subplots(figsize=(9.0, 8.0))
+    deepest = max((layer.depth_range[1] for layer in layers
+                   if layer.name in AREAS and layer.depth_range), default=10.0)
+    shade = Normalize(vmin=0.0, vmax=max(deepest, 1.0))
+    cmap = plt.get_cmap(DEPTH_MAP)
+    for layer in layers:
+        if not layer.features or layer.geometry is None:
+            continue
+        info = pyogrio.read_info(path, layer=layer.name)
+        columns = [layer.depth_field] if layer.depth_field and layer.name in AREAS else []
+        _, _, wkb, values = pyogrio.raw.read(path, layer=layer.name, columns=columns)
+        geoms = shapely.from_wkb(wkb)
+        to_wgs = transformer_to_wgs84(info["crs"], str(path))
+
+        def lonlat(c: np.ndarray, t=to_wgs) -> np.ndarray:
+            return np.column_stack(t.transform(c[:, 0], c[:, 1]))
+
+        for i, g in enumerate(geoms):
+            if g is None or g.is_empty:
+                continue
+            g = shapely.transform(g, lonlat)
+            for ring in _rings(g):
+                if layer.name in AREAS and columns and g.geom_type.endswith("Polygon"):
+                    try:
+                        depth = float(values[0][i])
+                    except (TypeError, ValueError):
+                        depth = 0.0
+                    ax.fill(ring[:, 0], ring[:, 1], color=cmap(shade(max(depth, 0.0))),
+                            linewidth=0)
+                elif layer.name in LANDS and g.geom_type.endswith("Polygon"):
+                    ax.fill(ring[:, 0], ring[:, 1], color=LAND, linewidth=0.3,
+                            edgecolor="#8c7b50")
+                elif len(ring) == 1:
+                    ax.plot(ring[:, 0], ring[:, 1], ".", color="#b2182b", markersize=2)
+                elif g.geom_type.endswith("LineString") and layer.name not in AREAS:
+                    ax.plot(ring[:, 0], ring[:, 1], color="#444444", linewidth=0.6)
+    sm = plt.cm.ScalarMappable(norm=shade, cmap=cmap)
+    fig.colorbar(sm, ax=ax, label="least depth below chart datum [m]", shrink=0.7)
+    ax.set_xlabel("longitude [deg]")
+    ax.set_ylabel("latitude [deg]")
+    ax.set_aspect(1.0 / max(np.cos(np.radians(np.mean(ax.get_ylim()))), 0.1))
+    ax.set_title(f"{path.name}: depth areas (blue, darker deeper), land (sand), lines and "
+                 "dangers", fontsize=9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    fig.tight_layout()
+    return fig
+
+
+def draw_depths(ax: plt.Axes, depths: tuple, rule: str | None) -> None:
+    """On ``map.png``: the charts' depth areas (local metres) shaded by their least depth,
+    as a chart does (lighter is shallower), under the obstacles; the depth rule in the
+    legend."""
+    if not depths:
+        return
+    finite = [d for _, d in depths if np.isfinite(d)]
+    shade = Normalize(vmin=0.0, vmax=max(max(finite, default=10.0), 1.0))
+    cmap = plt.get_cmap(DEPTH_MAP)
+    for geom, depth in depths:
+        for ring in _rings(geom):
+            if len(ring) > 2:
+                ax.fill(ring[:, 0], ring[:, 1], color=cmap(shade(max(depth, 0.0)) * 0.8
+                                                            if np.isfinite(depth) else 0.0),
+                        linewidth=0, zorder=0)
+    ax.fill([], [], color=cmap(0.5), label="charted depth, darker deeper" +
+            (f"\n({rule})" if rule else ""))

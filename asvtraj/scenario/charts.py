@@ -1,0 +1,295 @@
+"""Nautical charts (``charts_from``): any vector file GDAL reads, through pyogrio, reprojected
+from its own CRS (pyproj) into the local frame, clipped to the area, and reduced to the few
+polygons the boat must keep out of.
+
+What becomes an obstacle, with ``need`` = ``vessel.draught`` + ``charts.under_keel_clearance``
+and the charted depths read above ``charts.water_level`` (m above chart datum; 0, the datum
+itself, is the conservative default):
+
+* **S-57 cells** (``.000``; GDAL applies the ``.001``... updates beside them): ``LNDARE``;
+  ``DEPARE`` and ``DRGARE`` whose least depth ``DRVAL1`` + water level < need (or unknown);
+  ``SLCONS``, ``PONTON``, ``HULKES``, ``BRIDGE`` (polygons as drawn, lines buffered by
+  ``line_width``); ``OBSTRN``, ``UWTROC``, ``WRECKS`` whose ``VALSOU`` + water level < need or
+  is unknown (points as discs of ``rock_radius``); buoys and beacons (``BOY*``, ``BCN*``) as
+  discs of ``buoy_radius``.
+* **Kartverket depth data** (FileGDB): ``landareal``, ``torrfall``, ``dybdeareal`` whose
+  ``minimumsdybde`` + water level < need, ``skjer`` (discs of ``rock_radius``), ``grunne``
+  whose ``dybde`` is shallow, ``kaibrygge``, ``molo``, ``utstikker``, ``pirkant`` (lines).
+* **Any other file**: every polygon, line (buffered) and point (a disc), as GeoJSON's.
+
+The unsafe shapes are merged (a union) and simplified outward only: buffered by
+``simplify`` then simplified within it, so an obstacle may grow by up to twice that but never
+shrinks; a harbour cell's thousands of features become a few polygons.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from asvtraj.errors import ScenarioError
+from asvtraj.geometry.shapes import Box, Obstacle, polygon_obstacles
+from asvtraj.scenario.geo import LocalFrame
+
+S57_AREAS = ("DEPARE", "DRGARE")
+S57_LAND = ("LNDARE",)
+S57_STRUCTURES = ("SLCONS", "PONTON", "HULKES", "BRIDGE")
+S57_DANGERS = ("OBSTRN", "UWTROC", "WRECKS")
+S57_MARKS = ("BOYLAT", "BOYCAR", "BOYISD", "BOYSAW", "BOYSPP", "BCNLAT", "BCNCAR", "BCNISD",
+             "BCNSAW", "BCNSPP")
+FGDB_LAND = ("landareal", "torrfall")
+FGDB_LINES = ("kaibrygge", "molo", "utstikker", "pirkant")
+
+
+@dataclass(frozen=True)
+class ChartSettings:
+    """``charts:`` (m)."""
+
+    under_keel_clearance: float = 0.3
+    water_level: float = 0.0  # above chart datum
+    buoy_radius: float = 2.0
+    rock_radius: float = 2.0
+    line_width: float = 2.0
+    simplify: float = 0.5
+
+
+@dataclass(frozen=True)
+class ChartWorld:
+    """What the charts gave: the obstacles, the depth areas for the picture ((polygon in
+    local metres, least depth), water-level corrected), land for the picture, and the
+    ``summary.json`` ``charts`` record."""
+
+    obstacles: tuple[Obstacle, ...]
+    depths: tuple[tuple[shapely.Geometry, float], ...]
+    land: shapely.Geometry | None
+    record: dict[str, object]
+
+
+def transformer_to_wgs84(crs: str | None, file: str):
+    """A pyproj transformer from ``crs`` to WGS84 (lon, lat); bad input names the file."""
+    from pyproj import CRS, Transformer
+    from pyproj.exceptions import CRSError
+    if not crs:
+        raise ScenarioError.one(file, "", "has no coordinate reference system; give the file "
+                                "a CRS (a .prj beside a Shapefile, or reproject it to WGS84)")
+    try:
+        return Transformer.from_crs(CRS.from_user_input(crs), CRS.from_epsg(4326),
+                                    always_xy=True)
+    except CRSError as exc:
+        raise ScenarioError.one(file, "", f"unknown CRS {crs!r}: {exc}") from None
+
+
+def _to_local(geom: shapely.Geometry, transformer, frame: LocalFrame) -> shapely.Geometry:
+    def convert(coords: np.ndarray) -> np.ndarray:
+        lon, lat = transformer.transform(coords[:, 0], coords[:, 1])
+        x, y = frame.to_local(np.asarray(lat), np.asarray(lon))
+        return np.column_stack([x, y])
+    return shapely.transform(geom, convert)
+
+
+def _area_in(crs_to_wgs, frame: LocalFrame, area: Box) -> tuple[float, float, float, float]:
+    """The area's bounding box in the layer's CRS (a little beyond it)."""
+    pad = 0.05 * max(area.width, area.height) + 10.0
+    xs = np.array([area.x_min - pad, area.x_max + pad, area.x_max + pad, area.x_min - pad])
+    ys = np.array([area.y_min - pad, area.y_min - pad, area.y_max + pad, area.y_max + pad])
+    lat, lon = frame.to_geodetic(xs, ys)
+    x, y = crs_to_wgs.transform(np.asarray(lon), np.asarray(lat), direction="INVERSE")
+    return float(np.min(x)), float(np.min(y)), float(np.max(x)), float(np.max(y))
+
+
+def _number(values: object) -> np.ndarray:
+    out = np.full(len(values), np.nan)
+    for i, v in enumerate(values):
+        with contextlib.suppress(TypeError, ValueError):
+            out[i] = float(v)
+    return out
+
+
+def _solid(geom: shapely.Geometry, line_width: float, radius: float) -> shapely.Geometry:
+    """Polygons as drawn, lines buffered by half ``line_width`` either side, points by
+    ``radius``."""
+    kind = shapely.get_type_id(geom)
+    if kind in (0, 4):  # point, multipoint
+        return shapely.buffer(geom, radius, quad_segs=4)
+    if kind in (1, 2, 5):  # line, ring, multiline
+        return shapely.buffer(geom, 0.5 * line_width, cap_style="flat", join_style="mitre",
+                              mitre_limit=2.0)
+    return shapely.make_valid(geom)
+
+
+def _layer_rule(layer: str, fields: list[str], need: float, level: float,
+                s: ChartSettings) -> tuple[str, str | None, float, float] | None:
+    """How a layer's features become obstacles: (kind, depth field or None, line width,
+    point radius); None for a layer that holds no danger."""
+    if layer in S57_LAND or layer in FGDB_LAND:
+        return ("land", None, s.line_width, s.rock_radius)
+    if layer in S57_AREAS:
+        return ("shallow area", "DRVAL1", s.line_width, s.rock_radius)
+    if layer == "dybdeareal":
+        return ("shallow area", "minimumsdybde", s.line_width, s.rock_radius)
+    if layer in S57_STRUCTURES or layer in FGDB_LINES:
+        return ("structure", None, s.line_width, s.rock_radius)
+    if layer in S57_DANGERS:
+        return ("danger", "VALSOU", s.line_width, s.rock_radius)
+    if layer == "skjer":
+        return ("danger", None, s.line_width, s.rock_radius)
+    if layer == "grunne":
+        return ("danger", "dybde", s.line_width, s.rock_radius)
+    if layer in S57_MARKS:
+        return ("mark", None, s.line_width, s.buoy_radius)
+    return None
+
+
+def _chart_kind(layers: list[str]) -> str:
+    if "DSID" in layers or any(name in layers for name in S57_AREAS + S57_LAND):
+        return "S-57"
+    if "landareal" in layers or "dybdeareal" in layers:
+        return "Kartverket"
+    return "vector"
+
+
+def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
+                settings: ChartSettings) -> ChartWorld:
+    """The obstacles and depth areas of ``paths`` (see the module docstring)."""
+    import pyogrio
+    need = draught + settings.under_keel_clearance
+    clip = shapely.box(area.x_min, area.y_min, area.x_max, area.y_max)
+    unsafe: list[shapely.Geometry] = []
+    land: list[shapely.Geometry] = []
+    depths: list[tuple[shapely.Geometry, float]] = []
+    files = []
+    for path in paths:
+        file = str(path)
+        if not path.exists():
+            raise ScenarioError.one(file, "", "no such file (paths in charts_from are "
+                                    "relative to the scenario file)")
+        try:
+            layers = [str(name) for name, _ in pyogrio.list_layers(path)]
+        except Exception as exc:  # noqa: BLE001 - GDAL's errors are many; the message says it
+            raise ScenarioError.one(file, "", f"GDAL cannot read it as a vector chart ({exc})"
+                                    ) from None
+        kind = _chart_kind(layers)
+        read: dict[str, dict[str, int]] = {}
+        overlap = False
+        for layer in layers:
+            info = pyogrio.read_info(path, layer=layer)
+            fields = [str(f) for f in info["fields"]]
+            rule = _layer_rule(layer, fields, need, settings.water_level, settings)
+            if rule is None and kind != "vector":
+                continue
+            if rule is None:
+                rule = ("feature", None, settings.line_width, settings.rock_radius)
+            if not info["features"] or info["geometry_type"] is None:
+                continue
+            to_wgs = transformer_to_wgs84(info["crs"], file)
+            bbox = _area_in(to_wgs, frame, area)
+            what, depth_field, width, radius = rule
+            columns = [depth_field] if depth_field and depth_field in fields else []
+            _, _, wkb, values = pyogrio.raw.read(path, layer=layer, bbox=bbox,
+                                                 columns=columns)
+            geoms = shapely.from_wkb(wkb)
+            keep = ~shapely.is_missing(geoms) & ~shapely.is_empty(geoms)
+            geoms = geoms[keep]
+            depth = _number(values[0][keep]) if columns else np.full(len(geoms), np.nan)
+            counts = {"read": int(len(geoms)), "obstacles": 0}
+            read[layer] = counts
+            if not len(geoms):
+                continue
+            local = np.array([_to_local(g, to_wgs, frame) for g in geoms], dtype=object)
+            inside = shapely.intersects(local, clip)
+            overlap |= bool(inside.any())
+            for g, d, ok in zip(local, depth, inside, strict=True):
+                if not ok:
+                    continue
+                charted = d + settings.water_level
+                if what == "shallow area" and shapely.get_type_id(g) in (3, 6):
+                    depths.append((shapely.intersection(shapely.make_valid(g), clip),
+                                   float(charted) if math.isfinite(d) else math.nan))
+                if what in ("shallow area", "danger") and depth_field is not None and \
+                        math.isfinite(d) and charted >= need:
+                    continue  # deep enough
+                if what == "shallow area" and shapely.get_type_id(g) not in (3, 6):
+                    continue  # a depth area's outline, not an area
+                solid = _solid(g, width, radius)
+                unsafe.append(solid)
+                if what == "land":
+                    land.append(solid)
+                counts["obstacles"] += 1
+        if not overlap:
+            raise ScenarioError.one(file, "", "no feature of this chart lies in the area: "
+                                    "check the origin and the area (asvtraj chart FILE shows "
+                                    "the chart's bounds in lat/lon)")
+        files.append({"file": file, "kind": kind, "layers": read})
+    merged = shapely.union_all(unsafe) if unsafe else shapely.Polygon()
+    tol = settings.simplify
+    grown = shapely.simplify(shapely.buffer(merged, 2.0 * tol, join_style="mitre"), tol)
+    grown = shapely.intersection(shapely.make_valid(grown), clip)
+    obstacles = tuple(polygon_obstacles(grown, "chart")) if not grown.is_empty else ()
+    record = {"files": files, "draught": draught,
+              "under_keel_clearance": settings.under_keel_clearance,
+              "water_level": settings.water_level,
+              "rule": (f"water is unsafe where its charted least depth + the water level "
+                       f"({settings.water_level:g} m) < the draught ({draught:g} m) + the "
+                       f"under-keel clearance ({settings.under_keel_clearance:g} m) = "
+                       f"{need:g} m; land, structures, dangers over less than that and marks "
+                       "are obstacles"),
+              "buoy_radius": settings.buoy_radius, "rock_radius": settings.rock_radius,
+              "line_width": settings.line_width, "simplify": tol,
+              "obstacle_polygons": len(obstacles)}
+    return ChartWorld(obstacles, tuple(depths),
+                      shapely.union_all(land) if land else None, record)
+
+
+@dataclass(frozen=True)
+class LayerInfo:
+    """One layer of a chart, as ``asvtraj chart`` lists it."""
+
+    name: str
+    features: int
+    geometry: str | None
+    bounds_lonlat: tuple[float, float, float, float] | None  # west, south, east, north
+    depth_field: str | None
+    depth_range: tuple[float, float] | None  # m below datum, least and most
+
+
+def chart_layers(path: Path) -> tuple[str, tuple[LayerInfo, ...]]:
+    """The chart's kind (S-57, Kartverket, vector) and its layers, with their feature counts,
+    lat/lon bounds and depth ranges; bad input names the file."""
+    import pyogrio
+    file = str(path)
+    if not path.exists():
+        raise ScenarioError.one(file, "", "no such file")
+    try:
+        names = [str(name) for name, _ in pyogrio.list_layers(path)]
+    except Exception as exc:  # noqa: BLE001
+        raise ScenarioError.one(file, "", f"GDAL cannot read it as a vector chart ({exc})"
+                                ) from None
+    out = []
+    for name in names:
+        info = pyogrio.read_info(path, layer=name, force_feature_count=True)
+        fields = [str(f) for f in info["fields"]]
+        depth_field = next((f for f in ("DRVAL1", "minimumsdybde", "VALSOU", "dybde")
+                            if f in fields), None)
+        bounds = depth_range = None
+        if info["features"] and info["geometry_type"] is not None:
+            _, _, wkb, values = pyogrio.raw.read(path, layer=name,
+                                                 columns=[depth_field] if depth_field else [])
+            geoms = shapely.from_wkb(wkb)
+            geoms = geoms[~shapely.is_missing(geoms)]
+            if len(geoms):
+                to_wgs = transformer_to_wgs84(info["crs"], file)
+                x0, y0, x1, y1 = shapely.total_bounds(geoms)
+                lon, lat = to_wgs.transform([x0, x1, x0, x1], [y0, y0, y1, y1])
+                bounds = (min(lon), min(lat), max(lon), max(lat))
+            if depth_field:
+                d = _number(values[0])
+                d = d[np.isfinite(d)]
+                depth_range = (float(d.min()), float(d.max())) if d.size else None
+        out.append(LayerInfo(name, int(info["features"]), info["geometry_type"], bounds,
+                             depth_field, depth_range))
+    return _chart_kind(names), tuple(out)

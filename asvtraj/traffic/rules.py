@@ -1,0 +1,185 @@
+"""The COLREGs as a planner can hold them, and as a plan is judged by them.
+
+**While planning** (:class:`Zone`), a rule is water own ship must keep out of, moving with
+the vessel (Rules 14 and 15) or with own ship's nominal route (Rule 17(c)):
+
+* head-on (Rule 14: pass port to port): the vessel's starboard side, from a safety distance
+  abaft its stern to one ahead of its bow, out to any distance: own ship passes it on its
+  port side, having altered to starboard;
+* crossing, give way (Rule 15: do not cross ahead): the water ahead of the vessel's bow,
+  :data:`BOW_TIME_S` of its way or three safety distances (the more), as wide as its beam
+  and a safety distance either side: own ship crosses astern, or waits;
+* crossing, stand-on (Rule 17(c): no turn to port for a vessel on own port side): more than
+  :data:`PORT_TOLERANCE` to port of own ship's nominal route, until the vessel is past.
+
+**Judging a plan** (:func:`judge`), on the dense trajectory: the side each vessel passed on
+(where it lay from own ship at the closest approach), whether own ship crossed ahead of a
+give-way vessel, whether it turned to port for a stand-on one, and for Rule 8 (action early
+and large enough to be readily apparent) the largest course and speed change the vessel
+caused against the nominal route, and how long before the closest approach it began.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from asvtraj.geometry.shapes import wrap_angle
+from asvtraj.scenario.records import TrafficVessel
+from asvtraj.scenario.tracks import positions, speed
+from asvtraj.traffic.clearance import in_vessel_frame
+from asvtraj.traffic.encounters import Encounter
+
+Array = NDArray[np.float64]
+BOW_TIME_S = 20.0  # s of a give-way vessel's way ahead of its bow that own ship does not cross
+PORT_TOLERANCE = 1.0  # m to port of the nominal route that counts as a turn to port
+APPARENT_COURSE_DEG = 30.0  # Rule 8: a course change this large is readily apparent
+APPARENT_SPEED = 0.5  # Rule 8: so is slowing to half the speed (or less)
+FAR = 1.0e6  # m: "out to any distance"
+
+
+def signed_offsets(points: ArrayLike, route: ArrayLike) -> Array:
+    """(N,) m: each point's distance from the polyline ``route`` ((M, 2)), positive to its
+    left (port, sailing along it), by the nearest leg."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    r = np.asarray(route, dtype=float).reshape(-1, 2)
+    a, d = r[:-1], np.diff(r, axis=0)
+    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
+    rel = p[:, None, :] - a[None, :, :]
+    w = np.clip(np.einsum("nij,ij->ni", rel, d) / denom, 0.0, 1.0)
+    foot = a[None] + w[..., None] * d[None]
+    gap = np.linalg.norm(p[:, None, :] - foot, axis=2)
+    k = np.argmin(gap, axis=1)
+    cross = d[k, 0] * rel[np.arange(len(p)), k, 1] - d[k, 1] * rel[np.arange(len(p)), k, 0]
+    return np.where(cross >= 0.0, 1.0, -1.0) * gap[np.arange(len(p)), k]
+
+
+@dataclass(frozen=True)
+class Zone:
+    """Water own ship's centre keeps out of, for one vessel's rule (see the module
+    docstring). ``kind`` is the encounter; ``box`` is (ahead_min, ahead_max, port_min,
+    port_max) in the vessel's frame (head-on, give-way), or None for the stand-on rule, which
+    holds ``route`` (own ship's nominal route) until ``until`` s."""
+
+    name: str
+    kind: str
+    vessel: TrafficVessel
+    box: tuple[float, float, float, float] | None = None
+    route: Array | None = None
+    until: float = math.inf
+
+    def inside(self, points: ArrayLike, t: ArrayLike) -> NDArray[np.bool_]:
+        """(N,) whether own ship's centre at ``points`` ((N, 2)) at times ``t`` breaks it."""
+        t = np.asarray(t, dtype=float).reshape(-1)
+        if self.box is None:
+            return (signed_offsets(points, self.route) > PORT_TOLERANCE) & (t <= self.until)
+        local = in_vessel_frame(points, t, self.vessel)
+        a0, a1, p0, p1 = self.box
+        return (local[:, 0] >= a0) & (local[:, 0] <= a1) & (local[:, 1] >= p0) & \
+            (local[:, 1] <= p1)
+
+    def describe(self) -> str:
+        rule = {"head_on": "Rule 14 (pass port to port)",
+                "crossing_give_way": "Rule 15 (do not cross ahead)",
+                "crossing_stand_on": "Rule 17(c) (no turn to port)"}[self.kind]
+        return f"{rule} for {self.name}"
+
+
+def zones(encounter: Encounter, vessel: TrafficVessel, safety_distance: float,
+          route: Array, until: float) -> tuple[Zone, ...]:
+    """The water one encounter's rule keeps own ship out of (empty for those that only ask
+    for the safety distance: overtaking, overtaken, none)."""
+    half_l, half_w, d = 0.5 * vessel.length, 0.5 * vessel.width, safety_distance
+    if encounter.kind == "head_on":
+        return (Zone(vessel.name, encounter.kind, vessel, (-half_l - d, half_l + d, -FAR, 0.0)),)
+    if encounter.kind == "crossing_give_way":
+        bow = max(3.0 * d, BOW_TIME_S * speed(vessel))
+        return (Zone(vessel.name, encounter.kind, vessel,
+                     (half_l, half_l + bow, -half_w - d, half_w + d)),)
+    if encounter.kind == "crossing_stand_on":
+        return (Zone(vessel.name, encounter.kind, vessel, None, np.asarray(route, float),
+                     until),)
+    return ()
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """How a plan met one vessel, by the rules of its encounter."""
+
+    passed: str  # port | starboard: the side of own ship the vessel was on at the closest approach
+    compliant: bool
+    broken: str | None  # which rule, and how
+    course_change_deg: float  # the most own ship's course differed from its nominal route's
+    speed_change: float  # the average speed to the CPA as a share of cruise, less one (< 0 slower)
+    action_lead_s: float | None  # how long before the closest approach the action began
+    apparent: bool  # Rule 8: the action is readily apparent (course or speed, see above)
+
+    def as_dict(self) -> dict[str, object]:
+        return {"passed": self.passed, "compliant": self.compliant, "broken": self.broken,
+                "course_change_deg": self.course_change_deg, "speed_change": self.speed_change,
+                "action_lead_s": self.action_lead_s, "apparent": self.apparent}
+
+
+def judge(encounter: Encounter, vessel: TrafficVessel, t: Array, states: Array,
+          cpa_time: float, route: Array, cruise: float) -> Verdict:
+    """The verdict on a plan sampled at times ``t`` with ``states`` ((N, >= 6): x, y, psi,
+    u, v, ...) against ``vessel``, closest at ``cpa_time``; ``route`` is own ship's nominal
+    route (what it would have sailed) and ``cruise`` its cruise speed."""
+    xy, psi = states[:, :2], states[:, 2]
+    k = int(np.argmin(np.abs(t - cpa_time)))
+    gap = positions(vessel, t[k:k + 1])[0] - xy[k]  # the vessel, seen from own ship
+    lateral = -math.sin(psi[k]) * gap[0] + math.cos(psi[k]) * gap[1]  # > 0: to port
+    passed = "port" if lateral >= 0.0 else "starboard"
+    # The course and speed own ship sailed against its nominal route's, before the CPA.
+    before = t <= cpa_time
+    course = _route_courses(xy[before], route)
+    change = np.degrees(np.abs(wrap_angle(psi[before] - course))) if before.any() else \
+        np.zeros(1)
+    turn = float(change.max())
+    # Speed: how far own ship got by the CPA against how far it would have at cruise (the
+    # average speed over ground from the start, so that starting from rest is no slowing).
+    sailed = float(np.hypot(*np.diff(xy[before], axis=0).T).sum()) if before.sum() > 1 else 0.0
+    slow = sailed / (cruise * (cpa_time - t[0])) - 1.0 if cruise > 0 and cpa_time > t[0] \
+        else 0.0
+    acting = np.nonzero(change > 5.0)[0]
+    lead = float(cpa_time - t[before][acting[0]]) if acting.size else None
+    apparent = turn >= APPARENT_COURSE_DEG or slow <= -APPARENT_SPEED
+    broken = None
+    if encounter.kind == "head_on" and passed == "starboard":
+        broken = "Rule 14: passed starboard to starboard"
+    elif encounter.kind == "head_on" and _turned_to_port(xy[before], route):
+        broken = "Rule 14: altered to port"
+    elif encounter.kind == "crossing_give_way" and _crossed_ahead(xy, t, vessel):
+        broken = "Rule 15: crossed ahead of the vessel it gives way to"
+    elif encounter.kind == "crossing_stand_on" and _turned_to_port(xy[before], route):
+        broken = "Rule 17(c): turned to port for a vessel on its port side"
+    return Verdict(passed, broken is None, broken, turn, slow, lead, apparent)
+
+
+def _route_courses(points: Array, route: Array) -> Array:
+    """The course (rad) of the leg of ``route`` nearest each of ``points``."""
+    r = np.asarray(route, dtype=float)
+    a, d = r[:-1], np.diff(r, axis=0)
+    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
+    rel = points[:, None, :] - a[None]
+    w = np.clip(np.einsum("nij,ij->ni", rel, d) / denom, 0.0, 1.0)
+    gap = np.linalg.norm(rel - w[..., None] * d[None], axis=2)
+    k = np.argmin(gap, axis=1)
+    return np.arctan2(d[k, 1], d[k, 0])
+
+
+def _turned_to_port(points: Array, route: Array) -> bool:
+    return bool(points.size) and bool((signed_offsets(points, route) > PORT_TOLERANCE).any())
+
+
+def _crossed_ahead(xy: Array, t: Array, vessel: TrafficVessel) -> bool:
+    """Whether own ship crossed the vessel's track ahead of it: its lateral coordinate in the
+    vessel's frame changes sign while it is forward of the vessel's midships (crossing
+    between midships and the bow is crossing its bow too, and closer)."""
+    local = in_vessel_frame(xy, t, vessel)
+    side = np.sign(local[:, 1])
+    flips = np.nonzero(side[1:] * side[:-1] < 0.0)[0]
+    return bool(np.any(local[flips, 0] > 0.0))

@@ -1,0 +1,171 @@
+"""Nautical charts (``charts_from``): a file in a projected CRS is placed where pyproj says;
+shallow water becomes an obstacle for a deep boat and not for a shallow one; real NOAA ENC
+cells and Kartverket's FileGDB (where ``../shared/data/charts`` is present) read, merge into
+few polygons and plan; bad charts exit 2 naming the file; ``asvtraj chart`` lists a chart."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyogrio.raw
+import pytest
+import shapely
+from pyproj import Transformer
+
+from asvtraj.geometry.shapes import Box
+from asvtraj.pipeline import plan
+from asvtraj.scenario.charts import ChartSettings, read_charts
+from asvtraj.scenario.geo import LocalFrame
+from asvtraj.scenario.loader import load_scenario
+
+from .conftest import ROOT
+
+CHARTS = ROOT.parent / "shared" / "data" / "charts"
+needs_charts = pytest.mark.skipif(not CHARTS.is_dir(),
+                                  reason=f"{CHARTS} is absent (real chart data)")
+ORIGIN = (63.44, 10.40)  # lat, lon
+
+
+def _obstacle_union(obstacles) -> shapely.Geometry:
+    return shapely.union_all([shapely.Polygon(o.points) for o in obstacles])
+
+
+def _write_chart(path: Path) -> None:
+    """A small synthetic chart in EPSG:25833 (UTM 33N, as Kartverket's): land, a depth area
+    with 1.0 m least depth, one with 10 m, and a quay as a line."""
+    utm = Transformer.from_crs(4326, 25833, always_xy=True)
+    frame = LocalFrame(*ORIGIN)
+
+    def at(x: float, y: float) -> tuple[float, float]:
+        lat, lon = frame.to_geodetic([x], [y])
+        e, n = utm.transform(lon[0], lat[0])
+        return (float(e), float(n))
+
+    def box(x0: float, y0: float, x1: float, y1: float) -> shapely.Polygon:
+        return shapely.Polygon([at(x0, y0), at(x1, y0), at(x1, y1), at(x0, y1)])
+
+    layers = {
+        "landareal": [box(-100, 60, 100, 100)],
+        "dybdeareal": [box(-100, -100, 0, 60), box(0, -100, 100, 60)],
+        "kaibrygge": [shapely.LineString([at(40, 60), at(40, 30)])],
+    }
+    depths = {"dybdeareal": np.array([1.0, 10.0])}
+    for name, geoms in layers.items():
+        fields, data = ([], []) if name not in depths else (["minimumsdybde"], [depths[name]])
+        pyogrio.raw.write(path, shapely.to_wkb(np.array(geoms, dtype=object)), data, fields,
+                          layer=name, driver="GPKG", crs="EPSG:25833",
+                          geometry_type="MultiPolygon" if name != "kaibrygge"
+                          else "LineString", append=path.exists())
+
+
+def test_a_projected_chart_is_placed_and_a_deep_boat_kept_out_of_shallow_water(tmp_path) -> None:
+    """The same water (least depth 1.0 m) is open to the Kingfisher (draught 0.15 + 0.3 m
+    under the keel) and closed to a boat of 1.2 m; land and the quay are closed to both; every
+    obstacle lies where pyproj puts the chart's corners, within a metre."""
+    chart = tmp_path / "harbour.gpkg"
+    _write_chart(chart)
+    frame, area = LocalFrame(*ORIGIN), Box(-100, 100, -100, 100)
+    shallow = read_charts([chart], frame, area, 0.15, ChartSettings())
+    deep = read_charts([chart], frame, area, 1.2, ChartSettings())
+    open_water = shapely.Point(-50, 0)  # in the 1.0 m area
+    assert not _obstacle_union(shallow.obstacles).contains(open_water)
+    assert _obstacle_union(deep.obstacles).contains(open_water)
+    assert not _obstacle_union(deep.obstacles).contains(shapely.Point(50, 0))  # 10 m deep
+    for world in (shallow, deep):
+        u = _obstacle_union(world.obstacles)
+        assert u.contains(shapely.Point(0, 80))  # land
+        assert u.contains(shapely.Point(40, 45))  # the quay, 2 m wide
+        # land's edge where it was drawn, grown outward only (by at most 2 x simplify)
+        assert u.contains(shapely.Point(60, 60.5)) and not u.contains(shapely.Point(60, 58.5))
+    assert deep.record["files"][0]["kind"] == "Kartverket"
+    assert "1.5 m" in deep.record["rule"]
+
+
+def test_charts_from_in_a_scenario_plans_round_the_shallows(tmp_path) -> None:
+    chart = tmp_path / "harbour.gpkg"
+    _write_chart(chart)
+    text = (f"name: charted\norigin: {{lat: {ORIGIN[0]}, lon: {ORIGIN[1]}}}\n"
+            "area: {x: [-100, 100], y: [-100, 55]}\n"
+            "vessel: {preset: kingfisher, draught: 1.2}\n"
+            "start: {x: 20, y: -80, heading_deg: 90}\ngoal: {x: 20, y: 40, heading_deg: 90}\n"
+            "charts_from: [harbour.gpkg]\n")
+    path = tmp_path / "charted.yaml"
+    path.write_text(text)
+    scenario = load_scenario(path)
+    assert scenario.charts is not None and scenario.obstacles
+    (r,) = plan(scenario)
+    assert r.ok, r.reason
+    _, x, _, _ = r.back.trajectory.dense(4)
+    assert (x[:, 0] > 0.0).all(), "the 1.2 m boat must keep to the 10 m water (x > 0)"
+
+
+def test_bad_charts_exit_2_naming_the_file(tmp_path, cli) -> None:
+    not_a_chart = tmp_path / "notes.txt"
+    not_a_chart.write_text("hello\n")
+    far = tmp_path / "far.gpkg"
+    _write_chart(far)
+    base = ("name: bad\norigin: {lat: 60.0, lon: 5.0}\narea: {x: [0, 50], y: [0, 50]}\n"
+            "start: {x: 5, y: 5}\ngoal: {x: 45, y: 45}\n")
+    for chart, needle in ((not_a_chart, "GDAL cannot read it"), (far, "no feature of this "
+                                                                  "chart lies in the area"),
+                          (tmp_path / "missing.000", "no such file")):
+        path = tmp_path / "bad.yaml"
+        path.write_text(base + f"charts_from: ['{chart}']\n")
+        result = cli("validate", path)
+        assert result.exit_code == 2, result.output
+        assert str(chart) in result.stderr and needle in result.stderr, result.stderr
+
+
+def test_chart_command_lists_layers_and_writes_a_preview(tmp_path, cli) -> None:
+    chart = tmp_path / "harbour.gpkg"
+    _write_chart(chart)
+    preview = tmp_path / "preview.png"
+    result = cli("chart", chart, "--preview", preview)
+    assert result.exit_code == 0, result.output
+    assert "dybdeareal" in result.output and "minimumsdybde 1..10 m" in result.output
+    assert "bounds: lat 63.43" in result.output and preview.stat().st_size > 10_000
+
+
+@needs_charts
+def test_a_noaa_enc_cell_merges_into_few_polygons_and_depth_decides() -> None:
+    """South Boston Harbor (US5BOSBE), a 2 x 2 km window: hundreds of features merge into
+    under a hundred polygons; a 3 m boat is kept out of more water than the Kingfisher."""
+    frame, area = LocalFrame(42.2700, -70.9320), Box(-1000, 1000, -1000, 1000)
+    cell = CHARTS / "US5BOSBE.000"
+    small = read_charts([cell], frame, area, 0.15, ChartSettings())
+    big = read_charts([cell], frame, area, 3.0, ChartSettings())
+    layers = small.record["files"][0]["layers"]
+    assert small.record["files"][0]["kind"] == "S-57"
+    assert sum(v["read"] for v in layers.values()) > 150
+    assert 0 < len(small.obstacles) < 100
+    assert _obstacle_union(big.obstacles).area > 1.05 * _obstacle_union(small.obstacles).area
+    assert _obstacle_union(small.obstacles).contains(_obstacle_union(small.obstacles).
+                                                     representative_point())
+
+
+@needs_charts
+def test_kartverket_filegdb_reads() -> None:
+    frame, area = LocalFrame(63.4385, 10.4000), Box(-800, 800, -800, 800)
+    world = read_charts([CHARTS / "Trondheim.gdb"], frame, area, 0.15, ChartSettings())
+    assert world.record["files"][0]["kind"] == "Kartverket"
+    assert world.record["files"][0]["layers"]["landareal"]["obstacles"] > 0
+    assert world.obstacles and world.depths
+
+
+@needs_charts
+@pytest.mark.slow
+def test_plan_on_a_real_enc_window_both_objectives(tmp_path) -> None:
+    cell = CHARTS / "US5BOSBE.000"
+    path = tmp_path / "boston.yaml"
+    path.write_text("name: boston-hingham\norigin: {lat: 42.2700, lon: -70.9320}\n"
+                    "area: {x: [-1000, 1000], y: [-1000, 1000]}\n"
+                    "start: {lat: 42.2625, lon: -70.9385, heading_deg: 60}\n"
+                    "goal: {lat: 42.2775, lon: -70.9265, heading_deg: 60}\n"
+                    f"charts_from: ['{cell}']\n")
+    for r in plan(load_scenario(path), ("min_control", "min_acceleration")):
+        assert r.ok, r.reason
+        assert r.verification.min_hull_clearance > 0.0
+    summary_charts = json.loads(json.dumps(load_scenario(path).charts))
+    assert summary_charts["files"][0]["layers"]["LNDARE"]["obstacles"] > 0

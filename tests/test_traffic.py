@@ -1,0 +1,262 @@
+"""Other vessels: the plan keeps the safety distance from every predicted hull at every
+instant (measured independently, hull to hull), the COLREGs are kept and judged, a plan
+that breaks them is caught, AIS recordings (real ones, where ``../shared/data/ais`` is
+present) are read and survive bad lines, and a blocked passage is ``traffic_conflict``."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+from datetime import UTC, datetime
+
+import numpy as np
+import pytest
+
+from asvtraj.backend.strategies import solve_joint
+from asvtraj.check.traffic import check_traffic
+from asvtraj.pipeline import plan, route_problem
+from asvtraj.scenario.ais import KNOT, read, vessels_at
+from asvtraj.scenario.geo import LocalFrame
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.tracks import footprints, positions, velocities
+from asvtraj.traffic.clearance import hull_to_hull
+from asvtraj.world.collision import build_world
+
+from .conftest import ROOT
+
+AIS = ROOT.parent / "shared" / "data" / "ais"
+needs_ais = pytest.mark.skipif(not AIS.is_dir(), reason=f"{AIS} is absent (real AIS data)")
+
+
+def _scenario(traffic: list[dict], **extra: object) -> object:
+    data = {"name": "traffic", "area": {"x": [0, 60], "y": [-15, 15]},
+            "start": {"x": 3, "y": 0, "heading_deg": 0},
+            "goal": {"x": 57, "y": 0, "heading_deg": 0}, "traffic": traffic, **extra}
+    return parse_scenario(data)
+
+
+HEAD_ON = {"name": "ferry", "x": 50, "y": 0, "heading_deg": 180, "speed": 0.5, "length": 6,
+           "width": 2.5}
+GIVE_WAY = {"name": "tug", "x": 30, "y": -13, "heading_deg": 90, "speed": 0.3, "length": 5,
+            "width": 2}
+
+
+def _dense_clearance(result, vessel) -> float:
+    t, x, _, _ = result.back.trajectory.dense(20)
+    s = result.scenario
+    return float(hull_to_hull(x[:, :3], t, s.vessel.length, s.vessel.width, vessel).min())
+
+
+def test_a_head_on_vessel_is_passed_port_to_port_at_the_safety_distance() -> None:
+    """The ferry comes down own ship's straight route: the plan alters to starboard, passes it
+    on its port side, and keeps the safety distance at every instant (measured here again,
+    20 samples an interval)."""
+    scenario = _scenario([HEAD_ON])
+    for r in plan(scenario, ("min_control", "min_acceleration")):
+        assert r.ok, r.reason
+        (p,) = r.traffic.passages
+        assert p.encounter.kind == "head_on"
+        assert p.verdict.passed == "port" and p.verdict.compliant
+        d = scenario.colregs.distance(scenario.vessel.length)
+        assert _dense_clearance(r, scenario.traffic[0]) >= d - 1e-3
+        # it went round to starboard (south, heading east), not to port
+        _, x, _, _ = r.back.trajectory.dense(4)
+        assert x[:, 1].min() < -1.0 and x[:, 1].max() < 0.5
+
+
+def test_a_give_way_crossing_passes_astern_and_the_verdict_catches_crossing_ahead() -> None:
+    """A tug crossing from starboard: own ship gives way and passes astern (the tug is on its
+    port side at the closest approach). The same map planned as if the tug were not there
+    crosses ahead of it: the independent check measures the conflict and the judge names
+    Rule 15."""
+    scenario = _scenario([GIVE_WAY])
+    (r,) = plan(scenario)
+    assert r.ok, r.reason
+    (p,) = r.traffic.passages
+    assert p.encounter.kind == "crossing_give_way" and p.verdict.compliant
+    # Blind: plan without the tug, then judge it against the tug.
+    (blind,) = plan(replace(scenario, traffic=()))
+    plan_ = r.front.traffic
+    check = check_traffic(blind.back.trajectory, scenario.vessel, scenario.traffic,
+                          plan_.encounters, plan_.safety_distance, plan_.nominal_route,
+                          r.problem.cruise_speed)
+    assert not check.passed and "tug" in check.problems[0]
+    assert check.passages[0].verdict.broken.startswith("Rule 15")
+
+
+def test_the_back_end_holds_the_distance_where_the_front_end_does_not_search() -> None:
+    """With given waypoints nothing is searched: the route crosses the launch's track and only
+    the NLP's clearance rows (its knot times free) can keep the boat clear, by timing. Drop
+    the rows and the same problem collides: the test fails if the constraint is lost."""
+    scenario = _scenario([{"name": "launch", "x": 30, "y": -12, "heading_deg": 90,
+                           "speed": 0.45, "length": 4, "width": 1.8}],
+                         waypoints=[[30, 0]])
+    (r,) = plan(scenario)
+    assert r.ok, r.reason
+    assert not r.front.traffic.searched
+    d = scenario.colregs.distance(scenario.vessel.length)
+    assert _dense_clearance(r, scenario.traffic[0]) >= d - 1e-3
+    world = build_world(scenario)
+    problem = route_problem(scenario, r.front, "min_control")
+    blind = solve_joint(replace(problem, traffic=()))
+    t, x, _, _ = blind.trajectory.dense(20)
+    gap = hull_to_hull(x[:, :3], t, scenario.vessel.length, scenario.vessel.width,
+                       scenario.traffic[0])
+    assert gap.min() < d, "the route without the rows should come too close"
+    assert world.area.contains(r.back.trajectory.segments[-1].x[-1, :2])
+
+
+def test_a_vessel_across_the_whole_passage_is_a_traffic_conflict(tmp_path, cli) -> None:
+    """A barge moored across the channel from edge to edge: no plan keeps the distance; the
+    run ends traffic_conflict (exit 1), naming the vessel and the time, and writes its
+    summary with the predicted track."""
+    text = ("name: blocked\narea: {x: [0, 40], y: [0, 20]}\n"
+            "start: {x: 3, y: 10, heading_deg: 0}\ngoal: {x: 37, y: 10, heading_deg: 0}\n"
+            "traffic:\n  - {name: barge, x: 20, y: 10, heading_deg: 90, speed: 0, "
+            "length: 40, width: 4}\n")
+    path = tmp_path / "blocked.yaml"
+    path.write_text(text)
+    result = cli("plan", path, "--out", tmp_path / "out", "--no-figures")
+    assert result.exit_code == 1, result.output
+    assert "traffic_conflict" in result.stderr and "barge" in result.stderr
+    summary = json.loads((tmp_path / "out" / "blocked" / "min_control" /
+                          "summary.json").read_text())
+    assert summary["status"] == "traffic_conflict"
+    assert summary["traffic"][0]["name"] == "barge" and summary["traffic"][0]["track"]
+    assert summary["colregs"]["safety_distance"] == pytest.approx(2.35)
+
+
+def test_summary_records_follow_the_contract(tmp_path, cli) -> None:
+    """summary.json with traffic: min_traffic_clearance is the least of the vessels' own
+    clearances, each vessel's predicted track covers [0, total_time] and lies where the
+    vessel is predicted, the encounter and side passed use the contract's words; the map
+    and traffic.png are drawn."""
+    path = tmp_path / "headon.yaml"
+    path.write_text("name: headon\narea: {x: [0, 60], y: [-15, 15]}\n"
+                    "start: {x: 3, y: 0, heading_deg: 0}\ngoal: {x: 57, y: 0, heading_deg: 0}\n"
+                    "traffic:\n  - {name: ferry, x: 50, y: 0, heading_deg: 180, speed: 0.5, "
+                    "length: 6, width: 2.5}\ncolregs: {safety_distance: 3}\n")
+    result = cli("plan", path, "--out", tmp_path / "out")
+    assert result.exit_code == 0, result.output
+    assert "least clearance" in result.output and "COLREGs kept" in result.output
+    run = tmp_path / "out" / "headon" / "min_control"
+    s = json.loads((run / "summary.json").read_text())
+    assert (run / "map.png").is_file() and (run / "traffic.png").is_file()
+    v = s["traffic"][0]
+    assert s["min_traffic_clearance"] == pytest.approx(v["clearance"])
+    assert v["clearance"] >= 3.0 - 1e-3 and s["colregs"]["safety_distance"] == 3.0
+    assert v["encounter"] == "head_on" and v["passed"] in ("port", "starboard")
+    track = np.array(v["track"])
+    assert track[0, 0] == 0.0 and track[-1, 0] == pytest.approx(s["total_time"])
+    assert np.allclose(track[:, 1], 50.0 - 0.5 * track[:, 0], atol=1e-6)
+
+
+def test_predicted_tracks_are_piecewise_linear_and_footprints_turn_with_the_course() -> None:
+    scenario = _scenario([{"name": "launch", "length": 4, "width": 2, "track": [
+        {"t": 0, "x": 10, "y": -10}, {"t": 10, "x": 10, "y": 0}, {"t": 20, "x": 20, "y": 0}]}])
+    v = scenario.traffic[0]
+    assert np.allclose(positions(v, [-5, 5, 15, 30]), [[10, -15], [10, -5], [15, 0], [30, 0]])
+    assert np.allclose(velocities(v, [5, 15]), [[0, 1], [1, 0]])
+    corners = footprints(v, [5.0, 15.0])
+    assert np.ptp(corners[0][:, 1]) == pytest.approx(4.0)  # along y while heading north
+    assert np.ptp(corners[1][:, 0]) == pytest.approx(4.0)  # along x after the turn
+
+
+def test_rules_false_plans_for_safety_alone() -> None:
+    scenario = _scenario([HEAD_ON], colregs={"rules": False})
+    (r,) = plan(scenario)
+    assert r.ok and r.front.traffic.zones == ()
+    assert "not planned for" in r.traffic_line()
+
+
+# --- AIS recordings --------------------------------------------------------------------
+
+
+def test_ais_csv_in_marinecadastre_columns_with_bad_lines(tmp_path) -> None:
+    """MarineCadastre CSV: knots and compass degrees become m/s in x east, y north; a moored
+    vessel is still; bad rows are counted and reported, never a crash."""
+    frame = LocalFrame(42.36, -71.05)
+    rows = ["MMSI,BaseDateTime,LAT,LON,SOG,COG,Heading,VesselName,Length,Width,Status",
+            "367000001,2023-05-01T12:00:00,42.3600,-71.0500,10.0,90.0,90.0,FERRY ONE,30,8,0",
+            "367000001,2023-05-01T12:00:10,42.3600,-71.0487,10.0,90.0,90.0,FERRY ONE,30,8,0",
+            "367000002,2023-05-01T11:59:00,42.3610,-71.0510,0.0,0.0,45.0,MOORED,12,4,5",
+            "not,a,row", "367000003,2023-05-01T12:00:00,abc,-71.05,1,1,1,X,1,1,0"]
+    path = tmp_path / "ais.csv"
+    path.write_text("\n".join(rows) + "\n")
+    rec = read(path)
+    assert rec.malformed == 2
+    departure = datetime(2023, 5, 1, 12, 0, 20, tzinfo=UTC)
+    taken = vessels_at([rec], departure, frame, (-500, 500, -500, 500))
+    by_name = {v.name: v for v in taken.vessels}
+    ferry, moored = by_name["FERRY ONE"], by_name["MOORED"]
+    assert velocities(ferry, [0.0])[0] == pytest.approx([10 * KNOT, 0.0], abs=1e-6)
+    assert (ferry.length, ferry.width) == (30, 8)
+    # last report 10 s before the departure: predicted 10 s on
+    x_report = frame.point(42.36, -71.0487)[0]
+    assert positions(ferry, [0.0])[0, 0] == pytest.approx(x_report + 100 * KNOT, abs=0.05)
+    assert np.allclose(velocities(moored, [0.0]), 0.0)
+    assert moored.heading == pytest.approx(math.radians(45.0))
+    assert any("malformed" in n for n in taken.notes)
+
+
+@needs_ais
+def test_real_nmea_logs_decode_with_their_clocks() -> None:
+    """The three real NMEA recordings: RMC clocks (Baltic yacht, 5 hours), tag blocks
+    (Kystverket), ZDA with a two-digit year (Harlingen); static data sizes the hulls."""
+    baltic = read(AIS / "nmea-20130630.log")
+    assert len(baltic.reports) > 10_000 and len(baltic.statics) > 50
+    times = [r.time for r in baltic.reports]
+    assert min(times).date().isoformat() == "2013-06-30"
+    assert (max(times) - min(times)).total_seconds() > 4 * 3600
+    assert baltic.malformed >= 1  # its first line is the logger's banner
+    tagged = read(AIS / "Ais1000Lines.nm4")
+    assert all(r.time.year == 2019 for r in tagged.reports) and len(tagged.reports) > 500
+    harlingen = read(AIS / "gofree-merrimac.log")
+    assert all(r.time.year == 2014 for r in harlingen.reports)
+    sized = [s for s in baltic.statics.values() if s.size]
+    assert all(0 < s.size[0] < 500 and 0 < s.size[1] < 80 for s in sized)
+
+
+@needs_ais
+def test_a_real_moment_in_trondheim_harbour_plans_round_the_ships(tmp_path) -> None:
+    """Trondheim, 2020-01-02 08:40 UTC, from the decoded ';' tracks: the vessels near the
+    harbour at that moment, moored ones still, stale reports warned; a plan across the
+    window keeps the safety distance from all of them."""
+    text = ("name: trondheim\norigin: {lat: 63.4385, lon: 10.4000}\n"
+            "area: {x: [-150, 150], y: [-150, 150]}\n"
+            "start: {x: -120, y: -120, heading_deg: 45}\ngoal: {x: 120, y: 120, "
+            "heading_deg: 45}\ndeparture: 2020-01-02T08:40:00Z\n"
+            f"traffic_from: ['{AIS / 'trondheim_case_C43BO.csv'}']\n")
+    path = tmp_path / "trondheim.yaml"
+    path.write_text(text)
+    scenario = load_scenario(path)
+    assert len(scenario.traffic) >= 5
+    assert any("stale" in n for n in scenario.notes)
+    assert all(not np.any(velocities(v, [0.0])) for v in scenario.traffic
+               if "257161700" in v.source)
+    (r,) = plan(scenario)
+    assert r.ok, r.reason
+    for v in scenario.traffic:
+        assert _dense_clearance(r, v) >= scenario.colregs.distance(scenario.vessel.length) - 1e-3
+
+
+def test_simulate_sails_the_other_vessels_too() -> None:
+    """``simulate``: the vessels sail their predicted tracks while the simulated boat tracks
+    the plan; the sailed run keeps clear of them and says how close it came."""
+    (r,) = plan(_scenario([HEAD_ON]), simulate=True)
+    assert r.ok, r.reason
+    closed = r.experiment.closed.metrics
+    assert closed["nearest_vessel"] == "ferry" and closed["traffic_contact"] is None
+    assert closed["min_traffic_clearance"] > 0.5 * r.traffic.safety_distance
+    assert not closed["within_safety_distance"]
+
+
+def test_the_paper_s_sequential_mode_keeps_the_distance_too() -> None:
+    """Segment after segment, each NLP's knots take their times from where the one before
+    ended (the window's start time is a parameter): the distance holds as in joint mode."""
+    scenario = load_scenario(ROOT / "scenarios" / "traffic.yaml")
+    (r,) = plan(scenario, mode="sequential")
+    assert r.ok and r.mode == "sequential", r.reason
+    for v in scenario.traffic:
+        assert _dense_clearance(r, v) >= r.traffic.safety_distance - 1e-3
