@@ -41,20 +41,27 @@ APPARENT_SPEED = 0.5  # Rule 8: so is slowing to half the speed (or less)
 FAR = 1.0e6  # m: "out to any distance"
 
 
+def _nearest_leg(points: Array, route: ArrayLike) -> tuple[Array, Array, Array, Array]:
+    """For each of ``points`` ((N, 2)), the nearest leg ``k`` of the polyline ``route``, the
+    distance to it, the leg's vector ``d[k]`` and the point relative to the leg's start."""
+    r = np.asarray(route, dtype=float).reshape(-1, 2)
+    a, d = r[:-1], np.diff(r, axis=0)
+    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
+    rel = points[:, None, :] - a[None, :, :]
+    w = np.clip(np.einsum("nij,ij->ni", rel, d) / denom, 0.0, 1.0)
+    gap = np.linalg.norm(rel - w[..., None] * d[None], axis=2)
+    k = np.argmin(gap, axis=1)
+    rows = np.arange(len(points))
+    return k, gap[rows, k], d[k], rel[rows, k]
+
+
 def signed_offsets(points: ArrayLike, route: ArrayLike) -> Array:
     """(N,) m: each point's distance from the polyline ``route`` ((M, 2)), positive to its
     left (port, sailing along it), by the nearest leg."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
-    r = np.asarray(route, dtype=float).reshape(-1, 2)
-    a, d = r[:-1], np.diff(r, axis=0)
-    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
-    rel = p[:, None, :] - a[None, :, :]
-    w = np.clip(np.einsum("nij,ij->ni", rel, d) / denom, 0.0, 1.0)
-    foot = a[None] + w[..., None] * d[None]
-    gap = np.linalg.norm(p[:, None, :] - foot, axis=2)
-    k = np.argmin(gap, axis=1)
-    cross = d[k, 0] * rel[np.arange(len(p)), k, 1] - d[k, 1] * rel[np.arange(len(p)), k, 0]
-    return np.where(cross >= 0.0, 1.0, -1.0) * gap[np.arange(len(p)), k]
+    _, gap, d, rel = _nearest_leg(p, route)
+    cross = d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]
+    return np.where(cross >= 0.0, 1.0, -1.0) * gap
 
 
 @dataclass(frozen=True)
@@ -161,14 +168,8 @@ def judge(encounter: Encounter, vessel: TrafficVessel, t: Array, states: Array,
 
 def _route_courses(points: Array, route: Array) -> Array:
     """The course (rad) of the leg of ``route`` nearest each of ``points``."""
-    r = np.asarray(route, dtype=float)
-    a, d = r[:-1], np.diff(r, axis=0)
-    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
-    rel = points[:, None, :] - a[None]
-    w = np.clip(np.einsum("nij,ij->ni", rel, d) / denom, 0.0, 1.0)
-    gap = np.linalg.norm(rel - w[..., None] * d[None], axis=2)
-    k = np.argmin(gap, axis=1)
-    return np.arctan2(d[k, 1], d[k, 0])
+    _, _, d, _ = _nearest_leg(points, route)
+    return np.arctan2(d[:, 1], d[:, 0])
 
 
 def _turned_to_port(points: Array, route: Array) -> bool:
