@@ -12,7 +12,9 @@ from asvtraj.cli.shell import DebugOpt, app, guard
 
 ChartArg = Annotated[Path, typer.Argument(help="Chart file: an S-57 cell (.000), a FileGDB "
                                           "folder, GeoPackage, Shapefile ... (any vector file "
-                                          "GDAL reads).", show_default=False, metavar="FILE")]
+                                          "GDAL reads), or package:DIST/PATH for a file "
+                                          "inside an installed Python package.",
+                                          show_default=False, metavar="FILE")]
 
 
 @app.command()
@@ -25,8 +27,9 @@ def chart(ctx: typer.Context, file: ChartArg,
     with guard(ctx, debug):
         from asvtraj.output.chart_preview import chart_figure
         from asvtraj.output.style import save
-        from asvtraj.scenario.charts import chart_layers
+        from asvtraj.scenario.charts import chart_layers, chart_path
 
+        file = chart_path(str(file), Path.cwd())
         kind, layers = chart_layers(file)
         typer.echo(f"{file}: {kind} chart, {len(layers)} layers")
         boxes = []

@@ -9,8 +9,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import shapely
 from matplotlib.colors import Normalize
+from matplotlib.patches import PathPatch
 
+from asvtraj.output.style import polygon_path
 from asvtraj.scenario.charts import LayerInfo, transformer_to_wgs84
+from asvtraj.scenario.gdal_layers import layer_info, read_layer
 
 LAND = "#e8d8a8"
 DEPTH_MAP = "Blues"
@@ -28,7 +31,6 @@ def _rings(geom: shapely.Geometry):
 
 def chart_figure(path: Path, layers: tuple[LayerInfo, ...]) -> plt.Figure:
     """The preview of the chart at ``path`` (its ``layers`` from ``chart_layers``)."""
-    import pyogrio
     fig, ax = plt.subplots(figsize=(9.0, 8.0))
     deepest = max((layer.depth_range[1] for layer in layers
                    if layer.name in AREAS and layer.depth_range), default=10.0)
@@ -37,10 +39,9 @@ def chart_figure(path: Path, layers: tuple[LayerInfo, ...]) -> plt.Figure:
     for layer in layers:
         if not layer.features or layer.geometry is None:
             continue
-        info = pyogrio.read_info(path, layer=layer.name)
+        info = layer_info(path, layer.name)
         columns = [layer.depth_field] if layer.depth_field and layer.name in AREAS else []
-        _, _, wkb, values = pyogrio.raw.read(path, layer=layer.name, columns=columns)
-        geoms = shapely.from_wkb(wkb)
+        geoms, values = read_layer(path, layer.name, columns)
         to_wgs = transformer_to_wgs84(info["crs"], str(path))
 
         def lonlat(c: np.ndarray, t=to_wgs) -> np.ndarray:
@@ -94,3 +95,30 @@ def draw_depths(ax: plt.Axes, depths: tuple, rule: str | None) -> None:
                         linewidth=0, zorder=0)
     ax.fill([], [], color=cmap(0.5), label="charted depth, darker deeper" +
             (f"\n({rule})" if rule else ""))
+
+
+def draw_chart_obstacles(ax: plt.Axes, obstacles: list[shapely.Geometry],
+                         land: shapely.Geometry | None) -> None:
+    """On ``map.png``, over the obstacles the charts gave: land in a land colour, and the
+    rest (shallow water, rocks, wrecks, piers, marks) hatched, as a chart marks danger."""
+    if not obstacles:
+        return
+    unsafe = shapely.union_all(obstacles)
+    if land is not None and not land.is_empty:
+        ground = shapely.intersection(land, unsafe)
+        unsafe = shapely.difference(unsafe, land)
+        for part in _areas(ground):
+            ax.add_patch(PathPatch(polygon_path(part), facecolor=LAND, linewidth=0,
+                                   zorder=3.5))
+        ax.fill([], [], color=LAND, label="land (charts)")
+    parts = _areas(unsafe)
+    for part in parts:
+        ax.add_patch(PathPatch(polygon_path(part), facecolor="#bdbdbd", edgecolor="#525252",
+                               hatch="////", linewidth=0, zorder=3.5))
+    if parts:
+        ax.fill([], [], facecolor="#bdbdbd", edgecolor="#525252", hatch="////",
+                label="unsafe water (charts)")
+
+
+def _areas(geom: shapely.Geometry) -> list[shapely.Geometry]:
+    return [p for p in shapely.get_parts(geom) if shapely.get_type_id(p) == 3 and p.area > 0]

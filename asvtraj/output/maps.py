@@ -13,14 +13,13 @@ import numpy as np
 import shapely
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle, FancyBboxPatch, PathPatch, Polygon, Rectangle
-from matplotlib.path import Path as MplPath
 
 from asvtraj.backend.trajectory import Trajectory
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.geometry.shapes import Cuboid
 from asvtraj.geometry.shapes import Polygon as ObstaclePolygon
-from asvtraj.output.chart_preview import draw_depths
-from asvtraj.output.style import PLANNED, SAILED, SEGMENT_COLOURS, plt
+from asvtraj.output.chart_preview import draw_chart_obstacles, draw_depths
+from asvtraj.output.style import PLANNED, SAILED, SEGMENT_COLOURS, plt, polygon_path
 from asvtraj.output.traffic_plots import draw_traffic
 from asvtraj.pipeline import FrontEnd, PlanResult
 from asvtraj.scenario.geo import LocalFrame
@@ -65,10 +64,10 @@ def _draw_obstacles(ax: plt.Axes, scenario: Scenario, front: FrontEnd | None) ->
                 patch.set_transform(t + ax.transData)
                 ax.add_patch(patch)
         elif isinstance(o, ObstaclePolygon):
-            ax.add_patch(PathPatch(_polygon_path(o.shape), facecolor="#8c8c8c",
+            ax.add_patch(PathPatch(polygon_path(o.shape), facecolor="#8c8c8c",
                                    edgecolor="#404040", zorder=3))
             if grown:
-                ax.add_patch(PathPatch(_polygon_path(outline.shape.buffer(grown)), fill=False,
+                ax.add_patch(PathPatch(polygon_path(outline.shape.buffer(grown)), fill=False,
                                        edgecolor="#808080", linestyle=":", linewidth=0.8,
                                        zorder=2, label=grown_label))
         else:
@@ -78,18 +77,6 @@ def _draw_obstacles(ax: plt.Axes, scenario: Scenario, front: FrontEnd | None) ->
                 ax.add_patch(Circle(o.center, outline.radius + grown, fill=False,
                                     edgecolor="#808080", linestyle=":", linewidth=0.8,
                                     zorder=2, label=grown_label))
-
-
-def _polygon_path(shape) -> MplPath:
-    """A matplotlib path of a shapely (Multi)Polygon, holes and all."""
-    vertices, codes = [], []
-    for poly in getattr(shape, "geoms", [shape]):
-        for ring in (poly.exterior, *poly.interiors):
-            xy = np.asarray(ring.coords)
-            vertices.extend(xy)
-            codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(xy) - 2)
-                         + [MplPath.CLOSEPOLY])
-    return MplPath(np.asarray(vertices), codes)
 
 
 TREE_EDGES_DRAWN = 3000  # a larger tree is thinned to about this many edges
@@ -249,6 +236,10 @@ def map_figure(result: PlanResult, detail: str = "auto") -> plt.Figure:
         draw_depths(ax, s.chart_depths, f"grey where < {need:g} m (draught + under-keel "
                     f"clearance, water level {s.charts['water_level']:g} m)")
     _draw_obstacles(ax, s, front)
+    if s.charts is not None:
+        draw_chart_obstacles(ax, [o.shape for o in s.obstacles
+                                  if isinstance(o, ObstaclePolygon) and o.label == "chart"],
+                             s.chart_land)
     if front is not None:
         if detail == "auto":
             detail = "full" if len(front.segments) <= DETAILED_UP_TO else "plan"
@@ -305,7 +296,7 @@ def trials_figure(result: PlanResult) -> plt.Figure:
     _draw_obstacles(ax, s, result.front)
     footprints = [hull_corners(run.path, v.length, v.width) for run in e.trials.runs]
     envelope = shapely.union_all(shapely.polygons(np.concatenate(footprints)))
-    ax.add_patch(PathPatch(_polygon_path(envelope), facecolor=SAILED, alpha=0.25,
+    ax.add_patch(PathPatch(polygon_path(envelope), facecolor=SAILED, alpha=0.25,
                            edgecolor=SAILED, linewidth=0.5, zorder=4,
                            label="sailed hulls, every trial"))
     for i, run in enumerate(e.trials.runs):

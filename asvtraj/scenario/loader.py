@@ -37,7 +37,7 @@ from asvtraj.geometry.shapes import (
     polygon_obstacles,
     polygon_problem,
 )
-from asvtraj.scenario.charts import ChartSettings, read_charts
+from asvtraj.scenario.charts import ChartSettings, chart_path, read_charts
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.geojson import read_obstacles
 from asvtraj.scenario.records import (
@@ -161,7 +161,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     elif spec.charts_from and not problems and vessel is not None:
         here = Path(file).parent
         c = spec.charts
-        chart = read_charts([here / name for name in spec.charts_from], frame, area,
+        chart = read_charts([chart_path(name, here) for name in spec.charts_from], frame, area,
                             vessel.draught, ChartSettings(**c.model_dump()))
         obstacles.extend(chart.obstacles)
 
@@ -254,6 +254,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                     departure=spec.departure, traffic_sources=traffic_sources,
                     charts=None if chart is None else chart.record,
                     chart_depths=() if chart is None else chart.depths,
+                    chart_land=None if chart is None else chart.land,
                     notes=traffic_notes, source=file, lines=types.MappingProxyType(lines))
 
 

@@ -231,6 +231,7 @@ class Scenario:
     # ((local polygon, least depth m) for the map); None without charts.
     charts: Mapping[str, object] | None = field(default=None, compare=False)
     chart_depths: tuple = field(default=(), compare=False, repr=False)
+    chart_land: object | None = field(default=None, compare=False, repr=False)  # shapely
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
     notes: tuple[str, ...] = field(default=(), compare=False)  # warnings for the user
