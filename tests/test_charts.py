@@ -163,6 +163,11 @@ def test_a_noaa_enc_cell_merges_into_few_polygons_and_depth_decides() -> None:
     assert _obstacle_union(big.obstacles).area > 1.05 * _obstacle_union(small.obstacles).area
     assert _obstacle_union(small.obstacles).contains(_obstacle_union(small.obstacles).
                                                      representative_point())
+    assert small.record["uncharted_m2"] == 0.0
+    # a window reaching east beyond the cell's coverage (M_COVR, to 70.875 W): closed there
+    edge = read_charts([cell], LocalFrame(42.2700, -70.8800), area, 0.15, ChartSettings())
+    assert edge.record["uncharted_m2"] > 0.5e6
+    assert _obstacle_union(edge.obstacles).contains(shapely.Point(800, 0))
 
 
 @needs_charts

@@ -11,7 +11,8 @@ itself, is the conservative default):
   ``SLCONS``, ``PONTON``, ``HULKES``, ``BRIDGE`` (polygons as drawn, lines buffered by
   ``line_width``); ``OBSTRN``, ``UWTROC``, ``WRECKS`` whose ``VALSOU`` + water level < need or
   is unknown (points as discs of ``rock_radius``); buoys and beacons (``BOY*``, ``BCN*``) as
-  discs of ``buoy_radius``.
+  discs of ``buoy_radius``. Where the area reaches beyond the cells' coverage (``M_COVR``
+  with ``CATCOV`` 1), the uncharted rest is an obstacle too: nothing is known of its depth.
 * **Kartverket depth data** (FileGDB): ``landareal``, ``torrfall``, ``dybdeareal`` whose
   ``minimumsdybde`` + water level < need, ``skjer`` (discs of ``rock_radius``), ``grunne``
   whose ``dybde`` is shallow, ``kaibrygge``, ``molo``, ``utstikker``, ``pirkant`` (lines).
@@ -204,6 +205,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
     unsafe: list[shapely.Geometry] = []
     land: list[shapely.Geometry] = []
     depths: list[tuple[shapely.Geometry, float]] = []
+    covered: list[shapely.Geometry] = []  # S-57 M_COVR CATCOV=1: where the cells hold data
     files = []
     for path in paths:
         file = str(path)
@@ -227,6 +229,11 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
                           "depths": "none (OpenStreetMap): all mapped water taken as deep "
                           "enough"})
             continue
+        if kind == "S-57" and "M_COVR" in layers:
+            to_wgs = transformer_to_wgs84(layer_info(path, "M_COVR")["crs"], file)
+            cover, (category,) = read_layer(path, "M_COVR", ["CATCOV"])
+            covered += [shapely.make_valid(_to_local(g, to_wgs, frame))
+                        for g, c in zip(cover, _number(category), strict=True) if c == 1]
         for layer in layers:
             info = layer_info(path, layer)
             fields = [str(f) for f in info["fields"]]
@@ -273,6 +280,12 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
                                     "the chart's bounds in lat/lon)")
         files.append({"file": file, "kind": kind, "layers": read} |
                      ({"updates": [u.name for u in updates]} if updates else {}))
+    uncharted = 0.0
+    if covered:  # outside every cell's coverage nothing is known: not water to sail
+        outside = shapely.difference(clip, shapely.union_all(covered))
+        uncharted = float(outside.area)
+        if uncharted > 0.0:
+            unsafe.append(outside)
     merged = shapely.union_all(unsafe) if unsafe else shapely.Polygon()
     tol = settings.simplify
     grown = shapely.simplify(shapely.buffer(merged, 2.0 * tol, join_style="mitre"), tol)
@@ -288,7 +301,8 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
                        "are obstacles"),
               "buoy_radius": settings.buoy_radius, "rock_radius": settings.rock_radius,
               "line_width": settings.line_width, "simplify": tol,
-              "obstacle_polygons": len(obstacles)}
+              "obstacle_polygons": len(obstacles)} | \
+        ({"uncharted_m2": round(uncharted, 1)} if covered else {})
     return ChartWorld(obstacles, tuple(depths),
                       shapely.union_all(land) if land else None, record)
 
