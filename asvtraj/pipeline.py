@@ -128,6 +128,7 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteP
                         traffic=scenario.traffic,
                         safety_distance=scenario.colregs.distance(scenario.vessel.length),
                         schedule=None if front.traffic is None else front.traffic.schedule,
+                        zones=() if front.traffic is None else front.traffic.zones,
                         **extra)
 
 

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from asvtraj.backend.strategies import solve_joint
+from asvtraj.backend.windows import _rules
 from asvtraj.check.traffic import check_traffic
 from asvtraj.pipeline import plan, route_problem
 from asvtraj.scenario.ais import KNOT, read, vessels_at
@@ -83,6 +84,31 @@ def test_a_give_way_crossing_passes_astern_and_the_verdict_catches_crossing_ahea
                           r.problem.cruise_speed)
     assert not check.passed and "tug" in check.problems[0]
     assert check.passages[0].verdict.broken.startswith("Rule 15")
+
+
+def test_a_vessel_crossing_from_port_is_never_met_by_a_turn_to_port(monkeypatch) -> None:
+    """Stand-on (Rule 17(c)): a yacht crossing from port on a collision course. Passing
+    astern of it by a turn to port is the shortest way round, and forbidden: the front-end's
+    timing keeps to starboard of the route until the yacht is past, and the NLP's COLREGs
+    rows hold that side. Drop the rows and the optimiser turns to port: the test fails if
+    the constraint is lost."""
+    data = {"name": "stand-on", "area": {"x": [0, 60], "y": [0, 30]},
+            "start": {"x": 5, "y": 15, "heading_deg": 0},
+            "goal": {"x": 55, "y": 15, "heading_deg": 0},
+            "traffic": [{"name": "yacht", "x": 30, "y": 27, "heading_deg": -90, "speed": 0.4,
+                         "length": 5, "width": 2}]}
+    for objective in ("min_control", "min_acceleration"):
+        (r,) = plan(parse_scenario(data), (objective,))
+        assert r.ok, r.reason
+        (p,) = r.traffic.passages
+        assert p.encounter.kind == "crossing_stand_on"
+        assert p.verdict.compliant, p.verdict.broken
+        rows = _rules(r.problem, 0, r.problem.count)
+        assert rows and all("Rule 17(c)" in row.rule for row in rows)
+    monkeypatch.setattr("asvtraj.backend.windows._rules", lambda problem, first, take: ())
+    (blind,) = plan(parse_scenario(data), ("min_control",))
+    assert blind.ok, blind.reason
+    assert blind.traffic.passages[0].verdict.broken.startswith("Rule 17(c)")
 
 
 def test_the_back_end_holds_the_distance_where_the_front_end_does_not_search() -> None:

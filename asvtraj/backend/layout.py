@@ -42,6 +42,22 @@ class TrafficTerm:
 
 
 @dataclass(frozen=True)
+class RuleRow:
+    """One COLREGs row of the NLP (:mod:`asvtraj.backend.rules`): at knot ``knot`` of the
+    window, ``normal . (own centre - (q + w (t_knot - t_ref))) <= bound``, a half-plane that
+    moves with the vessel (``w`` its velocity) or stands still (``w`` = 0: own ship's
+    nominal route), on the side of it the front-end's timing kept."""
+
+    knot: int
+    normal: tuple[float, float]
+    q: tuple[float, float]
+    w: tuple[float, float]
+    t_ref: float
+    bound: float
+    rule: str  # the zone's words, for the NLP's diagnostics
+
+
+@dataclass(frozen=True)
 class Shape:
     """What fixes the NLP's structure; everything else is bounds and parameters."""
 
@@ -62,6 +78,7 @@ class Shape:
     slowing: tuple[bool, ...] | None = None
     traffic: tuple[TrafficTerm, ...] = ()  # other vessels (the window's start time a parameter)
     own_speed: float = 0.0  # m/s over ground at most: the allowance between knots with traffic
+    rules: tuple[RuleRow, ...] = ()  # the COLREGs side kept at given knots (with traffic)
 
     @property
     def segments(self) -> int:

@@ -54,6 +54,7 @@ from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import Limits, Pose, TrafficVessel
 from asvtraj.scenario.tracks import STILL_SPEED, velocities
 from asvtraj.scenario.vessel import Vessel
+from asvtraj.traffic.rules import Zone
 
 DEFAULT_INTERVALS = 40
 # Time weights lambda, fitted so that paper_fixed.yaml (sequential, fossen) takes the paper's
@@ -109,6 +110,9 @@ class RouteProblem:
     traffic: tuple[TrafficVessel, ...] = ()
     safety_distance: float = 0.0
     schedule: Schedule | None = None
+    # The COLREGs zones the schedule kept out of: the NLP holds the side it kept
+    # (asvtraj.backend.colregs).
+    zones: tuple[Zone, ...] = ()
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,

@@ -175,9 +175,19 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
 
         group("berth lane", ca.horzcat(*rows), 2, lane_bounds)
     if shape.traffic:
-        rows = _traffic_clearance(shape, X, T, params[shape.parameters - 1])
+        tk, hk = _knot_times(shape, T, params[shape.parameters - 1])
+        rows = _traffic_clearance(shape, X, tk, hk)
         group("traffic clearance", rows, int(rows.size1()),
               lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)))
+    if shape.rules:
+        sides = ca.vertcat(*[
+            rule.normal[0] * (X[0, rule.knot] - rule.q[0] - rule.w[0] * (tk[rule.knot] -
+                                                                       rule.t_ref)) +
+            rule.normal[1] * (X[1, rule.knot] - rule.q[1] - rule.w[1] * (tk[rule.knot] -
+                                                                       rule.t_ref)) -
+            rule.bound for rule in shape.rules])
+        group("COLREGs side", sides.T, 1,
+              lambda e, lim, area: (np.full(sides.numel(), -np.inf), np.zeros(sides.numel())))
 
     cost = 0
     for s in range(S):
@@ -205,14 +215,9 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                groups=tuple(groups), build_s=time.perf_counter() - started)
 
 
-def _traffic_clearance(shape: Shape, X: ca.SX, T: ca.SX, t_start: ca.SX) -> ca.SX:  # noqa: N803
-    """(rows, K): at every knot, own centre's distance to each disc covering each vessel's
-    footprint at the knot's time, less the disc's reach and half the most the two can close
-    in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
-    distance holds between knots too, since it changes no faster than that
-    (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
-    the boat may pass later or sooner; a track's position is piecewise linear in time, written
-    as ramps (exact, continuous), its direction changing at the track's knots."""
+def _knot_times(shape: Shape, T: ca.SX, t_start: ca.SX) -> tuple[ca.SX, ca.SX]:  # noqa: N803
+    """(1, K) each: every knot's time (from the window's start, following the free segment
+    times) and the longer of the intervals beside it."""
     S, n = shape.segments, shape.intervals  # noqa: N806
     times, steps = [], []
     clock = t_start
@@ -224,7 +229,17 @@ def _traffic_clearance(shape: Shape, X: ca.SX, T: ca.SX, t_start: ca.SX) -> ca.S
         clock = clock + T[s]
     times.append(clock)
     steps.append(T[S - 1] / n[S - 1])
-    tk, hk = ca.horzcat(*times), ca.horzcat(*steps)
+    return ca.horzcat(*times), ca.horzcat(*steps)
+
+
+def _traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX) -> ca.SX:  # noqa: N803
+    """(rows, K): at every knot, own centre's distance to each disc covering each vessel's
+    footprint at the knot's time, less the disc's reach and half the most the two can close
+    in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
+    distance holds between knots too, since it changes no faster than that
+    (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
+    the boat may pass later or sooner; a track's position is piecewise linear in time, written
+    as ramps (exact, continuous), its direction changing at the track's knots."""
     rows = []
     for term in shape.traffic:
         k = np.asarray(term.knots, dtype=float)

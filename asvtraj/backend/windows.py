@@ -12,9 +12,10 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
+from asvtraj.backend.colregs import rule_rows, window_knots
 from asvtraj.backend.dynamics import Hydro, earth_to_body, station_keeping
 from asvtraj.backend.guesses import route_guess, straight_guess, unwrap_near
-from asvtraj.backend.layout import Nlp, Shape, Weights, Window, scales
+from asvtraj.backend.layout import Nlp, RuleRow, Shape, Weights, Window, scales
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.solve import (
     DEFAULT_SETTINGS,
@@ -52,13 +53,24 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   any(s.lane is not None for s in problem.segments), problem.formulation,
                   None if all(near) else near, problem.environment is not None,
                   slowing if any(slowing) else None, problem.traffic_terms,
-                  problem.own_speed_max if problem.traffic_terms else 0.0)
+                  problem.own_speed_max if problem.traffic_terms else 0.0,
+                  _rules(problem, first, take))
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
     fresh = transcribe.cache_info().misses > cached or settings.key() not in nlp.solvers
     solver(nlp, settings)
     return nlp, (time.perf_counter() - started if fresh else 0.0)
+
+
+def _rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow, ...]:
+    """The COLREGs rows of the window (asvtraj.backend.colregs): the side of each vessel the
+    front-end's timing kept; none without traffic rules or a schedule."""
+    clock = _clock(problem) if problem.zones and problem.traffic else None
+    if clock is None:
+        return ()
+    times, points = window_knots(problem, first, take, clock, _arc_lengths(problem))
+    return rule_rows(problem.zones, times, points, problem.safety_distance)
 
 
 def nlp_bounds(problem: RouteProblem, window: Window) -> Bounds:

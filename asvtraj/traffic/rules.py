@@ -10,7 +10,8 @@ the vessel (Rules 14 and 15) or with own ship's nominal route (Rule 17(c)):
   :data:`BOW_TIME_S` of its way or three safety distances (the more), as wide as its beam
   and a safety distance either side: own ship crosses astern, or waits;
 * crossing, stand-on (Rule 17(c): no turn to port for a vessel on own port side): more than
-  :data:`PORT_TOLERANCE` to port of own ship's nominal route, until the vessel is past.
+  :data:`PORT_TOLERANCE` to port of own ship's nominal route, until the vessel is past (has
+  crossed the route, its stern a safety distance beyond it), however late own ship is.
 
 **Judging a plan** (:func:`judge`), on the dense trajectory: the side each vessel passed on
 (where it lay from own ship at the closest approach), whether own ship crossed ahead of a
@@ -107,9 +108,23 @@ def zones(encounter: Encounter, vessel: TrafficVessel, safety_distance: float,
         return (Zone(vessel.name, encounter.kind, vessel,
                      (half_l, half_l + bow, -half_w - d, half_w + d)),)
     if encounter.kind == "crossing_stand_on":
-        return (Zone(vessel.name, encounter.kind, vessel, None, np.asarray(route, float),
-                     until),)
+        r = np.asarray(route, float)
+        return (Zone(vessel.name, encounter.kind, vessel, None, r,
+                     max(until, _past(vessel, r, half_l + d, until))),)
     return ()
+
+
+PAST_HORIZON_S = 600.0  # s after the closest approach within which a crossing vessel is sought
+
+
+def _past(vessel: TrafficVessel, route: Array, clear: float, after: float) -> float:
+    """When a vessel crossing from port is past own ship's nominal ``route``: its centre more
+    than ``clear`` to starboard of the route (it has crossed, stern and a safety distance
+    included); ``after`` + :data:`PAST_HORIZON_S` if it never is. Until then a turn to port
+    would be for that vessel (Rule 17(c))."""
+    t = np.arange(0.0, after + PAST_HORIZON_S, 0.5)
+    gone = np.nonzero(signed_offsets(positions(vessel, t), route) < -clear)[0]
+    return float(t[gone[0]]) if gone.size else after + PAST_HORIZON_S
 
 
 @dataclass(frozen=True)

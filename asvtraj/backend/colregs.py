@@ -1,0 +1,117 @@
+"""The COLREGs in the back-end: the side of each vessel that the front-end's timing kept,
+held as half-planes at the knots where the rule applies, so the optimiser cannot trade a
+rule for a shorter passage (without them, a plan for a vessel crossing from port turns to
+port to pass astern of it, against Rule 17(c)).
+
+Each zone of :mod:`asvtraj.traffic.rules` becomes, at a knot whose initial guess (the
+front-end's schedule) lies near it and on its allowed side, the plane of that side:
+
+* head-on (Rule 14): own centre on the vessel's port side (its lateral coordinate >= 0),
+  while the guess is alongside it (from a safety distance abaft its stern to one ahead of
+  its bow, widened by :data:`REACH`);
+* crossing, give way (Rule 15): own centre abaft the vessel's bow while the guess is within
+  the zone's width of its track (widened by :data:`REACH`); or clear ahead of the zone if
+  the guess is;
+* crossing, stand-on (Rule 17(c)): own centre no more than ``PORT_TOLERANCE`` to port of the
+  nominal route's leg nearest the guess, until the vessel is past (see :func:`_stand_on`).
+
+The vessel's plane moves with it (its velocity at the guess's time), so the row holds at
+the knot's own time, which the NLP is free to move.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.backend.layout import RuleRow
+from asvtraj.scenario.tracks import headings, positions, velocities
+from asvtraj.traffic.rules import PORT_TOLERANCE, Zone
+
+Array = NDArray[np.float64]
+REACH = 2.0  # m beyond a zone (and at least one safety distance) where its side is held
+
+
+def rule_rows(zones: tuple[Zone, ...], knot_times: Array, knot_points: Array,
+              safety_distance: float) -> tuple[RuleRow, ...]:
+    """The rows for one NLP window, from its knots' guessed times ((K,) s) and positions
+    ((K, 2))."""
+    rows: list[RuleRow] = []
+    margin = max(REACH, safety_distance)
+    for zone in zones:
+        if zone.box is None:
+            rows += _stand_on(zone, knot_times, knot_points, safety_distance)
+            continue
+        v = zone.vessel
+        centre, psi = positions(v, knot_times), headings(v, knot_times)
+        speed = velocities(v, knot_times)
+        c, s = np.cos(psi), np.sin(psi)
+        dx, dy = knot_points[:, 0] - centre[:, 0], knot_points[:, 1] - centre[:, 1]
+        along, port = c * dx + s * dy, -s * dx + c * dy
+        a0, a1, p0, p1 = zone.box
+        for k in range(len(knot_times)):
+            normal, bound = None, 0.0
+            if zone.kind == "head_on":
+                if a0 - margin <= along[k] <= a1 + margin and port[k] >= 0.0:
+                    normal = (float(s[k]), float(-c[k]))  # -port <= 0
+            elif p0 - margin <= port[k] <= p1 + margin:
+                if along[k] <= a0:
+                    normal, bound = (float(c[k]), float(s[k])), a0  # along <= a0
+                elif along[k] >= a1:
+                    normal, bound = (float(-c[k]), float(-s[k])), -a1  # along >= a1
+            if normal is not None:
+                rows.append(RuleRow(k, normal, tuple(map(float, centre[k])),
+                                    tuple(map(float, speed[k])), float(knot_times[k]),
+                                    bound, zone.describe()))
+    return tuple(rows)
+
+
+def _stand_on(zone: Zone, knot_times: Array, knot_points: Array,
+              safety_distance: float) -> list[RuleRow]:
+    """Rule 17(c) rows until the vessel is past: at every knot whose guess lies on a leg of
+    the nominal route up to the one where the guess comes closest to the vessel, and at the
+    knots within a few safety distances beyond that point. Held by place, not time: the
+    NLP keeps its knots near where the guess put them but may pass them much later
+    (slowing for the vessel)."""
+    v = zone.vessel
+    route = np.asarray(zone.route, dtype=float)
+    a, d = route[:-1], np.diff(route, axis=0)
+    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
+    w = np.clip(np.einsum("kij,ij->ki", knot_points[:, None, :] - a[None], d) / length ** 2,
+                0.0, 1.0)
+    legs = np.argmin(np.linalg.norm(a[None] + w[..., None] * d[None] -
+                                    knot_points[:, None, :], axis=2), axis=1)
+    gap = np.hypot(*(knot_points - positions(v, knot_times)).T)
+    closest = int(np.argmin(gap))
+    beyond = np.hypot(*(knot_points - knot_points[closest]).T)
+    near = (legs <= legs[closest]) | (knot_times <= zone.until) | \
+        (beyond <= v.length + 3.0 * safety_distance + REACH)
+    out = []
+    for k, (t, p) in enumerate(zip(knot_times, knot_points, strict=True)):
+        leg = int(legs[k])
+        normal = (float(-d[leg, 1] / length[leg]), float(d[leg, 0] / length[leg]))
+        if near[k] and normal[0] * (p[0] - a[leg, 0]) + normal[1] * (p[1] - a[leg, 1]) <= \
+                PORT_TOLERANCE:
+            out.append(RuleRow(k, normal, (float(a[leg, 0]), float(a[leg, 1])), (0.0, 0.0),
+                               float(t), PORT_TOLERANCE, zone.describe()))
+    return out
+
+
+def window_knots(problem, first: int, take: int, clock: tuple[Array, Array],
+                 ends: Array) -> tuple[Array, Array]:
+    """The guessed time and position of every knot of the window over segments ``first`` ..
+    ``first + take - 1``: spread evenly in arc length within each segment (as the route
+    guess spreads them), timed by ``clock`` (arc lengths, times)."""
+    cum_path = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(problem.path, axis=0),
+                                                               axis=1))])
+    arcs = []
+    for s in range(first, first + take):
+        begin = ends[s - 1] if s > 0 else 0.0
+        n = problem.intervals_of(s)
+        arcs.append(np.linspace(begin, ends[s], n + 1)[(1 if arcs else 0):])
+    arc = np.concatenate(arcs)
+    times = np.interp(arc, *clock)
+    path = problem.path
+    points = np.column_stack([np.interp(arc, cum_path, path[:, 0]),
+                              np.interp(arc, cum_path, path[:, 1])])
+    return times, points
