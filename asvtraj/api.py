@@ -171,15 +171,17 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
 
 def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,
               figures: bool = True, exports: str | Sequence[str] = (), dt: float | None = None,
-              hold_s: float = 0.0, figure_detail: str = "auto",
+              hold_s: float = 0.0, figure_detail: str = "auto", animate: bool = False,
+              progress: bool = False,
               executor: Executor | None = None) -> Path | dict[str, Path]:
     """Write the files ``asvtraj plan --out out_dir`` writes for ``result`` (or each result of
     a mapping), ``out_dir/<scenario>/<objective>/``, each folder atomically; return the
     folders. ``figures=False`` skips the PNGs; ``exports`` (``"gpx,ros2"``, ``"all"`` or a
     sequence of names), ``dt`` (a resampled CSV), ``hold_s`` and ``figure_detail`` (``auto``,
     ``full``, ``plan`` or ``clean``) are ``--export``, ``--dt``, ``--hold`` and
-    ``--figure-detail``. With ``executor``, each objective is written on one of its
-    processes."""
+    ``--figure-detail``; ``animate`` writes ``animation.gif`` too (``--animate``; a progress
+    bar on stderr with ``progress``). With ``executor``, each objective is written on one of
+    its processes."""
     many = isinstance(result, Mapping)
     results = list(result.values()) if many else [result]
     formats = parse_formats(exports) if isinstance(exports, str) else \
@@ -190,7 +192,8 @@ def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,
     if figure_detail not in DETAILS:
         raise ValueError(f"figure_detail {figure_detail!r} is not one of {', '.join(DETAILS)}")
     jobs = [(r._run, Path(out_dir), None, figures,
-             finish if r.ok and (formats or dt) else None, r.summary, figure_detail)
+             finish if r.ok and (formats or dt) else None, r.summary, figure_detail, animate,
+             progress)
             for r in results]
     if executor is not None and len(jobs) > 1:
         folders = [f.result() for f in [executor.submit(_write_folder, *job) for job in jobs]]

@@ -14,6 +14,7 @@ from asvtraj.cli.shell import (
     DETAIL_CHOICES,
     MODE_CHOICES,
     OBJECTIVE_CHOICES,
+    AnimateOpt,
     DebugOpt,
     DetailOpt,
     DtOpt,
@@ -55,6 +56,7 @@ class _Run:
     dt: float | None = None
     hold: float = 0.0
     detail: str = "auto"
+    animate: bool = False
 
 
 @app.command()
@@ -75,13 +77,14 @@ def plan(
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    animate: AnimateOpt = False,
     debug: DebugOpt = False,
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
-    map.png, states.png; with --export, the mission files)."""
+    map.png, states.png; with --export, the mission files; with --animate, animation.gif)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, simulate, iterations,
-                                  time_budget, workers, 0, export, dt, hold, figure_detail),
-              debug)
+                                  time_budget, workers, 0, export, dt, hold, figure_detail,
+                                  animate), debug)
 
 
 @app.command(name="simulate")
@@ -104,6 +107,7 @@ def simulate_command(
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    animate: AnimateOpt = False,
     debug: DebugOpt = False,
 ) -> None:
     """Plan, then sail the plan on a richer simulated boat (added mass, thruster lag, the
@@ -113,8 +117,8 @@ def simulate_command(
     A sailed run that touches an obstacle or leaves the area ends unsafe_in_simulation
     (exit 1)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
-                                  time_budget, workers, trials, export, dt, hold, figure_detail),
-              debug)
+                                  time_budget, workers, trials, export, dt, hold, figure_detail,
+                                  animate), debug)
 
 
 @app.command(name="export")
@@ -188,7 +192,8 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                            simulate=run.simulate, trials=run.trials, workers=run.workers,
                            executor=executor)
         api.write_run(planned, run.out, figures=run.figures, exports=formats, dt=run.dt,
-                      hold_s=run.hold, figure_detail=run.detail, executor=executor)
+                      hold_s=run.hold, figure_detail=run.detail, animate=run.animate,
+                      progress=run.animate, executor=executor)
         results = [r._run for r in (planned.values() if isinstance(planned, dict)
                                     else [planned])]
         typer.echo(headline_table(results, run.out))

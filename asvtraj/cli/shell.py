@@ -167,5 +167,8 @@ DtOpt = Annotated[float | None, typer.Option(
     help="Also write trajectory_resampled.csv, the trajectory every S seconds.")]
 HoldOpt = Annotated[float, typer.Option(
     "--hold", min=0.0, metavar="S", help="Hold S seconds at the goal (ardupilot, qgc).")]
+AnimateOpt = Annotated[bool, typer.Option(
+    "--animate", help="Also write animation.gif: the plan sailed in time over the map, every "
+                      "other vessel moving with it (a progress bar while it renders).")]
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from asvtraj.output.animation import progress_bar, write_animation
 from asvtraj.output.maps import map_figure, trials_figure
 from asvtraj.output.plots import states_figure, tracking_figure
 from asvtraj.output.style import save
@@ -95,13 +96,15 @@ def write_trials_csv(trials, path: Path) -> None:
 
 def write_run(result: PlanResult, out: Path, folder: str | None = None,
               figures: bool = True, finish: Callable[[Path], object] | None = None,
-              summary_data: dict[str, object] | None = None, detail: str = "auto") -> Path:
+              summary_data: dict[str, object] | None = None, detail: str = "auto",
+              animate: bool = False, progress: bool = False) -> Path:
     """Write one objective's folder, ``out/<folder or scenario name>/<objective>``,
     atomically; return its final path. ``figures=False`` skips the PNGs (the slowest part,
     for large batches); ``finish`` adds files (the exports) to the complete folder before it
     is moved into place; ``summary_data`` is :func:`~asvtraj.output.summary.summary`'s
     mapping when the caller has it already; ``detail`` is what ``map.png`` shows
-    (:func:`~asvtraj.output.maps.map_figure`)."""
+    (:func:`~asvtraj.output.maps.map_figure`); ``animate`` adds ``animation.gif`` (with a
+    progress bar on stderr when ``progress``)."""
     folder = Path(out) / (folder or result.scenario.name)
     final = folder / result.objective
     folder.mkdir(parents=True, exist_ok=True)
@@ -119,6 +122,10 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
             save(map_figure(result, detail), tmp / "map.png")
         if result.back is not None and result.scenario.traffic and figures:
             save(traffic_figure(result), tmp / "traffic.png")
+        if result.back is not None and animate:
+            write_animation(result, tmp / "animation.gif", progress_bar(
+                f"{result.scenario.name}/{result.objective}: animation.gif") if progress
+                else None)
         if result.experiment is not None:
             write_experiment_csv(result.experiment.closed, tmp / "experiment.csv")
             write_experiment_csv(result.experiment.open, tmp / "open_loop.csv")

@@ -18,7 +18,7 @@ from asvtraj.traffic.clearance import hull_to_hull
 TICKS = 6  # time ticks along the plan, matched on every vessel's track
 
 
-def _colour(i: int) -> str:
+def traffic_colour(i: int) -> str:
     return SEGMENT_COLOURS[(i + 3) % len(SEGMENT_COLOURS)]
 
 
@@ -43,7 +43,7 @@ def draw_traffic(ax: plt.Axes, result: PlanResult) -> None:
             ax.annotate(f"{tk:.0f}", (p[0], p[1]), fontsize=6, xytext=(3, 3),
                         textcoords="offset points")
     for i, v in enumerate(s.traffic):
-        colour = _colour(i)
+        colour = traffic_colour(i)
         xy = positions(v, t)
         ax.plot(xy[:, 0], xy[:, 1], "--", color=colour, linewidth=1.2,
                 label=f"{v.name} (predicted)")
@@ -58,7 +58,7 @@ def draw_traffic(ax: plt.Axes, result: PlanResult) -> None:
             x, _, _ = result.back.trajectory.sample(np.array([p.clearance_time]))
             _outline(ax, hull_corners(x[:, :3], s.vessel.length, s.vessel.width)[0], "black",
                      linewidth=0.8, zorder=9)
-            _outline(ax, footprints(p.vessel, [p.clearance_time])[0], _colour(i),
+            _outline(ax, footprints(p.vessel, [p.clearance_time])[0], traffic_colour(i),
                      linewidth=1.2, zorder=9)
             ax.annotate(f"{p.clearance:.1f} m at {p.clearance_time:.0f} s",
                         tuple(x[0, :2]), fontsize=7, xytext=(6, 6),
@@ -73,7 +73,7 @@ def traffic_figure(result: PlanResult) -> plt.Figure:
     t, x, _, _ = result.back.trajectory.dense(4)
     for i, v in enumerate(s.traffic):
         d = hull_to_hull(x[:, :3], t, s.vessel.length, s.vessel.width, v)
-        ax.plot(t, d, color=_colour(i), label=v.name)
+        ax.plot(t, d, color=traffic_colour(i), label=v.name)
     if result.traffic is not None:
         ax.axhline(result.traffic.safety_distance, color="#d7191c", linestyle="--",
                    linewidth=1.0, label=f"safety distance {result.traffic.safety_distance:.2f} m")
