@@ -23,9 +23,11 @@ from pyproj import Geod
 
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.geometry.shapes import Box, Cylinder, Polygon, polygon_obstacles
+from asvtraj.output.exports.mavlink import SPEED_FLOOR, SPEED_STEP
 from asvtraj.output.exports.runs import (
     ACCEPTANCE_RADIUS,
     WAYPOINT_TOLERANCE,
+    RunFiles,
     mission_waypoints,
     read_trajectory,
 )
@@ -336,7 +338,19 @@ def test_every_export_is_written_and_ends_at_the_goal(geo_run, marina_run) -> No
     count = loader.load(str(marina_run / "mission.waypoints"))
     items = [loader.wp(i) for i in range(count)]
     assert items[0].command == 16 and items[0].frame == 0  # home
-    assert items[1].command == 178  # the cruise speed
+    assert items[1].command == 178  # the first leg's speed
+    # A speed change wherever the plan's speed changes: every leg sailed at the speed
+    # commanded last, which is the leg's planned speed within SPEED_STEP.
+    _, speeds = RunFiles.read(marina_run).mission
+    commanded, leg = None, 0
+    for w in items[1:]:
+        if w.command == 178:
+            commanded = w.param2
+        else:
+            leg += 1
+            want = max(speeds[leg], SPEED_FLOOR)
+            assert abs(commanded - want) <= max(SPEED_STEP * commanded, SPEED_FLOOR) + 1e-3
+    assert leg == len(speeds) - 1
     navs = [w for w in items[2:] if w.command == 16]
     assert navs and all(w.frame == 3 for w in navs)
     assert navs[-1].x == pytest.approx(lat, abs=1e-6)

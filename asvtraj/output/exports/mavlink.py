@@ -22,6 +22,24 @@ from asvtraj.output.exports.runs import (
 MAV_CMD_NAV_WAYPOINT, MAV_CMD_DO_CHANGE_SPEED = 16, 178
 MAV_FRAME_GLOBAL, MAV_FRAME_MISSION, MAV_FRAME_GLOBAL_RELATIVE_ALT = 0, 2, 3
 MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_TYPE_SURFACE_BOAT = 3, 11
+SPEED_STEP = 0.2  # a leg whose planned speed differs by more than this share gets its own
+SPEED_FLOOR = 0.05  # m/s: ... and by more than this; the least speed ever commanded
+
+
+def speed_commands(speeds: NDArray[np.float64]) -> dict[int, float]:
+    """The speed to command before each leg where the plan's speed changes: ``{k: m/s}``
+    for the leg into waypoint ``k`` (k >= 1; always the first leg), a new command where the
+    leg's planned speed differs from the last one commanded by more than
+    :data:`SPEED_STEP` of it and :data:`SPEED_FLOOR`. The autopilot then keeps the plan's
+    timing leg by leg, as it matters among other vessels."""
+    out: dict[int, float] = {}
+    last = None
+    for k in range(1, len(speeds)):
+        v = max(float(speeds[k]), SPEED_FLOOR)
+        if last is None or abs(v - last) > max(SPEED_STEP * last, SPEED_FLOOR):
+            out[k] = round(v, 3)
+            last = out[k]
+    return out or {1: round(max(cruise_speed(speeds), SPEED_FLOOR), 3)}
 
 
 def ardupilot(run: RunFiles, hold_s: float = 0.0) -> str:
@@ -37,12 +55,15 @@ def ardupilot(run: RunFiles, hold_s: float = 0.0) -> str:
 
     lines.append(item(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, (0.0, 0.0, 0.0, 0.0),
                       lat[0], lon[0]))  # home: the start
-    lines.append(item(1, 0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED,
-                      (1.0, round(cruise_speed(speeds), 3), -1.0, 0.0), 0.0, 0.0))
+    changes = speed_commands(speeds)
     for k in range(1, len(points)):
+        if k in changes:
+            lines.append(item(len(lines) - 1, 0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED,
+                              (1.0, changes[k], -1.0, 0.0), 0.0, 0.0))
         hold = hold_s if k == len(points) - 1 else 0.0
-        lines.append(item(k + 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_WAYPOINT,
-                          (float(hold), ACCEPTANCE_RADIUS, 0.0, 0.0), lat[k], lon[k]))
+        lines.append(item(len(lines) - 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                          MAV_CMD_NAV_WAYPOINT, (float(hold), ACCEPTANCE_RADIUS, 0.0, 0.0),
+                          lat[k], lon[k]))
     return "\n".join(lines) + "\n"
 
 
@@ -56,11 +77,15 @@ def qgc(run: RunFiles, hold_s: float = 0.0) -> str:
                 "autoContinue": True, "command": command, "doJumpId": jump, "frame": frame,
                 "params": params, "type": "SimpleItem"}
 
-    items = [simple(1, MAV_CMD_DO_CHANGE_SPEED, MAV_FRAME_MISSION,
-                    [1, round(cruise_speed(speeds), 3), -1, 0, 0, 0, 0])]
+    items = []
+    changes = speed_commands(speeds)
     for k in range(1, len(points)):
+        if k in changes:
+            items.append(simple(len(items) + 1, MAV_CMD_DO_CHANGE_SPEED, MAV_FRAME_MISSION,
+                                [1, changes[k], -1, 0, 0, 0, 0]))
         hold = hold_s if k == len(points) - 1 else 0
-        items.append(simple(k + 1, MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        items.append(simple(len(items) + 1, MAV_CMD_NAV_WAYPOINT,
+                            MAV_FRAME_GLOBAL_RELATIVE_ALT,
                             [hold, ACCEPTANCE_RADIUS, 0, None, round(float(lat[k]), 9),
                              round(float(lon[k]), 9), 0]))
 

@@ -6,9 +6,10 @@ so ``asvtraj export RUN_DIR`` gives exactly what ``asvtraj plan --export`` gave:
 =========== ======================= ===========================================================
 format      file                    what
 =========== ======================= ===========================================================
-ardupilot   ``mission.waypoints``   QGC WPL 110: home, a speed change, NAV_WAYPOINT items in
-                                    frame 3 (global, relative altitude 0), optional hold at
-                                    the goal (ArduPilot Rover in boat mode; PX4; MAVProxy)
+ardupilot   ``mission.waypoints``   QGC WPL 110: home, NAV_WAYPOINT items in frame 3 (global,
+                                    relative altitude 0), a speed change before each leg
+                                    whose planned speed changes, optional hold at the goal
+                                    (ArduPilot Rover in boat mode; PX4; MAVProxy)
 qgc         ``mission.plan``        QGroundControl's JSON plan: the same mission, the area as
                                     an inclusion fence and every obstacle as an exclusion
                                     polygon or circle
