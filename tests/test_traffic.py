@@ -5,6 +5,7 @@ present) are read and survive bad lines, and a blocked passage is ``traffic_conf
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 from dataclasses import replace
@@ -21,6 +22,7 @@ from asvtraj.scenario.ais import KNOT, read, vessels_at
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.scenario.tracks import footprints, positions, velocities
+from asvtraj.simulate.deviations import Deviation, deviated, draw_deviation
 from asvtraj.traffic.clearance import hull_to_hull
 from asvtraj.world.collision import build_world
 
@@ -286,3 +288,53 @@ def test_the_paper_s_sequential_mode_keeps_the_distance_too() -> None:
     assert r.ok and r.mode == "sequential", r.reason
     for v in scenario.traffic:
         assert _dense_clearance(r, v) >= r.traffic.safety_distance - 1e-3
+
+
+def test_deviated_tracks_follow_their_draw() -> None:
+    """A trial's vessel: no deviation is its prediction; a speed factor is a faster clock; a
+    course error turns the track about its start; a late turn turns the rest about where it
+    is then; the AIS error shifts it all."""
+    (v,) = _scenario([HEAD_ON]).traffic
+    t = np.arange(0.0, 60.0, 0.5)
+    same = deviated(v, Deviation(0.0, 1.0, None, 0.0, (0.0, 0.0)), 60.0)
+    assert np.allclose(positions(same, t), positions(v, t))
+    fast = deviated(v, Deviation(0.0, 1.1, None, 0.0, (0.0, 0.0)), 60.0)
+    assert np.allclose(positions(fast, t), positions(v, 1.1 * t))
+    turned = deviated(v, Deviation(math.radians(10), 1.0, 30.0, math.radians(-20),
+                                   (0.3, -0.2)), 60.0)
+    start = positions(v, [0.0])[0]
+    p = positions(turned, t) - (0.3, -0.2)
+    before, after = t <= 30.0, t >= 31.0
+    def off(angle: np.ndarray, want_deg: float) -> float:  # the largest angle error, deg
+        return float(np.abs(np.degrees(np.angle(np.exp(1j * (angle - np.radians(want_deg))))))
+                     .max())
+
+    first = p[before][-1] - start
+    assert off(np.arctan2(first[1], first[0]), 180.0 + 10.0) < 1e-6  # the course error
+    leg = np.diff(p[after], axis=0)
+    assert off(np.arctan2(leg[:, 1], leg[:, 0]), 180.0 + 10.0 - 20.0) < 1e-6  # the late turn
+    rng = np.random.default_rng(3)
+    draws = [draw_deviation(rng, 60.0) for _ in range(400)]
+    assert 0.15 < np.mean([d.turn_at is not None for d in draws]) < 0.35
+    assert all(0.9 <= d.speed_factor <= 1.1 for d in draws)
+
+
+@pytest.mark.slow
+def test_trials_sail_among_deviating_vessels(tmp_path, cli) -> None:
+    """``simulate --trials``: the vessels deviate per trial (course, speed, a late turn, AIS
+    noise); trials.csv says how close each came, and summary.json counts the trials within
+    the safety distance, as recomputed here from the rows."""
+    result = cli("simulate", ROOT / "scenarios" / "traffic.yaml", "--objective",
+                 "min_control", "--trials", "6", "--out", tmp_path, "--no-figures")
+    assert result.exit_code in (0, 1), result.output
+    folder = tmp_path / "traffic" / "min_control"
+    with (folder / "trials.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    trials = json.loads((folder / "summary.json").read_text())["experiment"]["trials"]
+    distance = json.loads((folder / "summary.json").read_text())["colregs"]["safety_distance"]
+    within = sum(float(r["min_traffic_clearance"]) < distance for r in rows)
+    assert trials["within_safety_distance"] == within
+    assert trials["min_traffic_clearance_m"]["min"] == pytest.approx(
+        min(float(r["min_traffic_clearance"]) for r in rows), abs=1e-6)
+    assert len({r["vessel_deviations"] for r in rows}) == len(rows)
+    assert "within the safety distance of a vessel" in result.output

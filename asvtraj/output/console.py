@@ -150,7 +150,11 @@ def sailed_lines(r: PlanResult) -> list[str]:
         lines.append(f"{r.objective}: {d['runs']} trials (seed {t.seed}): {d['collided']} "
                      f"collided; max cross-track p50 {fmt(cross['p50'])} m, p95 "
                      f"{fmt(cross['p95'])} m, max {fmt(cross['max'])} m; least hull clearance "
-                     f"{fmt(hull['min'])} m")
+                     f"{fmt(hull['min'])} m" + ("" if t.within_safety_distance is None else
+                                                f"; {t.within_safety_distance} within the "
+                                                "safety distance of a vessel, least "
+                                                f"{fmt(d['min_traffic_clearance_m']['min'])} "
+                                                "m"))
     return lines
 
 

@@ -1,13 +1,14 @@
 """Monte-Carlo trials: the plan sailed again and again on a boat perturbed by what the planner
-did not know (a current, wind and gusts, mass and damping, a start error), each trial drawn
-from its own stream of the seed, on worker processes.
+did not know (a current, wind and gusts, mass and damping, a start error) and, with traffic,
+among vessels that deviate from their prediction (:mod:`asvtraj.simulate.deviations`), each
+trial drawn from its own stream of the seed, on worker processes.
 """
 
 from __future__ import annotations
 
 import math
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import repeat
 
 import numpy as np
@@ -17,6 +18,16 @@ from asvtraj.backend.dynamics import Hydro
 from asvtraj.backend.trajectory import Trajectory
 from asvtraj.scenario.records import Scenario
 from asvtraj.simulate.boat import SimBoat
+from asvtraj.simulate.deviations import (
+    TRIAL_AIS_POSITION,
+    TRIAL_COURSE_DEG,
+    TRIAL_SPEED,
+    TRIAL_TURN_CHANCE,
+    TRIAL_TURN_DEG,
+    Deviation,
+    deviated,
+    draw_deviation,
+)
 from asvtraj.simulate.experiment import sail, unsafe
 from asvtraj.world.collision import World
 
@@ -44,6 +55,7 @@ class Trial:
     mass_factor: float
     damping_factors: tuple[float, float, float]
     start_error: tuple[float, float, float]  # m, m, rad
+    vessels: tuple[Deviation, ...] = ()  # one per other vessel, in the scenario's order
 
     def boat(self, base: SimBoat) -> SimBoat:
         """``base`` (the scenario's simulated boat) as this trial has it."""
@@ -69,9 +81,10 @@ class Trial:
                 "start_dpsi_deg": math.degrees(self.start_error[2])}
 
 
-def draw_trials(count: int, seed: int, duration: float) -> list[Trial]:
-    """``count`` trials of a plan lasting ``duration`` s, each from its own stream of the
-    seed (so trial k is the same whatever the count)."""
+def draw_trials(count: int, seed: int, duration: float, vessels: int = 0) -> list[Trial]:
+    """``count`` trials of a plan lasting ``duration`` s among ``vessels`` other vessels,
+    each from its own stream of the seed (so trial k is the same whatever the count; the
+    vessels' deviations are drawn after the rest, which they leave as without traffic)."""
     def polar(rng: np.random.Generator, most: float) -> tuple[float, float]:
         size, angle = rng.uniform(0.0, most), rng.uniform(-math.pi, math.pi)
         return (size * math.cos(angle), size * math.sin(angle))
@@ -86,7 +99,8 @@ def draw_trials(count: int, seed: int, duration: float) -> list[Trial]:
             k, current, wind, gusts, float(rng.uniform(1 - TRIAL_MASS, 1 + TRIAL_MASS)),
             tuple(float(f) for f in rng.uniform(1 - TRIAL_DAMPING, 1 + TRIAL_DAMPING, 3)),
             (float(rng.normal(0, TRIAL_POSITION)), float(rng.normal(0, TRIAL_POSITION)),
-             float(rng.normal(0, TRIAL_HEADING)))))
+             float(rng.normal(0, TRIAL_HEADING))),
+            tuple(draw_deviation(rng, duration) for _ in range(vessels))))
     return trials
 
 
@@ -105,6 +119,10 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
     """Sail ``plan`` closed loop on the scenario's boat as ``trial`` perturbs it (a worker's
     task: every argument pickles)."""
     base = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
+    if trial.vessels:  # the vessels sail as this trial has them, not as predicted
+        scenario = replace(scenario, traffic=tuple(
+            deviated(v, d, plan.t_end) for v, d in zip(scenario.traffic, trial.vessels,
+                                                       strict=True)))
     run = sail(plan, scenario, world, trial.boat(base), True, start_error=trial.start_error)
     m = run.metrics
     row = {**trial.row(), "max_cross_track": m["max_cross_track"],
@@ -112,6 +130,16 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
            "final_error": m["final_position_error"],
            "min_hull_clearance": m["min_hull_clearance"],
            "min_area_margin": m["min_area_margin"], "collided": m["collided"]}
+    if trial.vessels:
+        row |= {"min_traffic_clearance": m["min_traffic_clearance"],
+                "nearest_vessel": m["nearest_vessel"],
+                "within_safety_distance": m["within_safety_distance"],
+                "vessel_deviations": "; ".join(
+                    f"{v.name}: course {d.course * 180 / math.pi:+.1f} deg, speed "
+                    f"x{d.speed_factor:.2f}" + (f", turn {d.turn * 180 / math.pi:+.1f} deg "
+                                                 f"at {d.turn_at:.0f} s" if d.turn_at is not
+                                                 None else "")
+                    for v, d in zip(scenario.traffic, trial.vessels, strict=True))}
     step = max(1, len(run.t) // 600)
     return TrialRun(row, run.state[::step, :3].copy(), unsafe(run), run.t[::step].copy(),
                     run.cross_track[::step].copy())
@@ -137,6 +165,12 @@ class Trials:
     def collided(self) -> int:
         return sum(bool(r.row["collided"]) for r in self.runs)
 
+    @property
+    def within_safety_distance(self) -> int | None:
+        """Trials whose hull came within the safety distance of a vessel (None: no traffic)."""
+        rows = [r.row for r in self.runs if "within_safety_distance" in r.row]
+        return sum(bool(r["within_safety_distance"]) for r in rows) if rows else None
+
     def as_dict(self) -> dict[str, object]:
         """``experiment.trials`` of summary.json."""
         rows = [r.row for r in self.runs]
@@ -152,14 +186,22 @@ class Trials:
                 "min_area_margin_m": _spread([r["min_area_margin"] for r in rows]),
                 "max_along_track_m": _spread([r["max_along_track_error"] for r in rows]),
                 "unsafe": [f"trial {r.row['trial']}: {r.unsafe}" for r in self.runs
-                           if r.unsafe]}
+                           if r.unsafe]} | ({} if self.within_safety_distance is None else {
+                    "within_safety_distance": self.within_safety_distance,
+                    "min_traffic_clearance_m": _spread([r["min_traffic_clearance"]
+                                                        for r in rows]),
+                    "vessels_unknown": {"course_sd_deg": TRIAL_COURSE_DEG,
+                                        "speed_spread": TRIAL_SPEED,
+                                        "turn_chance": TRIAL_TURN_CHANCE,
+                                        "turn_max_deg": TRIAL_TURN_DEG,
+                                        "position_sd": TRIAL_AIS_POSITION}})
 
 
 def run_trials(plan: Trajectory, scenario: Scenario, world: World, count: int, seed: int,
                executor: Executor | None = None) -> Trials:
     """``count`` Monte-Carlo trials of ``plan`` (:func:`draw_trials` from ``seed``), on the
     processes of ``executor`` when given: the trials are independent."""
-    draws = draw_trials(count, seed, plan.duration)
+    draws = draw_trials(count, seed, plan.duration, len(scenario.traffic))
     if executor is None:
         runs = [sail_trial(plan, scenario, world, t) for t in draws]
     else:
