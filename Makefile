@@ -42,7 +42,7 @@ bench-frontend: $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python bench/frontend.py
 
-# Every benchmark, each writing results/bench/<name>.md (about 90 minutes on 2 cores).
+# Every benchmark, each writing results/bench/<name>.md (about 110 minutes on 2 cores).
 bench: bench-frontend
 	$(BIN)/python bench/backend.py
 	$(BIN)/python bench/endtoend.py
@@ -50,6 +50,7 @@ bench: bench-frontend
 	$(BIN)/python bench/scale.py
 	$(BIN)/python bench/safety.py
 	$(BIN)/python bench/drag.py
+	$(BIN)/python bench/traffic.py
 
 reproduce: $(STAMP)
 	rm -rf results/paper

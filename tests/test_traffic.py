@@ -23,7 +23,7 @@ from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.scenario.tracks import footprints, positions, velocities
 from asvtraj.simulate.deviations import Deviation, deviated, draw_deviation
-from asvtraj.traffic.clearance import hull_to_hull
+from asvtraj.traffic.clearance import hull_to_hull, in_vessel_frame
 from asvtraj.world.collision import build_world
 
 from .conftest import ROOT
@@ -111,6 +111,27 @@ def test_a_vessel_crossing_from_port_is_never_met_by_a_turn_to_port(monkeypatch)
     (blind,) = plan(parse_scenario(data), ("min_control",))
     assert blind.ok, blind.reason
     assert blind.traffic.passages[0].verdict.broken.startswith("Rule 17(c)")
+
+
+def test_a_give_way_vessel_on_the_starboard_bow_is_passed_astern_not_ahead() -> None:
+    """Imazu case 18's first target, scaled (bench/traffic.py): it comes from 22.5 deg on the
+    starboard bow, 135 deg off own course. Crossing its track well ahead of its bow is still
+    crossing ahead (Rule 15): the give-way zone runs its whole way to the closest approach
+    and beyond, and own ship passes astern of it."""
+    data = {"name": "imazu18", "area": {"x": [-55, 55], "y": [-45, 45]},
+            "start": {"x": -40, "y": 0, "heading_deg": 0},
+            "goal": {"x": 40, "y": 0, "heading_deg": 0},
+            "traffic": [{"name": "target", "x": 40 * math.cos(math.radians(-45)),
+                         "y": 40 * math.sin(math.radians(-45)), "heading_deg": 135,
+                         "speed": 0.74, "length": 4, "width": 1.6}]}
+    (r,) = plan(parse_scenario(data))
+    assert r.ok, r.reason
+    (p,) = r.traffic.passages
+    assert p.encounter.kind == "crossing_give_way" and p.verdict.compliant, p.verdict.broken
+    t, x, _, _ = r.back.trajectory.dense(10)
+    local = in_vessel_frame(x[:, :2], t, r.scenario.traffic[0])
+    crossing = np.nonzero(np.sign(local[1:, 1]) * np.sign(local[:-1, 1]) < 0)[0]
+    assert crossing.size and (local[crossing, 0] < 0.0).all()  # astern of it
 
 
 def test_the_back_end_holds_the_distance_where_the_front_end_does_not_search() -> None:

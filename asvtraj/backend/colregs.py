@@ -10,8 +10,8 @@ front-end's schedule) lies near it and on its allowed side, the plane of that si
   while the guess is alongside it (from a safety distance abaft its stern to one ahead of
   its bow, widened by :data:`REACH`);
 * crossing, give way (Rule 15): own centre abaft the vessel's bow while the guess is within
-  the zone's width of its track (widened by :data:`REACH`); or clear ahead of the zone if
-  the guess is;
+  the zone's width of its track (widened by :data:`REACH`), or clear ahead of the zone if
+  the guess is; and beside the zone, on the guess's side, while the guess is abreast of it;
 * crossing, stand-on (Rule 17(c)): own centre no more than ``PORT_TOLERANCE`` to port of the
   nominal route's leg nearest the guess, until the vessel is past (see :func:`_stand_on`).
 
@@ -59,6 +59,11 @@ def rule_rows(zones: tuple[Zone, ...], knot_times: Array, knot_points: Array,
                     normal, bound = (float(c[k]), float(s[k])), a0  # along <= a0
                 elif along[k] >= a1:
                     normal, bound = (float(-c[k]), float(-s[k])), -a1  # along >= a1
+            elif a0 - margin <= along[k] <= a1 + margin:  # beside the zone: stay beside it
+                if port[k] >= p1:
+                    normal, bound = (float(s[k]), float(-c[k])), -p1  # port >= p1
+                else:
+                    normal, bound = (float(-s[k]), float(c[k])), p0  # port <= p0
             if normal is not None:
                 rows.append(RuleRow(k, normal, tuple(map(float, centre[k])),
                                     tuple(map(float, speed[k])), float(knot_times[k]),

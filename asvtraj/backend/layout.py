@@ -79,6 +79,9 @@ class Shape:
     traffic: tuple[TrafficTerm, ...] = ()  # other vessels (the window's start time a parameter)
     own_speed: float = 0.0  # m/s over ground at most: the allowance between knots with traffic
     rules: tuple[RuleRow, ...] = ()  # the COLREGs side kept at given knots (with traffic)
+    # Per traffic term, the knots that get its clearance rows: those whose corridor comes
+    # within reach of the vessel's path (asvtraj.backend.colregs.near_knots); None: all.
+    traffic_knots: tuple[tuple[int, ...], ...] | None = None
 
     @property
     def segments(self) -> int:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import casadi as ca
@@ -39,6 +39,12 @@ IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
 })
 
 
+WARM_START: Mapping[str, object] = MappingProxyType({
+    "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+    "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+})
+
+
 @dataclass(frozen=True)
 class IpoptSettings:
     """Ipopt's options, and its iteration limits.
@@ -54,6 +60,13 @@ class IpoptSettings:
 
     def key(self) -> tuple:
         return (tuple(sorted(self.options.items())), self.max_iter_single, self.max_iter_multi)
+
+    def warm(self) -> IpoptSettings:
+        """These settings for a solve started from a guess that already nearly satisfies the
+        constraints (the front-end's timing among traffic, or an earlier answer): Ipopt's
+        warm start, barrier and pushes small, so it does not first push the guess off the
+        clearance rows it holds (the Imazu cases: about a third of the iterations)."""
+        return replace(self, options={**self.options, **WARM_START})
 
     def for_segments(self, segments: int) -> dict[str, object]:
         max_iter = self.max_iter_single if segments == 1 else self.max_iter_multi

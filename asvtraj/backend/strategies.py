@@ -178,6 +178,8 @@ def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
     same segments) when given, else from guesses that follow the route; with ``refined``,
     then refined where its intervals came out long (:func:`refine`)."""
     check_reachable(problem)
+    if problem.traffic and problem.schedule is not None:
+        settings = settings.warm()  # the front-end's timing is a nearly feasible guess
     nlp, build_s = nlp_for(problem, 0, problem.count, settings)
     goal = arrival_heading(problem)
     z_warm = None

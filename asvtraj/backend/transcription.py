@@ -176,9 +176,10 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
         group("berth lane", ca.horzcat(*rows), 2, lane_bounds)
     if shape.traffic:
         tk, hk = _knot_times(shape, T, params[shape.parameters - 1])
-        rows = _traffic_clearance(shape, X, tk, hk)
-        group("traffic clearance", rows, int(rows.size1()),
-              lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)))
+        rows, at = _traffic_clearance(shape, X, tk, hk)
+        group("traffic clearance", rows, 1,
+              lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)),
+              at)
     if shape.rules:
         sides = ca.vertcat(*[
             rule.normal[0] * (X[0, rule.knot] - rule.q[0] - rule.w[0] * (tk[rule.knot] -
@@ -187,7 +188,8 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                                                                        rule.t_ref)) -
             rule.bound for rule in shape.rules])
         group("COLREGs side", sides.T, 1,
-              lambda e, lim, area: (np.full(sides.numel(), -np.inf), np.zeros(sides.numel())))
+              lambda e, lim, area: (np.full(sides.numel(), -np.inf), np.zeros(sides.numel())),
+              tuple(rule.knot for rule in shape.rules))
 
     cost = 0
     for s in range(S):
@@ -232,16 +234,22 @@ def _knot_times(shape: Shape, T: ca.SX, t_start: ca.SX) -> tuple[ca.SX, ca.SX]: 
     return ca.horzcat(*times), ca.horzcat(*steps)
 
 
-def _traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX) -> ca.SX:  # noqa: N803
-    """(rows, K): at every knot, own centre's distance to each disc covering each vessel's
+def _traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
+                       ) -> tuple[ca.SX, tuple[int, ...]]:
+    """(1, rows) and each row's knot: at every knot near a vessel (all knots, or
+    ``shape.traffic_knots``), own centre's distance to each disc covering each vessel's
     footprint at the knot's time, less the disc's reach and half the most the two can close
     in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
     distance holds between knots too, since it changes no faster than that
     (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
     the boat may pass later or sooner; a track's position is piecewise linear in time, written
     as ramps (exact, continuous), its direction changing at the track's knots."""
-    rows = []
-    for term in shape.traffic:
+    rows, at = [], []
+    for i, term in enumerate(shape.traffic):
+        near = list(range(X.size2())) if shape.traffic_knots is None else \
+            list(shape.traffic_knots[i])
+        if not near:
+            continue
         k = np.asarray(term.knots, dtype=float)
         legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
         px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
@@ -255,10 +263,13 @@ def _traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX) -> ca.SX:  
             cx = ca.if_else(after, term.directions[j][0], cx)
             cy = ca.if_else(after, term.directions[j][1], cy)
         allowance = 0.5 * hk * (shape.own_speed + term.speed)
+        cx, cy = (c[near] if isinstance(c, ca.SX) else c for c in (cx, cy))
         for offset in term.offsets:
-            dx, dy = X[0, :] - (px + offset * cx), X[1, :] - (py + offset * cy)
-            rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance)
-    return ca.vertcat(*rows)
+            dx = X[0, near] - (px[near] + offset * cx)
+            dy = X[1, near] - (py[near] + offset * cy)
+            rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance[near])
+            at += near
+    return (ca.horzcat(*rows) if rows else ca.SX(1, 0)), tuple(at)
 
 
 TURN_SMOOTHING = 0.01  # rad/s: |r| is taken as sqrt(r^2 + e^2) - e, smooth for Ipopt

@@ -10,6 +10,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 
 from asvtraj.backend.colregs import rule_rows, window_knots
@@ -28,6 +29,7 @@ from asvtraj.backend.transcription import transcribe
 from asvtraj.errors import Status
 from asvtraj.frontend.segments import SegmentPlan
 from asvtraj.scenario.records import Limits, Pose
+from asvtraj.scenario.tracks import positions
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
 
 Array = NDArray[np.float64]
@@ -54,13 +56,43 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   None if all(near) else near, problem.environment is not None,
                   slowing if any(slowing) else None, problem.traffic_terms,
                   problem.own_speed_max if problem.traffic_terms else 0.0,
-                  _rules(problem, first, take))
+                  _rules(problem, first, take), near_knots(problem, first, take))
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
     fresh = transcribe.cache_info().misses > cached or settings.key() not in nlp.solvers
     solver(nlp, settings)
     return nlp, (time.perf_counter() - started if fresh else 0.0)
+
+
+def near_knots(problem: RouteProblem, first: int, take: int
+               ) -> tuple[tuple[int, ...], ...] | None:
+    """Per other vessel, the window's knots that need its clearance rows: those of the
+    segments whose corridor (which bounds the knots' positions) comes within reach of the
+    vessel's path over the longest the window's plan may last (every segment at
+    ``limits.segment_time_max``) plus half its length. Rows elsewhere could never be active,
+    and each costs the NLP's build (its knot time depends on every earlier segment time):
+    a harbour route of 190 segments built for minutes without this. None without traffic."""
+    terms = problem.traffic_terms
+    if not terms:
+        return None
+    horizon = problem.count * problem.limits.segment_time_max
+    offsets = np.concatenate([[0], np.cumsum([problem.intervals_of(s)
+                                              for s in range(first, first + take)])])
+    boxes = [shapely.box(b.x_min, b.y_min, b.x_max, b.y_max)
+             for b in (problem.segments[s].corridor for s in range(first, first + take))]
+    out = []
+    for vessel, term in zip(problem.traffic, terms, strict=True):
+        times = sorted({0.0, horizon, *(k[0] for k in vessel.track if 0.0 < k[0] < horizon)})
+        path = positions(vessel, times)
+        swept = shapely.LineString(path) if len(path) > 1 else shapely.Point(path[0])
+        reach = term.reach + 0.5 * vessel.length
+        knots: set[int] = set()
+        for j, box in enumerate(boxes):
+            if shapely.distance(box, swept) <= reach:
+                knots.update(range(int(offsets[j]), int(offsets[j + 1]) + 1))
+        out.append(tuple(sorted(knots)))
+    return tuple(out)
 
 
 def _rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow, ...]:

@@ -7,7 +7,8 @@ the vessel (Rules 14 and 15) or with own ship's nominal route (Rule 17(c)):
   abaft its stern to one ahead of its bow, out to any distance: own ship passes it on its
   port side, having altered to starboard;
 * crossing, give way (Rule 15: do not cross ahead): the water ahead of the vessel's bow,
-  :data:`BOW_TIME_S` of its way or three safety distances (the more), as wide as its beam
+  its way until the closest approach and :data:`BOW_TIME_S` beyond, or three safety
+  distances (the more): all of its track own ship could cross ahead of it; as wide as its beam
   and a safety distance either side: own ship crosses astern, or waits;
 * crossing, stand-on (Rule 17(c): no turn to port for a vessel on own port side): more than
   :data:`PORT_TOLERANCE` to port of own ship's nominal route, until the vessel is past (has
@@ -35,7 +36,7 @@ from asvtraj.traffic.clearance import in_vessel_frame
 from asvtraj.traffic.encounters import Encounter
 
 Array = NDArray[np.float64]
-BOW_TIME_S = 20.0  # s of a give-way vessel's way ahead of its bow that own ship does not cross
+BOW_TIME_S = 20.0  # s of a give-way vessel's way, beyond the CPA, that own ship does not cross
 PORT_TOLERANCE = 1.0  # m to port of the nominal route that counts as a turn to port
 APPARENT_COURSE_DEG = 30.0  # Rule 8: a course change this large is readily apparent
 APPARENT_SPEED = 0.5  # Rule 8: so is slowing to half the speed (or less)
@@ -104,7 +105,7 @@ def zones(encounter: Encounter, vessel: TrafficVessel, safety_distance: float,
     if encounter.kind == "head_on":
         return (Zone(vessel.name, encounter.kind, vessel, (-half_l - d, half_l + d, -FAR, 0.0)),)
     if encounter.kind == "crossing_give_way":
-        bow = max(3.0 * d, BOW_TIME_S * speed(vessel))
+        bow = max(3.0 * d, (max(encounter.tcpa_s, 0.0) + BOW_TIME_S) * speed(vessel))
         return (Zone(vessel.name, encounter.kind, vessel,
                      (half_l, half_l + bow, -half_w - d, half_w + d)),)
     if encounter.kind == "crossing_stand_on":

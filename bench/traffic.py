@@ -1,0 +1,195 @@
+"""Planning among other vessels (issue 22): the 22 Imazu encounter cases scaled to our boats,
+a harbour with traffic (Chelsea Piers with a ferry and a tug), a real moment in Trondheim
+harbour from AIS on Kartverket's chart (where the team's data folder is present), and the
+speed of a three-vessel case against the same map without traffic.
+
+The Imazu cases (Sawada, Sato & Majima, J. Mar. Sci. Technol. 26, 2021, Table 4, after
+Imazu 1987): own ship from (-R, 0) to (R, 0) heading east, R = 40 m at its cruise speed;
+every target runs straight through the origin and, unmanoeuvred, reaches it when own ship
+does; its heading is given clockwise (to starboard) from own ship's, and it starts R away
+at own ship's speed, or 0.7 R away at 0.7 x ("slow"). Targets are 4 x 1.6 m.
+
+Run: `make bench` (or `.venv/bin/python bench/traffic.py`), about 15 minutes on 2 cores. The
+table is rewritten after every case, so an interrupted run keeps what it measured.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from _common import ROOT, header, write
+
+from asvtraj.pipeline import plan
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+
+R = 40.0  # m from the meeting point
+SIZE = (4.0, 1.6)  # the targets' length and width, m
+SLOW = 0.7
+SPEED_CASE = 12  # the three-vessel case timed against the map without traffic
+REPEATS = 5
+# Case: target headings (deg clockwise from own ship's), "s" = slow.
+IMAZU = {1: ["180"], 2: ["-90"], 3: ["0s"], 4: ["45"], 5: ["180", "-90"], 6: ["-10", "-45"],
+         7: ["0s", "-45"], 8: ["180", "90"], 9: ["-30", "-90"], 10: ["-90", "15"],
+         11: ["90", "-30"], 12: ["180", "-45", "-10"], 13: ["180", "10", "45"],
+         14: ["-10", "-45", "-90"], 15: ["0s", "-45", "-90"], 16: ["45s", "90", "-90"],
+         17: ["0s", "10", "-45"], 18: ["-135", "-15", "-30"], 19: ["15", "-15", "-135"],
+         20: ["0s", "-15", "-90"], 21: ["-15", "15", "-90"], 22: ["0s", "-45", "90"]}
+DATA = ROOT.parent / "shared" / "data"
+
+
+def imazu(case: int | None, cruise: float) -> dict:
+    """The scenario of an Imazu case (None: the same map without traffic)."""
+    traffic = []
+    for i, code in enumerate(IMAZU.get(case, [])):
+        slow = code.endswith("s")
+        clockwise = float(code.rstrip("s"))
+        heading = -math.radians(clockwise)  # ours is anticlockwise from east
+        reach = (SLOW if slow else 1.0) * R
+        traffic.append({"name": f"target{i + 1}", "x": -reach * math.cos(heading),
+                        "y": -reach * math.sin(heading),
+                        "heading_deg": round(math.degrees(heading), 6),
+                        "speed": (SLOW if slow else 1.0) * cruise,
+                        "length": SIZE[0], "width": SIZE[1]})
+    return {"name": f"imazu{case:02d}" if case else "imazu_no_traffic",
+            "area": {"x": [-R - 15, R + 15], "y": [-R - 5, R + 5]},
+            "start": {"x": -R, "y": 0, "heading_deg": 0},
+            "goal": {"x": R, "y": 0, "heading_deg": 0}, "traffic": traffic}
+
+
+def _path_length(r) -> float:
+    _, x, _, _ = r.back.trajectory.dense(4)
+    return float(np.hypot(*np.diff(x[:, :2], axis=0).T).sum())
+
+
+def _timed(scenario, objectives=("min_control",)):
+    started = time.perf_counter()
+    results = plan(scenario, objectives, workers=None)
+    return results, time.perf_counter() - started
+
+
+def _verdicts(r) -> str:
+    if r.traffic is None:
+        return "-"
+    out = []
+    for p in r.traffic.passages:
+        words = f"{p.vessel.name} {p.encounter.kind.replace('_', ' ')}: {p.verdict.passed}"
+        out.append(words + (f", **{p.verdict.broken}**" if p.verdict.broken else ""))
+    return "; ".join(out)
+
+
+def main() -> None:
+    lines = header("Planning among other vessels", "The Kingfisher (its real drag), min_control "
+                   "unless stated, one process a plan. Clearance is hull to hull, measured on "
+                   "the dense trajectory against each vessel's predicted hull at the same "
+                   "instant; the safety distance is the default, own length + 1 m = 2.35 m.")
+    (base,), base_s = _timed(parse_scenario(imazu(None, 0.0)))
+    cruise = base.problem.cruise_speed
+    base_time, base_path = base.verification.total_time, _path_length(base)
+    lines += [f"## The 22 Imazu cases (R = {R:g} m, cruise {cruise:.2f} m/s)", "",
+              f"Without traffic the same map plans in {base_s:.1f} s: {base_time:.1f} s, "
+              f"{base_path:.1f} m.", "",
+              "| case | vessels | status | least clearance m | rules (encounter: side passed) "
+              "| time lost | path lost | planning s |", "|" + "---|" * 8]
+    single_ok, single_lost = [], []
+    three = []
+    for case in IMAZU:
+        scenario = parse_scenario(imazu(case, cruise))
+        (r,), wall = _timed(scenario)
+        n = len(scenario.traffic)
+        if not r.ok:
+            lines.append(f"| {case} | {n} | {r.status} | - | {r.reason} | - | - | {wall:.1f} |")
+            write("traffic.md", lines)
+            continue
+        lost_t = r.verification.total_time / base_time - 1.0
+        lost_p = _path_length(r) / base_path - 1.0
+        clearance = r.traffic.min_clearance
+        lines.append(f"| {case} | {n} | {r.status} | {clearance:.2f} | {_verdicts(r)} | "
+                     f"{lost_t:+.0%} | {lost_p:+.0%} | {wall:.1f} |")
+        if n == 1:
+            single_ok.append(lost_t <= 0.15)
+            single_lost.append(lost_t)
+        if n == 3:
+            three.append((case, wall))
+        write("traffic.md", lines)
+    if single_lost:
+        lines += ["", f"Single-vessel cases: time lost {min(single_lost):+.0%} to "
+                  f"{max(single_lost):+.0%} ({sum(single_ok)} of {len(single_ok)} within "
+                  "15 %)."]
+    if three:
+        walls = [w for _, w in three]
+        lines += [f"Three-vessel cases: planning {min(walls):.1f}-{max(walls):.1f} s, median "
+                  f"{np.median(walls):.1f} s, against {base_s:.1f} s without traffic (single "
+                  "runs, noisy)."]
+        # The speed goal, measured as a ratio of medians in one run, the two interleaved.
+        with_traffic = parse_scenario(imazu(SPEED_CASE, cruise))
+        without = parse_scenario(imazu(None, cruise))
+        pairs = [(_timed(with_traffic)[1], _timed(without)[1]) for _ in range(REPEATS)]
+        a, b = np.median([p[0] for p in pairs]), np.median([p[1] for p in pairs])
+        lines += [f"Speed (case {SPEED_CASE}, three vessels, {REPEATS} runs each, "
+                  f"interleaved): median {a:.2f} s against {b:.2f} s on the same map without "
+                  f"traffic: {a / b:.1f}x."]
+    write("traffic.md", lines)
+    _harbours(lines)
+
+
+CHELSEA_TRAFFIC = """
+traffic:
+  - name: ferry
+    length: 40
+    width: 10
+    track: [{t: 0, x: 0, y: 520}, {t: 90, x: 230, y: 440}, {t: 200, x: 0, y: 360}]
+  - {name: tug, x: 110, y: 777, heading_deg: -90, speed: 1.5, length: 25, width: 8}
+"""
+
+
+def _harbours(lines: list[str]) -> None:
+    lines += ["", "## Harbours", "",
+              "| case | objective | status | least clearance m | rules | total s | "
+              "planning s (both objectives) |", "|" + "---|" * 7]
+    chelsea = ROOT / "scenarios" / "chelsea_piers.yaml"
+    path = ROOT / "results" / "bench" / ".chelsea_traffic.yaml"
+    text = chelsea.read_text().replace("obstacles_from: [chelsea_piers.geojson]",
+                                       f"obstacles_from: [{chelsea.parent}/chelsea_piers"
+                                       ".geojson]") + CHELSEA_TRAFFIC
+    path.write_text(text)
+    cases = [("Chelsea Piers, a ferry crossing out and back and a tug coming down the river",
+              path)]
+    trondheim = DATA / "ais" / "trondheim_case_C43BO.csv"
+    chart = DATA / "charts" / "Trondheim.gdb"
+    if trondheim.is_file() and chart.exists():
+        moment = ROOT / "results" / "bench" / ".trondheim.yaml"
+        moment.write_text(TRONDHEIM.format(ais=trondheim, chart=chart))
+        cases.append(("Trondheim harbour, 2020-01-02 08:40 UTC from AIS, Kartverket's chart",
+                      moment))
+    else:
+        lines.append(f"(The Trondheim moment needs {DATA}: absent here.)")
+    for label, scenario_path in cases:
+        scenario = load_scenario(scenario_path)
+        results, wall = _timed(scenario, ("min_control", "min_acceleration"))
+        for r in results:
+            if not r.ok:
+                lines.append(f"| {label} ({len(scenario.traffic)} vessels) | {r.objective} | "
+                             f"{r.status} | - | {r.reason} | - | {wall:.0f} |")
+                continue
+            lines.append(f"| {label} ({len(scenario.traffic)} vessels) | {r.objective} | "
+                         f"{r.status} | {r.traffic.min_clearance:.2f} | {_verdicts(r)} | "
+                         f"{r.verification.total_time:.1f} | {wall:.0f} |")
+        write("traffic.md", lines)
+        scenario_path.unlink()
+
+
+TRONDHEIM = """name: trondheim_moment
+origin: {{lat: 63.4385, lon: 10.4000}}
+area: {{x: [-600, 600], y: [500, 1300]}}
+start: {{x: -400, y: 800, heading_deg: 0}}
+goal: {{x: 500, y: 1100, heading_deg: 30}}
+departure: 2020-01-02T08:40:00Z
+traffic_from: ['{ais}']
+charts_from: ['{chart}']
+"""
+
+
+if __name__ == "__main__":
+    main()
