@@ -16,6 +16,7 @@ table is rewritten after every case, so an interrupted run keeps what it measure
 from __future__ import annotations
 
 import math
+import multiprocessing
 import time
 
 import numpy as np
@@ -29,6 +30,7 @@ SIZE = (4.0, 1.6)  # the targets' length and width, m
 SLOW = 0.7
 SPEED_CASE = 12  # the three-vessel case timed against the map without traffic
 REPEATS = 5
+HARBOUR_TIMEOUT_S = 900.0  # a harbour case still planning after this is stopped and said so
 # Case: target headings (deg clockwise from own ship's), "s" = slow.
 IMAZU = {1: ["180"], 2: ["-90"], 3: ["0s"], 4: ["45"], 5: ["180", "-90"], 6: ["-10", "-45"],
          7: ["0s", "-45"], 8: ["180", "90"], 9: ["-30", "-90"], 10: ["-90", "15"],
@@ -166,18 +168,35 @@ def _harbours(lines: list[str]) -> None:
     else:
         lines.append(f"(The Trondheim moment needs {DATA}: absent here.)")
     for label, scenario_path in cases:
-        scenario = load_scenario(scenario_path)
-        results, wall = _timed(scenario, ("min_control", "min_acceleration"))
-        for r in results:
-            if not r.ok:
-                lines.append(f"| {label} ({len(scenario.traffic)} vessels) | {r.objective} | "
-                             f"{r.status} | - | {r.reason} | - | {wall:.0f} |")
-                continue
-            lines.append(f"| {label} ({len(scenario.traffic)} vessels) | {r.objective} | "
-                         f"{r.status} | {r.traffic.min_clearance:.2f} | {_verdicts(r)} | "
-                         f"{r.verification.total_time:.1f} | {wall:.0f} |")
+        queue: multiprocessing.Queue = multiprocessing.Queue()
+        worker = multiprocessing.Process(target=_harbour_rows, args=(label, scenario_path,
+                                                                      queue))
+        worker.start()
+        worker.join(HARBOUR_TIMEOUT_S)
+        if worker.is_alive():
+            worker.terminate()
+            lines.append(f"| {label} | both | not finished in {HARBOUR_TIMEOUT_S:.0f} s | - | "
+                         "- | - | - |")
+        else:
+            lines += queue.get()
         write("traffic.md", lines)
         scenario_path.unlink()
+
+
+def _harbour_rows(label: str, scenario_path, queue) -> None:
+    """Plan one harbour case, both objectives, and put its table rows on ``queue`` (in a
+    process of its own, so a case that runs too long can be stopped)."""
+    scenario = load_scenario(scenario_path)
+    results, wall = _timed(scenario, ("min_control", "min_acceleration"))
+    rows = []
+    for r in results:
+        head = f"| {label} ({len(scenario.traffic)} vessels) | {r.objective} | {r.status} |"
+        if not r.ok:
+            rows.append(f"{head} - | {r.reason} | - | {wall:.0f} |")
+            continue
+        rows.append(f"{head} {r.traffic.min_clearance:.2f} | {_verdicts(r)} | "
+                    f"{r.verification.total_time:.1f} | {wall:.0f} |")
+    queue.put(rows)
 
 
 TRONDHEIM = """name: trondheim_moment

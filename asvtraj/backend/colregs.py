@@ -21,12 +21,17 @@ the knot's own time, which the NLP is free to move.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.backend.layout import RuleRow
 from asvtraj.scenario.tracks import headings, positions, velocities
 from asvtraj.traffic.rules import PORT_TOLERANCE, Zone
+
+if TYPE_CHECKING:
+    from asvtraj.backend.problem import RouteProblem
 
 Array = NDArray[np.float64]
 REACH = 2.0  # m beyond a zone (and at least one safety distance) where its side is held
@@ -102,7 +107,7 @@ def _stand_on(zone: Zone, knot_times: Array, knot_points: Array,
     return out
 
 
-def window_knots(problem, first: int, take: int, clock: tuple[Array, Array],
+def window_knots(problem: RouteProblem, first: int, take: int, clock: tuple[Array, Array],
                  ends: Array) -> tuple[Array, Array]:
     """The guessed time and position of every knot of the window over segments ``first`` ..
     ``first + take - 1``: spread evenly in arc length within each segment (as the route
