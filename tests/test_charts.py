@@ -20,7 +20,13 @@ from asvtraj.geometry.shapes import Box
 from asvtraj.output.chart_preview import LAND
 from asvtraj.output.maps import map_figure
 from asvtraj.pipeline import plan
-from asvtraj.scenario.charts import ChartSettings, chart_path, check_updates, read_charts
+from asvtraj.scenario.charts import (
+    ChartSettings,
+    chart_path,
+    check_updates,
+    read_charts,
+    transformer_to_wgs84,
+)
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.scenario.osm_water import _sea_faces
@@ -291,3 +297,8 @@ def test_plan_on_kartverket_s_filegdb_keeps_to_deep_water(tmp_path) -> None:
         assert r.ok, r.reason
         _, x, _, _ = r.back.trajectory.dense(4)
         assert not shapely.intersects(land, shapely.LineString(x[:, :2]))
+
+
+def test_an_unknown_crs_names_the_file() -> None:
+    with pytest.raises(ScenarioError, match=r"chart\.shp.*unknown CRS 'EPSG:999999'"):
+        transformer_to_wgs84("EPSG:999999", "chart.shp")
