@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from asvtraj.backend.layout import RuleRow
 from asvtraj.scenario.tracks import headings, positions, velocities
-from asvtraj.traffic.rules import PORT_TOLERANCE, Zone
+from asvtraj.traffic.rules import PORT_TOLERANCE, Zone, nearest_leg
 
 if TYPE_CHECKING:
     from asvtraj.backend.problem import RouteProblem
@@ -84,26 +84,21 @@ def _stand_on(zone: Zone, knot_times: Array, knot_points: Array,
     NLP keeps its knots near where the guess put them but may pass them much later
     (slowing for the vessel)."""
     v = zone.vessel
-    route = np.asarray(zone.route, dtype=float)
-    a, d = route[:-1], np.diff(route, axis=0)
+    legs, _, d, rel = nearest_leg(knot_points, zone.route)
     length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
-    w = np.clip(np.einsum("kij,ij->ki", knot_points[:, None, :] - a[None], d) / length ** 2,
-                0.0, 1.0)
-    legs = np.argmin(np.linalg.norm(a[None] + w[..., None] * d[None] -
-                                    knot_points[:, None, :], axis=2), axis=1)
+    normal = np.column_stack([-d[:, 1], d[:, 0]]) / length[:, None]  # to port of the leg
+    offset = np.einsum("ij,ij->i", normal, rel)  # signed_offsets, by the same leg
+    starts = np.asarray(zone.route, dtype=float)[legs]
     gap = np.hypot(*(knot_points - positions(v, knot_times)).T)
     closest = int(np.argmin(gap))
     beyond = np.hypot(*(knot_points - knot_points[closest]).T)
     near = (legs <= legs[closest]) | (knot_times <= zone.until) | \
         (beyond <= v.length + 3.0 * safety_distance + REACH)
     out = []
-    for k, (t, p) in enumerate(zip(knot_times, knot_points, strict=True)):
-        leg = int(legs[k])
-        normal = (float(-d[leg, 1] / length[leg]), float(d[leg, 0] / length[leg]))
-        if near[k] and normal[0] * (p[0] - a[leg, 0]) + normal[1] * (p[1] - a[leg, 1]) <= \
-                PORT_TOLERANCE:
-            out.append(RuleRow(k, normal, (float(a[leg, 0]), float(a[leg, 1])), (0.0, 0.0),
-                               float(t), PORT_TOLERANCE, zone.describe()))
+    for k in np.nonzero(near & (offset <= PORT_TOLERANCE))[0]:
+        out.append(RuleRow(int(k), (float(normal[k, 0]), float(normal[k, 1])),
+                           (float(starts[k, 0]), float(starts[k, 1])), (0.0, 0.0),
+                           float(knot_times[k]), PORT_TOLERANCE, zone.describe()))
     return out
 
 

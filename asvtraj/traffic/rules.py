@@ -43,7 +43,7 @@ APPARENT_SPEED = 0.5  # Rule 8: so is slowing to half the speed (or less)
 FAR = 1.0e6  # m: "out to any distance"
 
 
-def _nearest_leg(points: Array, route: ArrayLike) -> tuple[Array, Array, Array, Array]:
+def nearest_leg(points: Array, route: ArrayLike) -> tuple[Array, Array, Array, Array]:
     """For each of ``points`` ((N, 2)), the nearest leg ``k`` of the polyline ``route``, the
     distance to it, the leg's vector ``d[k]`` and the point relative to the leg's start."""
     r = np.asarray(route, dtype=float).reshape(-1, 2)
@@ -61,7 +61,7 @@ def signed_offsets(points: ArrayLike, route: ArrayLike) -> Array:
     """(N,) m: each point's distance from the polyline ``route`` ((M, 2)), positive to its
     left (port, sailing along it), by the nearest leg."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
-    _, gap, d, rel = _nearest_leg(p, route)
+    _, gap, d, rel = nearest_leg(p, route)
     cross = d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]
     return np.where(cross >= 0.0, 1.0, -1.0) * gap
 
@@ -184,7 +184,7 @@ def judge(encounter: Encounter, vessel: TrafficVessel, t: Array, states: Array,
 
 def _route_courses(points: Array, route: Array) -> Array:
     """The course (rad) of the leg of ``route`` nearest each of ``points``."""
-    _, _, d, _ = _nearest_leg(points, route)
+    _, _, d, _ = nearest_leg(points, route)
     return np.arctan2(d[:, 1], d[:, 0])
 
 
