@@ -15,12 +15,20 @@ import numpy as np
 import pytest
 
 from asvtraj.backend.strategies import solve_joint
-from asvtraj.backend.windows import _rules
+from asvtraj.backend.windows import (
+    _rules,
+    arrival_heading,
+    nlp_bounds,
+    nlp_for,
+    start_state,
+    window_for,
+)
 from asvtraj.check.traffic import check_traffic
 from asvtraj.pipeline import plan, route_problem
 from asvtraj.scenario.ais import KNOT, read, vessels_at
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import footprints, positions, velocities
 from asvtraj.simulate.deviations import Deviation, deviated, draw_deviation
 from asvtraj.traffic.clearance import hull_to_hull, in_vessel_frame
@@ -359,3 +367,86 @@ def test_trials_sail_among_deviating_vessels(tmp_path, cli) -> None:
         min(float(r["min_traffic_clearance"]) for r in rows), abs=1e-6)
     assert len({r["vessel_deviations"] for r in rows}) == len(rows)
     assert "within the safety distance of a vessel" in result.output
+
+
+@pytest.mark.parametrize(("length", "width"), [(4.0, 1.6), (40.0, 10.0), (1.0, 3.0)])
+def test_the_nlp_s_stadium_covers_the_footprint_and_hugs_its_sides(length: float,
+                                                                    width: float) -> None:
+    """The clearance rows hold own centre ``reach`` from the vessel's centre line segment:
+    every point of the footprint lies inside the stadium (reach less own radius and the
+    safety distance), and water 0.07 W beyond the sides' middles lies outside it."""
+    (r,) = plan(_scenario([]))
+    vessel = TrafficVessel("boat", length, width, ((0.0, 30.0, 12.0), (10.0, 38.66, 17.0)))
+    problem = replace(r.problem, traffic=(vessel,))
+    term = problem.traffic_terms[0]
+    radius = term.reach - problem.vessel.circumscribed_radius - problem.safety_distance
+    (c, s), centre = term.directions[0], np.asarray(term.knots[0][1:])
+
+    def to_segment(p: np.ndarray) -> np.ndarray:
+        rel = p - centre
+        along = np.clip(rel @ [c, s], -term.half_length, term.half_length)
+        return np.hypot(*(rel - along[:, None] * [c, s]).T)
+
+    corners = footprints(vessel, [0.0])[0]
+    edges = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a)
+                            for a, b in zip(corners, np.roll(corners, -1, axis=0),
+                                            strict=True)])
+    assert to_segment(edges).max() <= radius + 1e-9
+    abeam = centre + np.array([[-s, c], [s, -c]]) * (0.5 + 0.07) * width
+    assert to_segment(abeam).min() > radius
+
+
+def test_a_vessel_at_constant_velocity_is_where_its_velocity_takes_it() -> None:
+    """The two-knot track (the usual case, read without a search for its leg) extrapolates
+    both ways and agrees with the same line held by three knots."""
+    two = TrafficVessel("ferry", 6.0, 2.0, ((10.0, 5.0, -2.0), (20.0, 8.0, 2.0)))
+    three = replace(two, track=((10.0, 5.0, -2.0), (15.0, 6.5, 0.0), (20.0, 8.0, 2.0)))
+    t = np.array([-5.0, 10.0, 12.5, 20.0, 40.0])
+    expected = np.array([5.0, -2.0]) + np.outer(t - 10.0, [0.3, 0.4])
+    assert np.allclose(positions(two, t), expected)
+    assert np.allclose(positions(three, t), expected)
+    speeds = velocities(two, t)
+    assert speeds.shape == (5, 2) and np.allclose(speeds, [0.3, 0.4])
+    speeds[0] = 0.0  # the caller's own array
+    assert np.allclose(velocities(two, [0.0]), [[0.3, 0.4]])
+
+
+def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
+    """The NLP's clearance rows, evaluated at a solution, equal the distance recomputed
+    here from the knots' times (the running sum of the segment times), the vessel's
+    predicted position then and the stadium: the segment clocks carry the time right."""
+    scenario = _scenario([{"name": "launch", "x": 30, "y": -12, "heading_deg": 90,
+                           "speed": 0.45, "length": 4, "width": 1.8}],
+                         waypoints=[[20, 0], [30, 0], [40, 0]])
+    (r,) = plan(scenario)
+    assert r.ok, r.reason
+    problem = r.problem
+    back = solve_joint(problem, refined=False)
+    nlp, _ = nlp_for(problem, 0, problem.count)
+    window = window_for(problem, 0, problem.count, (start_state(problem), np.zeros(2), 0.0),
+                        arrival_heading(problem), free_junctions=True)
+    params = nlp.parameters(window, nlp_bounds(problem, window).weights)
+    segs = back.trajectory.segments
+    X = np.vstack([segs[0].x] + [s.x[1:] for s in segs[1:]])  # noqa: N806
+    F = np.vstack([segs[0].F] + [s.F[1:] for s in segs[1:]])  # noqa: N806
+    t = np.concatenate([segs[0].t] + [s.t[1:] for s in segs[1:]])
+    h = np.concatenate([np.diff(segs[0].t)] + [np.diff(s.t) for s in segs[1:]])
+    _, g = nlp.functions(nlp.pack(X, F, np.array(back.trajectory.segment_times)), params)
+    g = np.asarray(g).ravel()
+    groups = {group.name: group for group in nlp.groups}
+    clock = groups["segment clock"]
+    assert len(segs) > 2 and np.allclose(g[clock.start:clock.stop], 0.0, atol=1e-9)
+    rows = groups["traffic clearance"]
+    knots = np.array(rows.knots)
+    term, vessel = problem.traffic_terms[0], problem.traffic[0]
+    first = np.cumsum([0] + [len(s.t) - 1 for s in segs])
+    step = np.append(h, h[-1])  # each knot's longer neighbouring interval
+    for k in first[1:-1]:
+        step[k] = max(h[k - 1], h[k])
+    rel = X[knots, :2] - positions(vessel, t[knots])
+    (c, s) = term.directions[0]
+    along = np.clip(rel @ [c, s], -term.half_length, term.half_length)
+    expected = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach - \
+        0.5 * step[knots] * (problem.own_speed_max + term.speed)
+    assert np.allclose(g[rows.start:rows.stop], expected, atol=1e-5)
+    assert expected.min() > -1e-5  # and the solution keeps them

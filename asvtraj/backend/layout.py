@@ -29,14 +29,15 @@ STATE_BOUND_NAMES = ("corridor (x)", "corridor (y)", "heading", "surge bound", "
 class TrafficTerm:
     """One other vessel as the NLP holds it (``RouteProblem.traffic_terms``): its track's
     knots (t, x, y) and the footprint's direction (cos, sin) on each leg; the footprint
-    covered by discs centred at ``offsets`` (m, ahead of its centre); ``reach``, the least
-    distance (m) own ship's centre keeps from each disc's centre (own circumscribed radius +
-    the discs' radius + the safety distance); ``speed``, its fastest (m/s), for the
-    allowance between knots."""
+    covered by a stadium, the points within ``reach`` less own ship's circumscribed radius
+    and the safety distance of a segment ``half_length`` m either side of its centre along
+    its direction; ``reach``, the least distance (m) own ship's centre keeps from that
+    segment (own circumscribed radius + the stadium's radius + the safety distance);
+    ``speed``, its fastest (m/s), for the allowance between knots."""
 
     knots: tuple[tuple[float, float, float], ...]
     directions: tuple[tuple[float, float], ...]  # one per leg (len(knots) - 1)
-    offsets: tuple[float, ...]
+    half_length: float
     reach: float
     speed: float
 
@@ -154,12 +155,16 @@ class Window:
 
 @dataclass(frozen=True)
 class Layout:
-    """Where each variable sits in z, and its scale."""
+    """Where each variable sits in z, and its scale. With ``clocks`` (an NLP among
+    traffic) z ends in each segment's start time after the first, from the window's start:
+    knot times then depend on two variables each, not on every earlier segment time, and
+    the clearance rows' derivatives stay sparse."""
 
     intervals: tuple[int, ...]  # per segment
     x_scale: Array  # (6,)
     f_scale: Array  # (2,)
     t_scale: float
+    clocks: bool = False
 
     @property
     def segments(self) -> int:
@@ -177,9 +182,19 @@ class Layout:
     def knots(self) -> int:
         return sum(self.intervals) + 1
 
+    @property
+    def clock_scale(self) -> float:
+        """The clocks' scale: the segment time's, times the number of segments."""
+        return self.t_scale * self.segments
+
     def pack(self, X: Array, F: Array, T: Array) -> Array:  # noqa: N803
-        return np.concatenate([(X / self.x_scale).ravel(), (F / self.f_scale).ravel(),
-                               np.asarray(T, float) / self.t_scale])
+        """z from states, thrusts and segment times (the clocks, with them, the times'
+        running sums; for bounds, the sums of the segment times' bounds, which bound them)."""
+        T = np.asarray(T, float)  # noqa: N806
+        parts = [(X / self.x_scale).ravel(), (F / self.f_scale).ravel(), T / self.t_scale]
+        if self.clocks:
+            parts.append(np.cumsum(T)[:-1] / self.clock_scale)
+        return np.concatenate(parts)
 
     def unpack(self, z: Array) -> tuple[Array, Array, Array]:
         K, S = self.knots, self.segments  # noqa: N806
@@ -200,7 +215,9 @@ class Layout:
             return STATE_BOUND_NAMES[i % 6], i // 6
         if i < 8 * K:
             return "thrust limit", (i - 6 * K) // 2
-        return "segment time", i - 8 * K
+        if i < 8 * K + self.segments:
+            return "segment time", i - 8 * K
+        return "segment clock", i - 8 * K - self.segments + 1
 
     def bounds(self, window: Window, limits: Limits, vessel: Vessel,
                min_segment_time: float) -> tuple[Array, Array]:

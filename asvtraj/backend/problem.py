@@ -205,16 +205,15 @@ class RouteProblem:
 
     @property
     def traffic_terms(self) -> tuple[TrafficTerm, ...]:
-        """Each vessel as the NLP holds it: its footprint covered by ceil(2 L / W) discs along
-        its length (each of radius hypot(L / 2n, W / 2), at most 0.56 W: conservative by at
-        most 0.06 W abeam), own hull by its circumscribed circle."""
+        """Each vessel as the NLP holds it: its L x W footprint covered by the stadium
+        around its centre line's middle L - W / 2 (radius hypot(W / 4, W / 2) = 0.56 W: 0.06 W
+        beyond the sides, 0.31 W beyond bow and stern; one smooth row per knot), own hull by
+        its circumscribed circle."""
         own = self.vessel.circumscribed_radius
         out = []
         for v in self.traffic:
-            n = max(1, math.ceil(2.0 * v.length / v.width))
-            piece = v.length / n
-            offsets = tuple(-0.5 * v.length + piece * (i + 0.5) for i in range(n))
-            radius = math.hypot(0.5 * piece, 0.5 * v.width)
+            half = max(0.5 * v.length - 0.25 * v.width, 0.0)
+            radius = math.hypot(0.5 * v.length - half, 0.5 * v.width)
             times = [k[0] for k in v.track]
             directions = []
             for i in range(len(times) - 1):
@@ -223,7 +222,7 @@ class RouteProblem:
                 directions.append((math.cos(a), math.sin(a)))
             fastest = max(math.hypot(*w) for w in velocities(v, times))
             out.append(TrafficTerm(tuple(tuple(map(float, k)) for k in v.track),
-                                   tuple(directions), offsets,
+                                   tuple(directions), half,
                                    own + radius + self.safety_distance, float(fastest)))
         return tuple(out)
 

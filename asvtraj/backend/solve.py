@@ -25,11 +25,17 @@ from asvtraj.scenario.vessel import Vessel
 Array = NDArray[np.float64]
 MIN_SEGMENT_TIME = 0.05  # s
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+# Out of time: another guess would most likely run as long, so the caller's fallback is next.
+_OUT_OF_TIME = ("Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded")
 
 IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
     "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
     "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 10,
-    "ipopt.mu_strategy": "adaptive", "ipopt.max_wall_time": 60.0, "error_on_fail": False,
+    "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
+    # A solve is given up after 60 s of its own CPU time, and 300 s on the clock: on a busy
+    # machine a harbour route's solve that needs 25 s alone had its wall-clock minute run out
+    # after a third of its iterations (Chelsea Piers with traffic, both objectives at once).
+    "ipopt.max_cpu_time": 60.0, "ipopt.max_wall_time": 300.0,
     # MUMPS' default column permutation (MC64) makes hard segments pathological: once Ipopt
     # regularises the KKT matrix heavily, the permuted factorisation runs out of workspace and
     # every later one allocates many times the memory (seconds per solve). Without it the
@@ -124,9 +130,9 @@ class Bounds:
 def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
           settings: IpoptSettings = DEFAULT_SETTINGS,
           give_up_on: tuple[str, ...] = ()) -> tuple[Array, SegmentSolution]:
-    """Solve from each guess in turn until one converges; a status in ``give_up_on`` ends
-    the attempts at once (another guess cannot cure it). Raises :class:`SolveFailed` naming
-    Ipopt's status and the most violated constraint group."""
+    """Solve from each guess in turn until one converges; a status in ``give_up_on`` or
+    running out of time ends the attempts at once (another guess cannot cure it). Raises
+    :class:`SolveFailed` naming Ipopt's status and the most violated constraint group."""
     b = bounds
     lbx, ubx = nlp.layout.bounds(b.window, b.limits, b.vessel, MIN_SEGMENT_TIME)
     lbg, ubg = nlp.constraint_bounds(b.window, b.limits, b.area)
@@ -147,7 +153,7 @@ def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
             return z, SegmentSolution(label, Status.OK, status, iterations,
                                       time.perf_counter() - started, attempt,
                                       float(sol["f"]) * b.weights.scale)
-        if status in give_up_on:
+        if status in give_up_on or status in _OUT_OF_TIME:
             break
     z, g = last
     worst = nlp.worst_violation(z, g, lbx, ubx, lbg, ubg)

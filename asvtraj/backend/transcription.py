@@ -59,16 +59,18 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
     """Transcribe one problem shape (memoised: pure in its arguments)."""
     started = time.perf_counter()
     h, S = shape.hydro, shape.segments  # noqa: N806
-    layout = Layout(shape.intervals, np.array(x_scale), np.array(f_scale), t_scale)
+    layout = Layout(shape.intervals, np.array(x_scale), np.array(f_scale), t_scale,
+                    bool(shape.traffic))
     K, first = layout.knots, layout.offsets  # noqa: N806
     intervals = shape.intervals
     xs, fs = layout.x_scale, layout.f_scale
-    Z = ca.SX.sym("z", 8 * K + S)  # noqa: N806
+    Z = ca.SX.sym("z", 8 * K + S + (S - 1 if layout.clocks else 0))  # noqa: N806
     # States and thrusts as (6, K) and (2, K) matrices, one column per knot: every row group
     # below is one matrix expression over all knots (one call into CasADi, not one per knot).
     X = ca.reshape(Z[:6 * K], 6, K) * ca.repmat(ca.DM(xs), 1, K)  # noqa: N806
     F = ca.reshape(Z[6 * K:8 * K], 2, K) * ca.repmat(ca.DM(fs), 1, K)  # noqa: N806
-    T = Z[8 * K:] * t_scale  # noqa: N806
+    T = Z[8 * K:8 * K + S] * t_scale  # noqa: N806
+    C = Z[8 * K + S:] * layout.clock_scale  # noqa: N806  (each segment's start, after the first)
     # Parameters: lambda, (asvtraj's min_acceleration) the thrust weight, then (with lanes)
     # cos and sin of each segment's strip angle.
     params = ca.SX.sym("p", shape.parameters)
@@ -175,7 +177,11 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
 
         group("berth lane", ca.horzcat(*rows), 2, lane_bounds)
     if shape.traffic:
-        tk, hk = _knot_times(shape, T, params[shape.parameters - 1])
+        # The clocks: segment s + 1 starts when segment s ends (rows in units of t_scale).
+        ticks = [C[s] - (C[s - 1] if s > 0 else 0.0) - T[s] for s in range(S - 1)]
+        group("segment clock", ca.horzcat(*ticks) / t_scale if ticks else ca.SX(1, 0), 1,
+              lambda e, lim, area: (np.zeros(S - 1), np.zeros(S - 1)), tuple(first[1:S]))
+        tk, hk = _knot_times(shape, T, C, params[shape.parameters - 1])
         rows, at = _traffic_clearance(shape, X, tk, hk)
         group("traffic clearance", rows, 1,
               lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)),
@@ -217,19 +223,20 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
                groups=tuple(groups), build_s=time.perf_counter() - started)
 
 
-def _knot_times(shape: Shape, T: ca.SX, t_start: ca.SX) -> tuple[ca.SX, ca.SX]:  # noqa: N803
+def _knot_times(shape: Shape, T: ca.SX, C: ca.SX, t_start: ca.SX  # noqa: N803
+                ) -> tuple[ca.SX, ca.SX]:
     """(1, K) each: every knot's time (from the window's start, following the free segment
-    times) and the longer of the intervals beside it."""
+    times: segment s's clock ``C[s - 1]`` plus its elapsed share of ``T[s]``) and the longer
+    of the intervals beside it."""
     S, n = shape.segments, shape.intervals  # noqa: N806
     times, steps = [], []
-    clock = t_start
     for s in range(S):
+        clock = t_start + (C[s - 1] if s > 0 else 0.0)
         h = T[s] / n[s]
         for j in range(n[s]):
             times.append(clock + h * j)
             steps.append(ca.fmax(h, T[s - 1] / n[s - 1]) if j == 0 and s > 0 else h)
-        clock = clock + T[s]
-    times.append(clock)
+    times.append(t_start + (C[S - 2] if S > 1 else 0.0) + T[S - 1])
     steps.append(T[S - 1] / n[S - 1])
     return ca.horzcat(*times), ca.horzcat(*steps)
 
@@ -237,8 +244,9 @@ def _knot_times(shape: Shape, T: ca.SX, t_start: ca.SX) -> tuple[ca.SX, ca.SX]: 
 def _traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
                        ) -> tuple[ca.SX, tuple[int, ...]]:
     """(1, rows) and each row's knot: at every knot near a vessel (all knots, or
-    ``shape.traffic_knots``), own centre's distance to each disc covering each vessel's
-    footprint at the knot's time, less the disc's reach and half the most the two can close
+    ``shape.traffic_knots``), own centre's distance to the centre line of the stadium
+    covering each vessel's footprint at the knot's time (one row: the distance to a segment
+    is smooth outside it), less the term's reach and half the most the two can close
     in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
     distance holds between knots too, since it changes no faster than that
     (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
@@ -264,11 +272,11 @@ def _traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N80
             cy = ca.if_else(after, term.directions[j][1], cy)
         allowance = 0.5 * hk * (shape.own_speed + term.speed)
         cx, cy = (c[near] if isinstance(c, ca.SX) else c for c in (cx, cy))
-        for offset in term.offsets:
-            dx = X[0, near] - (px[near] + offset * cx)
-            dy = X[1, near] - (py[near] + offset * cy)
-            rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance[near])
-            at += near
+        rx, ry = X[0, near] - px[near], X[1, near] - py[near]
+        along = ca.fmin(ca.fmax(rx * cx + ry * cy, -term.half_length), term.half_length)
+        dx, dy = rx - along * cx, ry - along * cy
+        rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance[near])
+        at += near
     return (ca.horzcat(*rows) if rows else ca.SX(1, 0)), tuple(at)
 
 

@@ -70,9 +70,8 @@ def near_knots(problem: RouteProblem, first: int, take: int
     """Per other vessel, the window's knots that need its clearance rows: those of the
     segments whose corridor (which bounds the knots' positions) comes within reach of the
     vessel's path over the longest the window's plan may last (every segment at
-    ``limits.segment_time_max``) plus half its length. Rows elsewhere could never be active,
-    and each costs the NLP's build (its knot time depends on every earlier segment time):
-    a harbour route of 190 segments built for minutes without this. None without traffic."""
+    ``limits.segment_time_max``) plus its stadium's half length. Rows elsewhere could never
+    be active, and each costs the NLP's build and every iteration. None without traffic."""
     terms = problem.traffic_terms
     if not terms:
         return None
@@ -86,7 +85,7 @@ def near_knots(problem: RouteProblem, first: int, take: int
         times = sorted({0.0, horizon, *(k[0] for k in vessel.track if 0.0 < k[0] < horizon)})
         path = positions(vessel, times)
         swept = shapely.LineString(path) if len(path) > 1 else shapely.Point(path[0])
-        reach = term.reach + 0.5 * vessel.length
+        reach = term.reach + term.half_length
         knots: set[int] = set()
         for j, box in enumerate(boxes):
             if shapely.distance(box, swept) <= reach:

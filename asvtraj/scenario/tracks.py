@@ -11,6 +11,8 @@ these functions read it, vectorised over times.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -21,9 +23,14 @@ Array = NDArray[np.float64]
 STILL_SPEED = 0.05  # m/s: slower than this a vessel is still, its footprint on its heading
 
 
+@lru_cache(maxsize=256)
 def _knots(vessel: TrafficVessel) -> tuple[Array, Array]:
+    """The track's times and positions as (read-only) arrays, made once per vessel: the
+    search asks for positions thousands of times."""
     k = np.asarray(vessel.track, dtype=float).reshape(-1, 3)
-    return k[:, 0], k[:, 1:]
+    times, xy = k[:, 0].copy(), k[:, 1:].copy()
+    times.flags.writeable = xy.flags.writeable = False
+    return times, xy
 
 
 def _leg(vessel: TrafficVessel, t: Array) -> NDArray[np.int64]:
@@ -33,20 +40,28 @@ def _leg(vessel: TrafficVessel, t: Array) -> NDArray[np.int64]:
     return np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
 
 
-def velocities(vessel: TrafficVessel, t: ArrayLike) -> Array:
-    """(N, 2) m/s: the vessel's velocity over ground at each of ``t`` ((N,) s)."""
+def _on_legs(vessel: TrafficVessel, t: ArrayLike) -> tuple[Array, Array, Array]:
+    """Each time ``t`` as an array, the start of its leg (t, x, y as (N,) and (N, 2)) and the
+    leg's velocity ((N, 2))."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
     times, xy = _knots(vessel)
+    if len(times) == 2:  # constant velocity, the usual case: one leg for every time
+        v = (xy[1] - xy[0]) / (times[1] - times[0])
+        return t, np.full(t.shape, times[0]), np.broadcast_to(xy[0], (len(t), 2)), \
+            np.broadcast_to(v, (len(t), 2))
     k = _leg(vessel, t)
-    return (xy[k + 1] - xy[k]) / (times[k + 1] - times[k])[:, None]
+    return t, times[k], xy[k], (xy[k + 1] - xy[k]) / (times[k + 1] - times[k])[:, None]
+
+
+def velocities(vessel: TrafficVessel, t: ArrayLike) -> Array:
+    """(N, 2) m/s: the vessel's velocity over ground at each of ``t`` ((N,) s)."""
+    return np.array(_on_legs(vessel, t)[3])
 
 
 def positions(vessel: TrafficVessel, t: ArrayLike) -> Array:
     """(N, 2) m: where the vessel's centre is at each of ``t``."""
-    t = np.atleast_1d(np.asarray(t, dtype=float))
-    times, xy = _knots(vessel)
-    k = _leg(vessel, t)
-    return xy[k] + velocities(vessel, t) * (t - times[k])[:, None]
+    t, t0, xy0, v = _on_legs(vessel, t)
+    return xy0 + v * (t - t0)[:, None]
 
 
 def headings(vessel: TrafficVessel, t: ArrayLike) -> Array:
