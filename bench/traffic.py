@@ -136,28 +136,12 @@ def main() -> None:
     _harbours(lines)
 
 
-CHELSEA_TRAFFIC = """
-traffic:
-  - name: ferry
-    length: 40
-    width: 10
-    track: [{t: 0, x: 0, y: 520}, {t: 90, x: 230, y: 440}, {t: 200, x: 0, y: 360}]
-  - {name: tug, x: 110, y: 777, heading_deg: -90, speed: 1.5, length: 25, width: 8}
-"""
-
-
 def _harbours(lines: list[str]) -> None:
     lines += ["", "## Harbours", "",
               "| case | objective | status | least clearance m | rules | total s | "
               "planning s (both objectives) |", "|" + "---|" * 7]
-    chelsea = ROOT / "scenarios" / "chelsea_piers.yaml"
-    path = ROOT / "results" / "bench" / ".chelsea_traffic.yaml"
-    text = chelsea.read_text().replace("obstacles_from: [chelsea_piers.geojson]",
-                                       f"obstacles_from: [{chelsea.parent}/chelsea_piers"
-                                       ".geojson]") + CHELSEA_TRAFFIC
-    path.write_text(text)
-    cases = [("Chelsea Piers, a ferry crossing out and back and a tug coming down the river",
-              path)]
+    cases = [("Chelsea Piers, a ferry crossing the route as the boat comes up the river and a "
+              "tug coming down it", ROOT / "scenarios" / "chelsea_traffic.yaml")]
     trondheim = DATA / "ais" / "trondheim_case_C43BO.csv"
     chart = DATA / "charts" / "Trondheim.gdb"
     if trondheim.is_file() and chart.exists():
@@ -180,7 +164,8 @@ def _harbours(lines: list[str]) -> None:
         else:
             lines += queue.get()
         write("traffic.md", lines)
-        scenario_path.unlink()
+        if scenario_path.parent != ROOT / "scenarios":  # one written for the run
+            scenario_path.unlink()
 
 
 def _harbour_rows(label: str, scenario_path, queue) -> None:

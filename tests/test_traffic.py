@@ -450,3 +450,21 @@ def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
         0.5 * step[knots] * (problem.own_speed_max + term.speed)
     assert np.allclose(g[rows.start:rows.stop], expected, atol=1e-5)
     assert expected.min() > -1e-5  # and the solution keeps them
+
+
+@pytest.mark.slow
+def test_a_real_harbour_with_a_ferry_and_a_tug_keeps_clear_and_the_rules() -> None:
+    """scenarios/chelsea_traffic.yaml (the bench's harbour case): a 233-segment harbour
+    route among a ferry crossing it and a tug coming down the river, both real encounters;
+    the plan keeps the safety distance from both, measured hull to hull, and gives way to
+    both by the rules."""
+    scenario = load_scenario(ROOT / "scenarios" / "chelsea_traffic.yaml")
+    (r,) = plan(scenario)
+    assert r.ok, r.reason
+    d = scenario.colregs.distance(scenario.vessel.length)
+    passages = {p.vessel.name: p for p in r.traffic.passages}
+    assert {p.encounter.kind for p in passages.values()} == {"crossing_give_way"}
+    assert all(p.verdict.broken is None for p in passages.values())
+    for vessel in scenario.traffic:
+        assert _dense_clearance(r, vessel) >= d - 1e-3
+    assert r.traffic.min_clearance < 3 * d  # the tug's passage is close: a real encounter
