@@ -105,7 +105,7 @@ def test_a_vessel_crossing_from_port_is_never_met_by_a_turn_to_port(monkeypatch)
     data = {"name": "stand-on", "area": {"x": [0, 60], "y": [0, 30]},
             "start": {"x": 5, "y": 15, "heading_deg": 0},
             "goal": {"x": 55, "y": 15, "heading_deg": 0},
-            "traffic": [{"name": "yacht", "x": 30, "y": 27, "heading_deg": -90, "speed": 0.4,
+            "traffic": [{"name": "yacht", "x": 30, "y": 24, "heading_deg": -90, "speed": 0.4,
                          "length": 5, "width": 2}]}
     for objective in ("min_control", "min_acceleration"):
         (r,) = plan(parse_scenario(data), (objective,))

@@ -12,8 +12,9 @@ front-end's schedule) lies near it and on its allowed side, the plane of that si
 * crossing, give way (Rule 15): own centre abaft the vessel's bow while the guess is within
   the zone's width of its track (widened by :data:`REACH`), or clear ahead of the zone if
   the guess is; and beside the zone, on the guess's side, while the guess is abreast of it;
-* crossing, stand-on (Rule 17(c)): own centre no more than ``PORT_TOLERANCE`` to port of the
-  nominal route's leg nearest the guess, until the vessel is past (see :func:`_stand_on`).
+* crossing, stand-on (Rule 17(c)): own centre no more than ``PORT_TOLERANCE`` (less
+  :data:`BETWEEN_KNOTS`) to port of the nominal route's leg nearest the guess, until the
+  vessel is past (see :func:`_stand_on`).
 
 The vessel's plane moves with it (its velocity at the guess's time), so the row holds at
 the knot's own time, which the NLP is free to move.
@@ -35,6 +36,9 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 REACH = 2.0  # m beyond a zone (and at least one safety distance) where its side is held
+# m: the stand-on rows hold this much inside the verdict's PORT_TOLERANCE, for the curve
+# between knots (held to exactly 1 m at the knots, a plan strayed 1.5 um past it between)
+BETWEEN_KNOTS = 0.05
 
 
 def rule_rows(zones: tuple[Zone, ...], knot_times: Array, knot_points: Array,
@@ -98,7 +102,8 @@ def _stand_on(zone: Zone, knot_times: Array, knot_points: Array,
     for k in np.nonzero(near & (offset <= PORT_TOLERANCE))[0]:
         out.append(RuleRow(int(k), (float(normal[k, 0]), float(normal[k, 1])),
                            (float(starts[k, 0]), float(starts[k, 1])), (0.0, 0.0),
-                           float(knot_times[k]), PORT_TOLERANCE, zone.describe()))
+                           float(knot_times[k]), PORT_TOLERANCE - BETWEEN_KNOTS,
+                           zone.describe()))
     return out
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,11 +88,23 @@ def speed_choices(cruise: float, top: float) -> tuple[float, ...]:
     return tuple(sorted({min(share * cruise, top) for share in SPEED_SHARES}, reverse=True))
 
 
-def edge_cost(length: float, v: float, cruise: float) -> float:
-    """The steady cost of sailing ``length`` m at ``v`` m/s, in metres at cruise: per metre,
-    effort ~ v and time ~ 1/v (the back-end's objective in straight running, least at the
-    cruise speed), normalised to 1 there."""
-    return length * 0.5 * (v / cruise + cruise / v)
+def edge_cost(length: float, v: float, cruise: float,
+              drag: Callable[[float], float] | None = None) -> float:
+    """The steady cost of sailing ``length`` m at ``v`` m/s, in metres at cruise: per metre
+    the thrust's square over the time it takes (``drag(v)^2 / v``) plus the time term, its
+    weight the one that makes the sum least at the cruise speed (as the back-end's objective
+    in straight running), normalised to 1 there. With linear drag (``drag`` None, or the
+    paper's boat) that is (v / c + c / v) / 2; the real boat's quadratic drag makes sailing
+    off the cruise speed dearer."""
+    if drag is None:
+        return length * 0.5 * (v / cruise + cruise / v)
+
+    def effort(s: float) -> float:
+        return drag(s) ** 2 / s
+
+    h = 1e-4 * cruise
+    weight = cruise ** 2 * (effort(cruise + h) - effort(cruise - h)) / (2.0 * h)
+    return length * (effort(v) + weight / v) / (effort(cruise) + weight / cruise)
 
 
 @dataclass(frozen=True)
@@ -128,7 +141,8 @@ class TimedResult:
 def plan_timed(space: DiscSpace, traffic: TrafficSpace, start: ArrayLike, goal: ArrayLike,
                speeds: tuple[float, ...], cruise: float, rng: np.random.Generator,
                step: float, iterations: int = 4000,
-               time_budget_s: float | None = None, t0: float = 0.0) -> TimedResult:
+               time_budget_s: float | None = None, t0: float = 0.0,
+               drag: Callable[[float], float] | None = None) -> TimedResult:
     """A schedule from ``start`` (at ``t0`` s) to ``goal`` that the static ``space`` and the
     ``traffic`` both allow (see the module docstring); the tree grows by moves of at most
     ``step`` m, samples from ``rng``. It runs until a first answer, then as many iterations
@@ -159,7 +173,7 @@ def plan_timed(space: DiscSpace, traffic: TrafficSpace, start: ArrayLike, goal: 
         if d > step:
             return
         for v in speeds:
-            cost = costs[i] + edge_cost(d, v, cruise)
+            cost = costs[i] + edge_cost(d, v, cruise, drag)
             if best is not None and cost >= best[0]:
                 continue
             if valid(i, goal, times[i] + d / v):
@@ -187,7 +201,8 @@ def plan_timed(space: DiscSpace, traffic: TrafficSpace, start: ArrayLike, goal: 
         options = []
         for j in candidates:
             length = float(np.hypot(*(new - points[j])))
-            options += [(costs[j] + edge_cost(length, v, cruise), j, times[j] + length / v)
+            options += [(costs[j] + edge_cost(length, v, cruise, drag), j,
+                         times[j] + length / v)
                         for v in speeds]
         chosen = next((o for o in sorted(options) if valid(o[1], new, o[2])), None)
         if chosen is None:

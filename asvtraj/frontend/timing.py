@@ -4,8 +4,10 @@ With traffic, the static route the RRT* found is first tried as it stands, saile
 cruise speed from t = 0: each vessel's encounter is classified against that nominal passage
 (:mod:`asvtraj.traffic.encounters`), and if no move of it comes within the safety distance
 of a predicted hull, nor into a COLREGs zone (:mod:`asvtraj.traffic.rules`), it is kept with
-that timing. Otherwise the search in space and time (:mod:`asvtraj.frontend.spacetime`) finds
-a route and a timing from the same start to the same goal. When it finds none that keeps the
+that timing. Otherwise simple passages are tried, the route at another speed or with one
+sidestep (:mod:`asvtraj.frontend.sidesteps`), and if none is free the search in space and
+time (:mod:`asvtraj.frontend.spacetime`) finds a route and a timing from the same start to
+the same goal. When it finds none that keeps the
 rules, it plans for safety alone and says which rule that breaks; when it finds none that is
 safe, the run ends ``traffic_conflict``, naming the vessel and the time.
 """
@@ -19,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.errors import PlanningFailed, Status
+from asvtraj.frontend.sidesteps import first_free
 from asvtraj.frontend.spacetime import (
     Schedule,
     TrafficSpace,
@@ -109,8 +112,13 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
         if rng is None or _free(nominal, space, traffic) is None:
             return TrafficPlan(nominal, encounters, kept, False, 0, note, distance, clearance,
                                route)
+        simple, checked = first_free(route, t0, speeds, cruise, space, traffic,
+                                     own.surge_drag)
+        if simple is not None:
+            return TrafficPlan(simple, encounters, kept, True, checked, note, distance,
+                               clearance, route)
         found = plan_timed(space, traffic, route[0], route[-1], speeds, cruise, rng, step,
-                           iterations=ITERATIONS, t0=t0)
+                           iterations=ITERATIONS, t0=t0, drag=own.surge_drag)
         if found.status.ok:
             return TrafficPlan(found.schedule, encounters, kept, True, found.iterations, note,
                                distance, clearance, route)

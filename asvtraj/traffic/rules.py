@@ -58,12 +58,14 @@ def nearest_leg(points: Array, route: ArrayLike) -> tuple[Array, Array, Array, A
 
 
 def signed_offsets(points: ArrayLike, route: ArrayLike) -> Array:
-    """(N,) m: each point's distance from the polyline ``route`` ((M, 2)), positive to its
-    left (port, sailing along it), by the nearest leg."""
+    """(N,) m: each point's offset from the polyline ``route`` ((M, 2)), square to its
+    nearest leg (to that leg's line, so a point on past the route's end, on its last leg's
+    line, is on the route), positive to its left (port, sailing along it); what the
+    back-end's stand-on rows hold (:mod:`asvtraj.backend.colregs`)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
-    _, gap, d, rel = nearest_leg(p, route)
+    _, _, d, rel = nearest_leg(p, route)
     cross = d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]
-    return np.where(cross >= 0.0, 1.0, -1.0) * gap
+    return cross / np.maximum(np.linalg.norm(d, axis=1), 1e-12)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,122 @@
+"""Simple passages tried before the search in space and time: the static route sailed at the
+cruise speed or faster (one of the search's speeds), straight or with one sidestep round
+the stretch where it meets the other vessels, to either side. Slowing down is left to the
+search, which slows where it must: a whole harbour route sailed at half speed to let one
+ferry by was the cheapest "simple" passage on Chelsea Piers, and a poor guess.
+
+After the finite set of course offsets and speed factors of scenario-based MPC (Johansen,
+Perez & Cristofaro 2016), but each candidate is a whole passage to the goal, not a reactive
+step. The stretch of the route a candidate steps aside from is where the route, sailed at
+that candidate's speed, comes within the clearance of a predicted footprint or enters a
+rule's zone (for a stand-on vessel, until it is past: rejoining the route is a turn to
+port); the sidestep leaves the route before it and rejoins after, ``offset`` m to the
+side, its ramps turning :data:`RAMP_SLOPE` (about 34 deg, readily apparent, Rule 8). The
+candidates are checked cheapest first, by the search's own cost
+(:func:`asvtraj.frontend.spacetime.edge_cost`), each move against the static world and every
+vessel and zone in space and time (:class:`~asvtraj.frontend.spacetime.TrafficSpace`); the
+first that is free is the answer. A slow vessel ahead is then overtaken at a little over
+the cruise speed rather than followed, which the tree search, growing from the start with
+moves of a few metres, seldom finds.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.frontend.spacetime import TIMING_SLACK_S, Schedule, TrafficSpace, edge_cost
+from asvtraj.scenario.tracks import speed as speed_of
+from asvtraj.traffic.clearance import point_to_footprint
+from asvtraj.world.space import DiscSpace
+
+Array = NDArray[np.float64]
+OFFSET_SHARES = (1.0, 1.5, 2.0, 3.0)  # of the clearance: how far aside a sidestep goes
+RAMP_SLOPE = 1.5  # m along the route per metre aside, on the way out and back
+LONGER = (0.0, 1.0, 2.0)  # ramps' lengths the sidestep also covers either side of the stretch
+SAMPLE_S = 0.25  # s between the samples that find the stretch a route meets the vessels
+
+
+def _arcs(route: Array) -> Array:
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route, axis=0), axis=1))])
+
+
+def met_stretch(route: Array, speed: float, t0: float, traffic: TrafficSpace
+                ) -> tuple[float, float] | None:
+    """The arc lengths (m) between which ``route``, sailed at ``speed`` from ``t0``, is within
+    the clearance of a footprint or inside a zone; None where it meets nothing."""
+    cum = _arcs(route)
+    s = np.append(np.arange(0.0, cum[-1], speed * SAMPLE_S), cum[-1])
+    xy = np.column_stack([np.interp(s, cum, route[:, 0]), np.interp(s, cum, route[:, 1])])
+    t = t0 + s / speed
+    met = np.zeros(len(s), dtype=bool)
+    for v in traffic.vessels:
+        met |= point_to_footprint(xy, t, v, speed_of(v) * TIMING_SLACK_S) < traffic.clearance
+    for z in traffic.zones:
+        met |= z.inside(xy, t)
+    hit = np.nonzero(met)[0]
+    if hit.size == 0:
+        return None
+    # A stand-on vessel (Rule 17(c)): the way back to the route is a turn to port, so not
+    # before the vessel is past.
+    past = [z.until for z in traffic.zones if z.box is None and math.isfinite(z.until)]
+    end = max([float(s[hit[-1]])] + [min(float(cum[-1]), speed * (u - t0)) for u in past])
+    return float(s[hit[0]]), end
+
+
+def sidestepped(route: Array, stretch: tuple[float, float], offset: float,
+                longer: float = 0.0) -> Array | None:
+    """``route`` moved ``offset`` m to its left (negative: right) over ``stretch`` (arc
+    lengths) and ``longer`` ramps' lengths more at either end (at the far end as much as
+    there is room for), ramping out before and back after; None when there is no room to
+    ramp out and back within the route."""
+    cum = _arcs(route)
+    ramp = RAMP_SLOPE * abs(offset)
+    a0 = max(0.0, stretch[0] - (1.0 + longer) * ramp)
+    a1 = a0 + ramp
+    b0 = max(min(stretch[1] + longer * ramp, cum[-1] - ramp), a1)
+    b1 = b0 + ramp
+    if b1 > cum[-1] + 1e-9:
+        return None
+    knots = np.array([a0, a1, b0, b1])
+    arcs = np.union1d(cum, knots)
+    shift = np.interp(arcs, knots, [0.0, offset, offset, 0.0], left=0.0, right=0.0)
+    legs = np.clip(np.searchsorted(cum, arcs, side="right") - 1, 0, len(route) - 2)
+    d = route[legs + 1] - route[legs]
+    d /= np.maximum(np.linalg.norm(d, axis=1), 1e-12)[:, None]
+    base = np.column_stack([np.interp(arcs, cum, route[:, 0]),
+                            np.interp(arcs, cum, route[:, 1])])
+    return base + shift[:, None] * np.column_stack([-d[:, 1], d[:, 0]])
+
+
+def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float,
+               space: DiscSpace, traffic: TrafficSpace,
+               drag: Callable[[float], float] | None = None) -> tuple[Schedule | None, int]:
+    """The cheapest candidate passage (see the module docstring) that the static ``space``
+    and the ``traffic`` both allow, and how many were checked; None when none is free."""
+    options: list[tuple[float, int, Array, float]] = []
+    for speed in (s for s in speeds if s >= cruise * (1.0 - 1e-9)):
+        stretch = met_stretch(route, speed, t0, traffic)
+        shapes = [route] if stretch is None else \
+            [sidestepped(route, stretch, sign * share * traffic.clearance, longer)
+             for share in OFFSET_SHARES for sign in (1.0, -1.0) for longer in LONGER] + \
+            [route]
+        for path in shapes:
+            if path is not None:
+                length = float(_arcs(path)[-1])
+                options.append((edge_cost(length, speed, cruise, drag), len(options), path,
+                                speed))
+    for checked, (_, _, path, speed) in enumerate(sorted(options, key=lambda o: o[:2]),
+                                                  start=1):
+        schedule = Schedule(path, t0 + _arcs(path) / speed)
+        if _allowed(schedule, space, traffic):
+            return schedule, checked
+    return None, len(options)
+
+
+def _allowed(schedule: Schedule, space: DiscSpace, traffic: TrafficSpace) -> bool:
+    p, t = schedule.points, schedule.times
+    return all(space.segment_free(a, b) for a, b in zip(p[:-1], p[1:], strict=True)) and \
+        all(traffic.move_free(p[i], t[i], p[i + 1], t[i + 1]) for i in range(len(p) - 1))
