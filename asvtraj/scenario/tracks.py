@@ -40,7 +40,7 @@ def _leg(vessel: TrafficVessel, t: Array) -> NDArray[np.int64]:
     return np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
 
 
-def _on_legs(vessel: TrafficVessel, t: ArrayLike) -> tuple[Array, Array, Array]:
+def _on_legs(vessel: TrafficVessel, t: ArrayLike) -> tuple[Array, Array, Array, Array]:
     """Each time ``t`` as an array, the start of its leg (t, x, y as (N,) and (N, 2)) and the
     leg's velocity ((N, 2))."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
