@@ -22,6 +22,7 @@ from asvtraj.backend.strategies import (
     solve_sequential,
     solve_step,
 )
+from asvtraj.backend.trajectory import SegmentTrajectory
 from asvtraj.backend.transcription import transcribe
 from asvtraj.backend.windows import nlp_for
 from asvtraj.check.verify import verify
@@ -154,6 +155,34 @@ def test_forward_simulation_drift_is_small_and_second_order(paper) -> None:
     d_fine = verify(fine.trajectory, world, s.vessel, s.limits, spec.segments, s.goal).drift_m
     ratios = np.array(d_coarse) / np.array(d_fine)
     assert np.all((ratios > 2.5) & (ratios < 6.0)), ratios  # trapezoid: h^2, so about 4
+
+
+def test_the_forward_simulation_agrees_with_an_independent_integrator() -> None:
+    """CVODES on the thrust spline against scipy's RK45 on the same equations, each interval
+    on its own, in a current and a wind: the knots agree to well below a millimetre, so the
+    verification's drift is the trapezoid rule's, not the integrator's."""
+    from scipy.integrate import solve_ivp
+
+    rng = np.random.default_rng(3)
+    t = np.cumsum(np.r_[0.0, rng.uniform(0.3, 0.8, 12)])
+    F = rng.uniform(-5.0, 20.0, (len(t), 2))  # noqa: N806
+    env = (0.2, -0.1, 1.5, 0.5)
+    hydro = Hydro.of(KINGFISHER)
+    x = np.empty((len(t), 6))
+    x[0] = [1.0, 2.0, 0.4, 0.3, 0.0, 0.1]
+    for k in range(len(t) - 1):
+        slope = (F[k + 1] - F[k]) / (t[k + 1] - t[k])
+
+        def rhs(time: float, s: np.ndarray, k: int = k, slope: np.ndarray = slope) -> list:
+            thrust = F[k] + slope * (time - t[k])
+            return list(state_derivative(hydro, "fossen", s.tolist(), thrust.tolist(), env))
+
+        x[k + 1] = solve_ivp(rhs, (t[k], t[k + 1]), x[k], rtol=1e-10, atol=1e-11).y[:, -1]
+    seg = SegmentTrajectory(t=t, x=x, F=F, xdot=np.zeros_like(x), tau=np.zeros_like(F))
+    drift, sim = forward_drift(seg, hydro, "fossen", env)
+    assert np.abs(sim - x).max() < 1e-6 and drift < 1e-6
+    shifted = replace(seg, F=F + [3.0, 0.0])  # a thrust the knots did not follow
+    assert forward_drift(shifted, hydro, "fossen", env)[0] > 0.01
 
 
 def test_each_shape_is_built_once(paper) -> None:

@@ -15,5 +15,5 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "strategies": ["BackEnd", "solve_objectives", "solve_route", "solve_joint",
         "solve_sequential", "objective_value"],
     "windows": ["goal_pose"],
-    "integrate": ["forward_drift"],
+    "integrate": ["forward_drift", "simulator"],
 })

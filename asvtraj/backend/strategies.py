@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from asvtraj.backend.dynamics import Hydro
 from asvtraj.backend.guesses import unwrap_near
-from asvtraj.backend.integrate import forward_drift
+from asvtraj.backend.integrate import simulator
 from asvtraj.backend.layout import Nlp
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.solve import (
@@ -212,16 +212,15 @@ def refine(problem: RouteProblem, back: BackEnd,
     """Mesh refinement (Betts 2010, Sec. 4.7). The front-end gives each segment its intervals
     before anyone knows how long the boat will spend in it, and with free junctions it may
     spend much longer than its share of route suggests, on intervals too long for the
-    dynamics. So each segment is integrated again (:func:`asvtraj.backend.integrate.forward_drift`,
+    dynamics. So each segment is integrated again (:func:`asvtraj.backend.integrate.simulator`,
     what the verification does); one that strays more than :data:`REFINE_DRIFT` from the plan
     gets sqrt(drift / :data:`REFINE_TO`) times its intervals, and the route is solved again
     from the answer resampled on the new grid; at most :data:`REFINE_ROUNDS` times. The
     paper's sequential mode is never refined."""
-    hydro = Hydro.of(problem.vessel)
+    simulate = simulator(Hydro.of(problem.vessel), problem.model, problem.environment)
     for _ in range(REFINE_ROUNDS):
         segs = back.trajectory.segments
-        drift = [forward_drift(seg, hydro, problem.model, problem.environment)[0]
-                 for seg in segs]
+        drift = [simulate(seg)[0] for seg in segs]
         if max(drift) <= REFINE_DRIFT:
             break
         plans = list(problem.segments)

@@ -3,8 +3,8 @@
 Nothing here trusts the optimiser:
 
 * **Forward simulation.** Each segment is integrated from its first knot under the thrust
-  spline (linear between knots, as the transcription implies) with scipy's ``solve_ivp``
-  (RK45, tight tolerances) -- the same equations
+  spline (linear between knots, as the transcription implies) with SUNDIALS' CVODES
+  (variable-order Adams, tight tolerances; :mod:`asvtraj.backend.integrate`) -- the same equations
   (:func:`asvtraj.backend.dynamics.dynamics_function`), a different discretisation. The largest
   position gap to the planned knots is the *drift*; trapezoidal collocation is second order, so
   halving the step quarters it.
@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from asvtraj.backend.dynamics import Hydro
-from asvtraj.backend.integrate import forward_drift
+from asvtraj.backend.integrate import simulator
 from asvtraj.backend.trajectory import Trajectory
 from asvtraj.frontend.segments import SegmentPlan
 from asvtraj.geometry.hull import hull_area_margin
@@ -87,11 +87,11 @@ def verify(trajectory: Trajectory, world: World, vessel: Vessel, limits: Limits,
            per_interval: int = 10) -> Verification:
     """Run every check on ``trajectory`` against the front-end's ``segments`` (their
     corridors, and a berth leg's heading bound and strip; see the module docstring)."""
-    hydro = Hydro.of(vessel)
+    simulate = simulator(Hydro.of(vessel), model, environment)
     problems: list[str] = []
     drifts = []
     for i, seg in enumerate(trajectory.segments, start=1):
-        drift, _ = forward_drift(seg, hydro, model, environment)
+        drift, _ = simulate(seg)
         drifts.append(drift)
         if not drift <= DRIFT_LIMIT:
             problems.append(f"segment {i}: forward simulation drifts {drift:.3f} m from the "

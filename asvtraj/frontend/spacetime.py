@@ -24,6 +24,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,8 +56,13 @@ class TrafficSpace:
     clearance: float
     zones: tuple[Zone, ...] = ()
 
+    @cached_property
+    def _stretches(self) -> tuple[float, ...]:
+        """m each footprint is lengthened at bow and stern: its speed x TIMING_SLACK_S."""
+        return tuple(speed(v) * TIMING_SLACK_S for v in self.vessels)
+
     def samples(self, a: Array, ta: float, b: Array, tb: float) -> tuple[Array, Array]:
-        fastest = max((speed(v) for v in self.vessels), default=0.0)
+        fastest = max(self._stretches, default=0.0) / TIMING_SLACK_S
         travel = float(np.hypot(*(b - a))) + fastest * (tb - ta)
         n = max(2, math.ceil(travel / SAMPLE_GAP) + 1)
         s = np.linspace(0.0, 1.0, n)
@@ -69,8 +75,8 @@ class TrafficSpace:
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         pts, ts = self.samples(a, ta, b, tb)
         found: tuple[str, float] | None = None
-        for v in self.vessels:
-            near = point_to_footprint(pts, ts, v, speed(v) * TIMING_SLACK_S) < self.clearance
+        for v, stretch in zip(self.vessels, self._stretches, strict=True):
+            near = point_to_footprint(pts, ts, v, stretch) < self.clearance
             if near.any() and (found is None or ts[near][0] < found[1]):
                 found = (v.name, float(ts[near][0]))
         for z in self.zones:
@@ -158,6 +164,7 @@ def plan_timed(space: DiscSpace, traffic: TrafficSpace, start: ArrayLike, goal: 
     blocked: dict[str, list[float]] = {}
     best: tuple[float, int, float] | None = None  # cost, parent state, arrival time
     settle_at = iterations
+    per_metre = {v: edge_cost(1.0, v, cruise, drag) for v in speeds}  # (linear in length)
 
     def valid(i: int, b: Array, tb: float) -> bool:
         if not space.segment_free(points[i], b):
@@ -173,7 +180,7 @@ def plan_timed(space: DiscSpace, traffic: TrafficSpace, start: ArrayLike, goal: 
         if d > step:
             return
         for v in speeds:
-            cost = costs[i] + edge_cost(d, v, cruise, drag)
+            cost = costs[i] + d * per_metre[v]
             if best is not None and cost >= best[0]:
                 continue
             if valid(i, goal, times[i] + d / v):
@@ -201,7 +208,7 @@ def plan_timed(space: DiscSpace, traffic: TrafficSpace, start: ArrayLike, goal: 
         options = []
         for j in candidates:
             length = float(np.hypot(*(new - points[j])))
-            options += [(costs[j] + edge_cost(length, v, cruise, drag), j,
+            options += [(costs[j] + length * per_metre[v], j,
                          times[j] + length / v)
                         for v in speeds]
         chosen = next((o for o in sorted(options) if valid(o[1], new, o[2])), None)

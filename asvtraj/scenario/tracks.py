@@ -41,21 +41,28 @@ def _leg(vessel: TrafficVessel, t: Array) -> NDArray[np.int64]:
 
 
 def _on_legs(vessel: TrafficVessel, t: ArrayLike) -> tuple[Array, Array, Array, Array]:
-    """Each time ``t`` as an array, the start of its leg (t, x, y as (N,) and (N, 2)) and the
-    leg's velocity ((N, 2))."""
+    """Each time ``t`` as an (N,) array, the start of its leg (t and x, y) and the leg's
+    velocity, the last three broadcastable against (N,) and (N, 2): for a constant-velocity
+    track, the usual case, one leg serves every time ((1,) and (1, 2), no leg search)."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
     times, xy = _knots(vessel)
-    if len(times) == 2:  # constant velocity, the usual case: one leg for every time
-        v = (xy[1] - xy[0]) / (times[1] - times[0])
-        return t, np.full(t.shape, times[0]), np.broadcast_to(xy[0], (len(t), 2)), \
-            np.broadcast_to(v, (len(t), 2))
+    if len(times) == 2:
+        return t, times[:1], xy[:1], (xy[1:] - xy[:1]) / (times[1] - times[0])
     k = _leg(vessel, t)
     return t, times[k], xy[k], (xy[k + 1] - xy[k]) / (times[k + 1] - times[k])[:, None]
 
 
+def _heading_of(vessel: TrafficVessel, v: Array) -> Array:
+    """Which way the footprint lies for velocities ``v`` ((M, 2)): along them, or the
+    vessel's ``heading`` slower than :data:`STILL_SPEED`."""
+    moving = np.hypot(v[:, 0], v[:, 1]) >= STILL_SPEED
+    return np.where(moving, np.arctan2(v[:, 1], v[:, 0]), vessel.heading)
+
+
 def velocities(vessel: TrafficVessel, t: ArrayLike) -> Array:
     """(N, 2) m/s: the vessel's velocity over ground at each of ``t`` ((N,) s)."""
-    return np.array(_on_legs(vessel, t)[3])
+    t, _, _, v = _on_legs(vessel, t)
+    return np.repeat(v, len(t), axis=0) if len(v) == 1 else v
 
 
 def positions(vessel: TrafficVessel, t: ArrayLike) -> Array:
@@ -67,14 +74,15 @@ def positions(vessel: TrafficVessel, t: ArrayLike) -> Array:
 def headings(vessel: TrafficVessel, t: ArrayLike) -> Array:
     """(N,) rad: which way the footprint lies, along the velocity (the vessel's ``heading``
     while it is still)."""
-    v = velocities(vessel, t)
-    moving = np.hypot(v[:, 0], v[:, 1]) >= STILL_SPEED
-    return np.where(moving, np.arctan2(v[:, 1], v[:, 0]), vessel.heading)
+    return poses(vessel, t)[:, 2]
 
 
 def poses(vessel: TrafficVessel, t: ArrayLike) -> Array:
     """(N, 3): x, y and the footprint's heading at each of ``t``."""
-    return np.column_stack([positions(vessel, t), headings(vessel, t)])
+    t, t0, xy0, v = _on_legs(vessel, t)
+    psi = _heading_of(vessel, v)
+    return np.column_stack([xy0 + v * (t - t0)[:, None],
+                            np.repeat(psi, len(t)) if len(psi) == 1 else psi])
 
 
 def footprints(vessel: TrafficVessel, t: ArrayLike) -> Array:
@@ -93,4 +101,4 @@ def sampled_track(vessel: TrafficVessel, t_end: float, step: float = 1.0) -> Arr
 
 def speed(vessel: TrafficVessel, t: float = 0.0) -> float:
     """The vessel's speed over ground (m/s) at ``t``."""
-    return float(np.hypot(*velocities(vessel, [t])[0]))
+    return float(np.hypot(*_on_legs(vessel, t)[3][0]))

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from asvtraj.geometry.distance import convex_signed_distance
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.scenario.records import TrafficVessel
-from asvtraj.scenario.tracks import footprints, headings, positions
+from asvtraj.scenario.tracks import footprints, poses
 
 Array = NDArray[np.float64]
 
@@ -41,9 +41,9 @@ def point_to_footprint(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel,
     will be, and was, ``stretch / speed`` s either side); negative inside."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     t = np.asarray(t, dtype=float).reshape(-1)
-    centre, psi = positions(vessel, t), headings(vessel, t)
-    c, s = np.cos(psi), np.sin(psi)
-    dx, dy = p[:, 0] - centre[:, 0], p[:, 1] - centre[:, 1]
+    q = poses(vessel, t)
+    c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
+    dx, dy = p[:, 0] - q[:, 0], p[:, 1] - q[:, 1]
     along, across = c * dx + s * dy, -s * dx + c * dy
     qa = np.abs(along) - (0.5 * vessel.length + stretch)
     qc = np.abs(across) - 0.5 * vessel.width
@@ -55,7 +55,7 @@ def in_vessel_frame(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel) -> A
     """(N, 2): each of ``points`` as (ahead of, to port of) the vessel's centre, in its own
     frame, at the same times ``t``: where own ship is as the other vessel sees it."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
-    centre, psi = positions(vessel, t), headings(vessel, t)
-    c, s = np.cos(psi), np.sin(psi)
-    dx, dy = p[:, 0] - centre[:, 0], p[:, 1] - centre[:, 1]
+    q = poses(vessel, t)
+    c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
+    dx, dy = p[:, 0] - q[:, 0], p[:, 1] - q[:, 1]
     return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
