@@ -1,7 +1,8 @@
 """``animation.gif`` (``plan --animate``): the plan sailed in time over the map, own hull and
 every other vessel's moving together, with the clock and each vessel's distance, so a reader
-sees at a glance who passes whom, where and when. Rendered with matplotlib's Pillow writer;
-a progress bar on the terminal while it renders."""
+sees at a glance who passes whom, where and when. Rendered with matplotlib's Pillow writer,
+the map drawn once and each frame only what moves on it (:class:`MovingWriter`); a progress
+bar on the terminal while it renders."""
 
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.animation import PillowWriter
+from matplotlib.artist import Artist
+from PIL import Image
 
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.output.maps import BOAT_SHARE, map_figure
@@ -41,6 +44,37 @@ def progress_bar(label: str) -> Callable[[int, int], None]:
             sys.stderr.write(bar + "\n")
         sys.stderr.flush()
     return show
+
+
+class MovingWriter(PillowWriter):
+    """Matplotlib's Pillow writer for a figure of which only ``moving`` changes: the rest
+    (the map, its legend and labels, most of the ink) is drawn once and each frame restores
+    it and draws the moving artists on top, in their z-order. A full redraw a frame, as
+    ``FuncAnimation.save`` does (three in fact), cost 0.6 s a frame on a map with traffic."""
+
+    def __init__(self, moving: list[Artist], fps: int = FPS) -> None:
+        super().__init__(fps=fps)
+        self._moving = sorted(moving, key=lambda a: a.get_zorder())
+        self._background = None
+
+    def setup(self, fig, outfile, dpi=None) -> None:  # noqa: ANN001 (matplotlib's own)
+        super().setup(fig, outfile, dpi)
+        fig.set_dpi(self.dpi)  # the canvas then renders frames at the writer's size
+        for a in self._moving:
+            a.set_visible(False)
+        fig.canvas.draw()
+        self._background = fig.canvas.copy_from_bbox(fig.bbox)
+        for a in self._moving:
+            a.set_visible(True)
+
+    def grab_frame(self, **savefig_kwargs) -> None:  # noqa: ANN003
+        canvas = self.fig.canvas
+        canvas.restore_region(self._background)
+        for a in self._moving:
+            a.axes.draw_artist(a)
+        width, height = canvas.get_width_height()
+        self._frames.append(Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(),
+                                             "raw", "RGBA", 0, 1).convert("RGB"))
 
 
 def frame_times(duration: float) -> np.ndarray:
@@ -89,7 +123,12 @@ def write_animation(result: PlanResult, path: Path,
         clock.set_text("\n".join(lines))
         return [mine, wake, clock, *(o[3] for o in others)]
 
-    animation = FuncAnimation(fig, draw, frames=len(times), blit=False)
-    animation.save(path, writer=PillowWriter(fps=FPS), dpi=DPI, progress_callback=progress)
+    writer = MovingWriter([mine, wake, clock, *(o[3] for o in others)])
+    with writer.saving(fig, path, DPI):
+        for k in range(len(times)):
+            draw(k)
+            writer.grab_frame()
+            if progress is not None:
+                progress(k, len(times))
     plt.close(fig)
     return len(times)
