@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.backend.layout import RuleRow
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.tracks import headings, positions, velocities
 from asvtraj.traffic.rules import PORT_TOLERANCE, Zone, nearest_leg
 
@@ -112,8 +113,7 @@ def window_knots(problem: RouteProblem, first: int, take: int, clock: tuple[Arra
     """The guessed time and position of every knot of the window over segments ``first`` ..
     ``first + take - 1``: spread evenly in arc length within each segment (as the route
     guess spreads them), timed by ``clock`` (arc lengths, times)."""
-    cum_path = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(problem.path, axis=0),
-                                                               axis=1))])
+    cum_path = arc_lengths(problem.path)
     arcs = []
     for s in range(first, first + take):
         begin = ends[s - 1] if s > 0 else 0.0

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.backend.layout import Nlp, Window
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Limits
 from asvtraj.scenario.vessel import Vessel
 
@@ -83,7 +84,7 @@ def route_guess(nlp: Nlp, window: Window, path: Array, ends: Array, limits: Limi
     ``clock`` (arc lengths and the times the boat passes them: the front-end's timing among
     other vessels) the knots keep that timing instead, and the speed follows from it."""
     p = np.asarray(path, dtype=float)
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    cum = arc_lengths(p)
     total = float(cum[-1])
 
     def at(s: Array) -> Array:

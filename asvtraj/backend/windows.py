@@ -28,6 +28,7 @@ from asvtraj.backend.solve import (
 from asvtraj.backend.transcription import transcribe
 from asvtraj.errors import Status
 from asvtraj.frontend.segments import SegmentPlan
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Limits, Pose
 from asvtraj.scenario.tracks import positions
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
@@ -146,7 +147,7 @@ def _clock(problem: RouteProblem) -> tuple[Array, Array] | None:
     if problem.schedule is None:
         return None
     path = problem.path
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    cum = arc_lengths(path)
     times = np.full(len(path), np.nan)
     for p, t in zip(problem.schedule.points, problem.schedule.times, strict=True):
         hit = np.nonzero(np.hypot(*(path - p).T) < 1e-6)[0]
@@ -168,7 +169,7 @@ def _arc_lengths(problem: RouteProblem) -> Array:
     """Arc length along the problem's path at which each segment ends (its end point lies on
     the path, in order)."""
     path = problem.path
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    cum = arc_lengths(path)
     out, leg = [], 0
     for seg in problem.segments:
         best = (math.inf, 0.0, leg)

@@ -29,7 +29,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asvtraj.geometry.shapes import Box, segment_box
+from asvtraj.geometry.shapes import Box, arc_lengths, segment_box
 from asvtraj.world.collision import World
 
 _SIDES = ("x_max", "y_max", "x_min", "y_min")
@@ -129,8 +129,7 @@ class Polyline:
 
     @cached_property
     def cumulative(self) -> NDArray[np.float64]:
-        return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.points, axis=0),
-                                                                axis=1))])
+        return arc_lengths(self.points)
 
     @property
     def length(self) -> float:

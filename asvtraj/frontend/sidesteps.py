@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.frontend.spacetime import TIMING_SLACK_S, Schedule, TrafficSpace, edge_cost
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.tracks import speed as speed_of
 from asvtraj.traffic.clearance import point_to_footprint
 from asvtraj.world.space import DiscSpace
@@ -39,15 +40,11 @@ LONGER = (0.0, 1.0, 2.0)  # ramps' lengths the sidestep also covers either side 
 SAMPLE_S = 0.25  # s between the samples that find the stretch a route meets the vessels
 
 
-def _arcs(route: Array) -> Array:
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route, axis=0), axis=1))])
-
-
 def met_stretch(route: Array, speed: float, t0: float, traffic: TrafficSpace
                 ) -> tuple[float, float] | None:
     """The arc lengths (m) between which ``route``, sailed at ``speed`` from ``t0``, is within
     the clearance of a footprint or inside a zone; None where it meets nothing."""
-    cum = _arcs(route)
+    cum = arc_lengths(route)
     s = np.append(np.arange(0.0, cum[-1], speed * SAMPLE_S), cum[-1])
     xy = np.column_stack([np.interp(s, cum, route[:, 0]), np.interp(s, cum, route[:, 1])])
     t = t0 + s / speed
@@ -72,7 +69,7 @@ def sidestepped(route: Array, stretch: tuple[float, float], offset: float,
     lengths) and ``longer`` ramps' lengths more at either end (at the far end as much as
     there is room for), ramping out before and back after; None when there is no room to
     ramp out and back within the route."""
-    cum = _arcs(route)
+    cum = arc_lengths(route)
     ramp = RAMP_SLOPE * abs(offset)
     a0 = max(0.0, stretch[0] - (1.0 + longer) * ramp)
     a1 = a0 + ramp
@@ -105,12 +102,12 @@ def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float
             [route]
         for path in shapes:
             if path is not None:
-                length = float(_arcs(path)[-1])
+                length = float(arc_lengths(path)[-1])
                 options.append((edge_cost(length, speed, cruise, drag), len(options), path,
                                 speed))
     for checked, (_, _, path, speed) in enumerate(sorted(options, key=lambda o: o[:2]),
                                                   start=1):
-        schedule = Schedule(path, t0 + _arcs(path) / speed)
+        schedule = Schedule(path, t0 + arc_lengths(path) / speed)
         if _allowed(schedule, space, traffic):
             return schedule, checked
     return None, len(options)

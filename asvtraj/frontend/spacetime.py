@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.errors import Status
 from asvtraj.frontend.sampling import NeighbourIndex, Sampler
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import speed
 from asvtraj.traffic.clearance import point_to_footprint
@@ -122,9 +123,7 @@ class Schedule:
 
     def time_at(self, arc: ArrayLike) -> Array:
         """The time (s) the boat passes each arc length ``arc`` along the route."""
-        cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.points, axis=0),
-                                                              axis=1))])
-        return np.interp(arc, cum, self.times)
+        return np.interp(arc, arc_lengths(self.points), self.times)
 
     def as_dict(self) -> dict[str, object]:
         return {"points": self.points.tolist(), "times": self.times.tolist()}

@@ -28,6 +28,7 @@ from asvtraj.frontend.spacetime import (
     plan_timed,
     speed_choices,
 )
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Scenario
 from asvtraj.traffic.encounters import Encounter, classify
 from asvtraj.traffic.rules import Zone, zones
@@ -64,7 +65,7 @@ class TrafficPlan:
 def nominal_passage(route: Array, cruise: float, t0: float = 0.0) -> tuple[Array, Array]:
     """Times ((N,) s) and positions ((N, 2)) of own ship sailing ``route`` at ``cruise``
     from ``t0``, every :data:`NOMINAL_DT`."""
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route, axis=0), axis=1))])
+    cum = arc_lengths(route)
     total = float(cum[-1]) / cruise
     t = np.append(np.arange(0.0, total, NOMINAL_DT), total)
     s = t * cruise
@@ -103,8 +104,7 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     clearance = space.radius + distance
     top = min(own.steady_surge(2.0 * own.thrust_max * 0.8), scenario.limits.surge[1])
     speeds = speed_choices(cruise, top)
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route, axis=0), axis=1))])
-    nominal = Schedule(route, t0 + cum / cruise)
+    nominal = Schedule(route, t0 + arc_lengths(route) / cruise)
     attempts = [(ruled, None)] + ([((), "no plan keeps the COLREGs here")] if ruled else [])
     conflict: tuple[str, float] | None = None
     for kept, note in attempts:

@@ -320,6 +320,12 @@ def segment_box(a: ArrayLike, b: ArrayLike) -> Box:
     return Box(min(ax, bx), max(ax, bx), min(ay, by), max(ay, by))
 
 
+def arc_lengths(points: ArrayLike) -> Array:
+    """(N,) m: the arc length along a polyline ((N, 2)) at each of its vertices, from 0."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+
+
 def polyline_length(points: ArrayLike) -> float:
     """Arc length of a polyline ((N, 2))."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)

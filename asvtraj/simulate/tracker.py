@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from asvtraj.backend.dynamics import Hydro, state_derivative
 from asvtraj.backend.trajectory import Trajectory
-from asvtraj.geometry.shapes import wrap_angle
+from asvtraj.geometry.shapes import arc_lengths, wrap_angle
 from asvtraj.scenario.vessel import Vessel
 
 Array = NDArray[np.float64]
@@ -91,8 +91,7 @@ class Tracker:
         self.max_slip_s = 0.0
         self._arc_t = np.append(np.arange(plan.t_start, plan.t_end, SCHEDULE_DT), plan.t_end)
         self._arc_xy = plan.sample(self._arc_t)[0][:, :2]
-        self._arc_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self._arc_xy,
-                                                                          axis=0).T))])
+        self._arc_s = arc_lengths(self._arc_xy)
         self._progress = 0.0  # m along the planned path the boat has come
         self.pace = 1.0  # the share of the plan's speed the reference horizon runs at
         self._seen: tuple[float, float] | None = None  # (t, progress) at the last solve

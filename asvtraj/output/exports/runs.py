@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from asvtraj.backend.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.errors import UsageError
+from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.output.run_files import CSV_HEADER
 from asvtraj.scenario.geo import LocalFrame
 
@@ -118,8 +119,7 @@ def mission_waypoints(trajectory: Trajectory, tolerance: float = WAYPOINT_TOLERA
     path = shapely.LineString(x[:, :2])
     kept = np.asarray(path.simplify(tolerance, preserve_topology=False).coords)
     # Where each kept vertex lies along the path, for the time between them.
-    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(x[:, :2], axis=0),
-                                                            axis=1))])
+    along = arc_lengths(x[:, :2])
     s_kept = np.array([path.project(shapely.Point(p)) for p in kept])
     points, speeds = [kept[0]], []
     for a, b, sa, sb in zip(kept[:-1], kept[1:], s_kept[:-1], s_kept[1:], strict=True):
