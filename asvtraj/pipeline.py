@@ -68,7 +68,8 @@ class PlanResult:
 
     def traffic_line(self) -> str | None:
         """One line on the other vessels: the least hull-to-hull clearance, to which vessel
-        and when, and the COLREGs kept or broken (None: no traffic, or no plan)."""
+        and when, the COLREGs kept or broken, and the vessels for which the action was not
+        readily apparent (Rule 8) (None: no traffic, or no plan)."""
         t = self.traffic
         if t is None or not t.passages:
             return None
@@ -77,9 +78,14 @@ class PlanResult:
             if not self.scenario.colregs.rules else \
             ("COLREGs broken: " + "; ".join(t.broken) if t.broken else "COLREGs kept")
         note = self.front.traffic.note if self.front and self.front.traffic else None
+        small = ", ".join(f"{p.vessel.name} ({p.verdict.course_change_deg:.0f} deg, speed "
+                          f"{p.verdict.speed_change:+.0%})" for p in t.not_apparent)
+        seen = (f"; Rule 8: the action is not readily apparent (30 deg or half speed) to "
+                f"{small}") if small and self.scenario.colregs.rules else ""
         return (f"traffic: {len(t.passages)} vessels, least clearance {near.clearance:.2f} m "
                 f"(safety distance {t.safety_distance:.2f} m) to {near.vessel.name} at "
-                f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else ""))
+                f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else "")
+                + seen)
 
     def margin_line(self) -> str | None:
         """One line on the margin this plan keeps (None: no margin was wanted)."""

@@ -74,6 +74,15 @@ def test_a_head_on_vessel_is_passed_port_to_port_at_the_safety_distance() -> Non
         # it went round to starboard (south, heading east), not to port
         _, x, _, _ = r.back.trajectory.dense(4)
         assert x[:, 1].min() < -1.0 and x[:, 1].max() < 0.5
+        # Rule 8: the line names a give-way action too small to be readily apparent, only
+        # such a one, and only where own ship had to act (not for a stand-on vessel)
+        assert ("Rule 8" in r.traffic_line()) == (not p.verdict.apparent)
+        small = replace(p, verdict=replace(p.verdict, apparent=False, course_change_deg=8.0))
+        seen = replace(p, verdict=replace(p.verdict, apparent=True))
+        standing = replace(small, encounter=replace(p.encounter, kind="crossing_stand_on"))
+        for passages, named in (((small,), True), ((seen,), False), ((standing,), False)):
+            line = replace(r, traffic=replace(r.traffic, passages=passages)).traffic_line()
+            assert ("Rule 8" in line and "ferry (8 deg" in line) == named, line
 
 
 def test_a_give_way_crossing_passes_astern_and_the_verdict_catches_crossing_ahead() -> None:

@@ -28,6 +28,8 @@ from asvtraj.traffic.rules import Verdict, judge
 
 Array = NDArray[np.float64]
 CLEARANCE_TOL = 1e-3  # m: the dense check's allowance on the safety distance
+# The encounters in which own ship must act (Rules 13-15): where Rule 8 asks it to be seen to.
+GIVE_WAY_KINDS = ("head_on", "crossing_give_way", "overtaking")
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,16 @@ class TrafficCheck:
     @property
     def min_clearance(self) -> float | None:
         return min((p.clearance for p in self.passages), default=None)
+
+    @property
+    def not_apparent(self) -> tuple[VesselPassage, ...]:
+        """The vessels own ship had to keep out of the way of (head-on, giving way,
+        overtaking) for which its action was not readily apparent (Rule 8(b): a course
+        change under 30 deg and no slowing to half speed): reported, not a rule broken, as
+        the plan keeps the distance and the side; a watch-keeper on the other vessel may not
+        see it coming."""
+        return tuple(p for p in self.passages if p.encounter.kind in GIVE_WAY_KINDS
+                     and not p.verdict.apparent)
 
     @property
     def broken(self) -> tuple[str, ...]:
