@@ -44,12 +44,21 @@ class VesselPassage:
 
     def as_dict(self, t_end: float) -> dict[str, object]:
         """The vessel's record in ``summary.json`` (``CONTRACT.md``, round 3)."""
-        v = self.vessel
-        return {"name": v.name, "length": v.length, "width": v.width,
-                "track": sampled_track(v, t_end).tolist(), "clearance": self.clearance,
-                "clearance_time": self.clearance_time, "encounter": self.encounter.kind,
-                "passed": self.verdict.passed, "source": v.source,
-                "rules": self.verdict.as_dict(), **self.encounter.as_dict()}
+        return {**vessel_record(self.vessel, t_end, self.encounter.kind),
+                "clearance": self.clearance, "clearance_time": self.clearance_time,
+                "passed": self.verdict.passed, "rules": self.verdict.as_dict(),
+                **self.encounter.as_dict()}
+
+
+def vessel_record(vessel: TrafficVessel, t_end: float,
+                  encounter: str | None = None) -> dict[str, object]:
+    """A vessel's record in ``summary.json`` before a plan measured it (no plan, or none
+    yet): its size, its predicted track over [0, ``t_end``] and its encounter, the plan's
+    fields None."""
+    return {"name": vessel.name, "length": vessel.length, "width": vessel.width,
+            "track": sampled_track(vessel, t_end).tolist(), "clearance": None,
+            "clearance_time": None, "encounter": encounter, "passed": None,
+            "source": vessel.source}
 
 
 @dataclass(frozen=True)

@@ -108,12 +108,6 @@ def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float
     for checked, (_, _, path, speed) in enumerate(sorted(options, key=lambda o: o[:2]),
                                                   start=1):
         schedule = Schedule(path, t0 + arc_lengths(path) / speed)
-        if _allowed(schedule, space, traffic):
+        if traffic.schedule_free(schedule, space):
             return schedule, checked
     return None, len(options)
-
-
-def _allowed(schedule: Schedule, space: DiscSpace, traffic: TrafficSpace) -> bool:
-    p, t = schedule.points, schedule.times
-    return all(space.segment_free(a, b) for a, b in zip(p[:-1], p[1:], strict=True)) and \
-        all(traffic.move_free(p[i], t[i], p[i + 1], t[i + 1]) for i in range(len(p) - 1))

@@ -89,6 +89,22 @@ class TrafficSpace:
     def move_free(self, a: ArrayLike, ta: float, b: ArrayLike, tb: float) -> bool:
         return self.first_conflict(a, ta, b, tb) is None
 
+    def schedule_conflict(self, schedule: Schedule) -> tuple[str, float] | None:
+        """The first vessel or rule a schedule's moves meet, and when (None: none)."""
+        p, t = schedule.points, schedule.times
+        for i in range(len(p) - 1):
+            hit = self.first_conflict(p[i], t[i], p[i + 1], t[i + 1])
+            if hit is not None:
+                return hit
+        return None
+
+    def schedule_free(self, schedule: Schedule, space: DiscSpace) -> bool:
+        """Whether the static ``space`` lets the planner's disc sweep the schedule's route
+        and the other vessels let it sail it at its times."""
+        p = schedule.points
+        return all(space.segment_free(a, b) for a, b in zip(p[:-1], p[1:], strict=True)) \
+            and self.schedule_conflict(schedule) is None
+
 
 def speed_choices(cruise: float, top: float) -> tuple[float, ...]:
     """The speeds (m/s) a move may sail at: shares of the cruise speed, at most ``top``."""

@@ -73,15 +73,6 @@ def nominal_passage(route: Array, cruise: float, t0: float = 0.0) -> tuple[Array
     return t + t0, xy
 
 
-def _free(schedule: Schedule, space: DiscSpace, traffic: TrafficSpace) -> tuple[str, float] | None:
-    p, t = schedule.points, schedule.times
-    for i in range(len(p) - 1):
-        hit = traffic.first_conflict(p[i], t[i], p[i + 1], t[i + 1])
-        if hit is not None:
-            return hit
-    return None
-
-
 def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
                  cruise: float, step: float,
                  rng: np.random.Generator | None) -> TrafficPlan:
@@ -109,7 +100,7 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     conflict: tuple[str, float] | None = None
     for kept, note in attempts:
         traffic = TrafficSpace(vessels, clearance, kept)
-        if rng is None or _free(nominal, space, traffic) is None:
+        if rng is None or traffic.schedule_conflict(nominal) is None:
             return TrafficPlan(nominal, encounters, kept, False, 0, note, distance, clearance,
                                route)
         simple, checked = first_free(route, t0, speeds, cruise, space, traffic,

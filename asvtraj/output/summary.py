@@ -13,9 +13,8 @@ import casadi
 import numpy as np
 
 from asvtraj import __version__
-from asvtraj.check.traffic import summary_records
+from asvtraj.check.traffic import summary_records, vessel_record
 from asvtraj.pipeline import PlanResult
-from asvtraj.scenario.tracks import sampled_track
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE, PRINTED_ZERO
 
 SIGNIFICANT_DIGITS = 10  # of every number in summary.json, as in trajectory.csv
@@ -162,11 +161,8 @@ def _traffic(result: PlanResult) -> dict[str, object]:
     else:
         kinds = {} if plan is None else {e.name: e for e in plan.encounters}
         records = {"min_traffic_clearance": None, "colregs_broken": [], "traffic": [
-            {"name": v.name, "length": v.length, "width": v.width,
-             "track": sampled_track(v, t_end).tolist(), "clearance": None,
-             "clearance_time": None,
-             "encounter": kinds[v.name].kind if v.name in kinds else None, "passed": None,
-             "source": v.source} for v in s.traffic]}
+            vessel_record(v, t_end, kinds[v.name].kind if v.name in kinds else None)
+            for v in s.traffic]}
     broken = records.pop("colregs_broken")
     return {**records, "colregs": {
         "rules": s.colregs.rules,
