@@ -58,12 +58,12 @@ class TrafficSpace:
     zones: tuple[Zone, ...] = ()
 
     @cached_property
-    def _stretches(self) -> tuple[float, ...]:
-        """m each footprint is lengthened at bow and stern: its speed x TIMING_SLACK_S."""
-        return tuple(speed(v) * TIMING_SLACK_S for v in self.vessels)
+    def _speeds(self) -> tuple[float, ...]:
+        """m/s, each vessel's (read once: every move the search tries asks)."""
+        return tuple(speed(v) for v in self.vessels)
 
     def samples(self, a: Array, ta: float, b: Array, tb: float) -> tuple[Array, Array]:
-        fastest = max(self._stretches, default=0.0) / TIMING_SLACK_S
+        fastest = max(self._speeds, default=0.0)
         travel = float(np.hypot(*(b - a))) + fastest * (tb - ta)
         n = max(2, math.ceil(travel / SAMPLE_GAP) + 1)
         s = np.linspace(0.0, 1.0, n)
@@ -76,8 +76,8 @@ class TrafficSpace:
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         pts, ts = self.samples(a, ta, b, tb)
         found: tuple[str, float] | None = None
-        for v, stretch in zip(self.vessels, self._stretches, strict=True):
-            near = point_to_footprint(pts, ts, v, stretch) < self.clearance
+        for v, u in zip(self.vessels, self._speeds, strict=True):
+            near = point_to_footprint(pts, ts, v, u * TIMING_SLACK_S) < self.clearance
             if near.any() and (found is None or ts[near][0] < found[1]):
                 found = (v.name, float(ts[near][0]))
         for z in self.zones:
