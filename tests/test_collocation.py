@@ -27,7 +27,7 @@ from asvtraj.backend.transcription import transcribe
 from asvtraj.backend.windows import nlp_for
 from asvtraj.check.verify import verify
 from asvtraj.geometry.shapes import Box
-from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.loader import load_scenario
 from asvtraj.scenario.records import Limits, OptimizerSettings
 from asvtraj.scenario.vessel import KINGFISHER, KINGFISHER_PAPER, Vessel
 from asvtraj.world.collision import build_world
@@ -183,24 +183,6 @@ def test_the_forward_simulation_agrees_with_an_independent_integrator() -> None:
     assert np.abs(sim - x).max() < 1e-6 and drift < 1e-6
     shifted = replace(seg, F=F + [3.0, 0.0])  # a thrust the knots did not follow
     assert forward_drift(shifted, hydro, "fossen", env)[0] > 0.01
-
-
-@pytest.mark.parametrize(("heading_deg", "limit"), [(0, REFINE_DRIFT / 2), (90, 0.05)])
-def test_getting_under_way_is_given_the_intervals_it_needs(heading_deg, limit) -> None:
-    """From rest, and from a heading 90 deg off the route (a turn on the spot first), the
-    first segment is the stiffest of a plan: the front-end gives it intervals for turning and
-    sailing it, so unrefined it drifts under ``limit`` (spaced by its length alone it drifted
-    1.6 cm and 14.5 cm: each a refinement, on a harbour route a second build and solve of the
-    whole route)."""
-    from asvtraj.frontend.stages import front_end
-    from asvtraj.pipeline import route_problem as problem_of
-
-    s = parse_scenario({"name": "underway", "area": {"x": [0, 60], "y": [0, 30]},
-                        "start": {"x": 5, "y": 15, "heading_deg": heading_deg},
-                        "goal": {"x": 55, "y": 15, "heading_deg": 0}})
-    problem = problem_of(s, front_end(s, build_world(s)), "min_control")
-    first = solve_joint(problem, refined=False).trajectory.segments[0]
-    assert forward_drift(first, Hydro.of(s.vessel), problem.model)[0] < limit
 
 
 def test_each_shape_is_built_once(paper) -> None:

@@ -132,18 +132,9 @@ def _gate(line: Polyline, s: float) -> int:
 
 def with_pivots(segments: list[SegmentPlan], route: Array, scenario: Scenario,
                  cap: int) -> list[SegmentPlan]:
-    """``segments`` with the first and the last given the intervals to turn on the spot
-    between the start's heading and the route's, or the route's and the goal's (see
-    :data:`PIVOT_EXTRA_S`), an interval each :data:`INTERVAL_GUESS_S`; the first also for
-    sailing its stretch at the cruise speed. Getting under way from rest is the stiffest
-    stretch of a plan: spaced by its length alone, the first segment was the one that strayed
-    past the refinement's threshold (Chelsea Piers: 2.5 cm of 2, the one segment of 233 that
-    did; 14.5 cm after a quarter turn on the spot), and refining it meant building and
-    solving the whole route again. (Giving the last segment its sailing time too cost
-    Chelsea's min_acceleration solve 40 % more iterations.)"""
+    """``segments`` with the first and the last given the time to turn on the spot at the
+    start and at the goal (see :data:`PIVOT_EXTRA_S`)."""
     rate = 0.5 * min(abs(scenario.limits.yaw_rate[0]), abs(scenario.limits.yaw_rate[1]))
-    cruise = max(min(scenario.optimizer.cruise(scenario.vessel), scenario.limits.surge[1]),
-                 1e-3)
 
     def turn(heading: float, a: Array, b: Array) -> float:
         d = math.atan2(b[1] - a[1], b[0] - a[0])
@@ -155,9 +146,7 @@ def with_pivots(segments: list[SegmentPlan], route: Array, scenario: Scenario,
         seg = out[index]
         if seg.intervals is None or seg.heading is not None:
             continue
-        sail = float(np.hypot(*(np.asarray(seg.end) - route[0]))) / cruise if index == 0 \
-            else 0.0
-        need = angle / max(rate, 1e-9) + PIVOT_EXTRA_S + sail
+        need = angle / max(rate, 1e-9) + PIVOT_EXTRA_S
         out[index] = replace(seg, intervals=max(seg.intervals,
                                                 math.ceil(need / INTERVAL_GUESS_S)))
     return out
