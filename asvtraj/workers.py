@@ -13,10 +13,18 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 PRELOAD = ["asvtraj.pipeline"]  # what the fork server imports before it forks workers
+# Threads each worker's OpenMP runtime (Ipopt's MUMPS) may use. Workers run one per core, so
+# more only contend: on two cores, Chelsea Piers with traffic planned both objectives in
+# 41-44 s with one thread a worker against 47-48 s with the default (interleaved runs).
+WORKER_THREADS = "1"
 
 
 def context(preload: list[str] | None = None) -> multiprocessing.context.BaseContext:
-    """The start method for worker processes (see the module docstring)."""
+    """The start method for worker processes (see the module docstring). Workers inherit
+    ``OMP_NUM_THREADS`` = :data:`WORKER_THREADS` unless the user set it (OpenMP reads it
+    once, when a process loads it: this process's own runtime, if loaded, keeps its
+    threads)."""
+    os.environ.setdefault("OMP_NUM_THREADS", WORKER_THREADS)
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context("spawn")
     ctx = multiprocessing.get_context("forkserver")

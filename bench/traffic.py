@@ -17,9 +17,14 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+import yaml
 from _common import ROOT, header, write
 
 from asvtraj.pipeline import plan
@@ -39,6 +44,7 @@ IMAZU = {1: ["180"], 2: ["-90"], 3: ["0s"], 4: ["45"], 5: ["180", "-90"], 6: ["-
          17: ["0s", "10", "-45"], 18: ["-135", "-15", "-30"], 19: ["15", "-15", "-135"],
          20: ["0s", "-15", "-90"], 21: ["-15", "15", "-90"], 22: ["0s", "-45", "90"]}
 DATA = ROOT.parent / "shared" / "data"
+CHELSEA = ROOT / "scenarios" / "chelsea_traffic.yaml"
 
 
 def imazu(case: int | None, cruise: float) -> dict:
@@ -123,17 +129,61 @@ def main() -> None:
         walls = [w for _, w in three]
         lines += [f"Three-vessel cases: planning {min(walls):.1f}-{max(walls):.1f} s, median "
                   f"{np.median(walls):.1f} s, against {base_s:.1f} s without traffic (single "
-                  "runs, noisy)."]
-        # The speed goal, measured as a ratio of medians in one run, the two interleaved.
-        with_traffic = parse_scenario(imazu(SPEED_CASE, cruise))
-        without = parse_scenario(imazu(None, cruise))
-        pairs = [(_timed(with_traffic)[1], _timed(without)[1]) for _ in range(REPEATS)]
-        a, b = np.median([p[0] for p in pairs]), np.median([p[1] for p in pairs])
-        lines += [f"Speed (case {SPEED_CASE}, three vessels, {REPEATS} runs each, "
-                  f"interleaved): median {a:.2f} s against {b:.2f} s on the same map without "
-                  f"traffic: {a / b:.1f}x."]
+                  "runs, the first of each shape: NLP build included; noisy)."]
+        lines += _speed([case for case, _ in three], cruise)
     write("traffic.md", lines)
     _harbours(lines)
+
+
+def _speed(cases: list[int], cruise: float) -> list[str]:
+    """The speed goal, measured two ways: the planning alone (in this process, every NLP
+    already built: medians of :data:`REPEATS` runs, each case interleaved with the map
+    without traffic), for every three-vessel case; and the command as a user runs it (a fresh
+    process: imports, NLP build, figures) for :data:`SPEED_CASE`."""
+    without = parse_scenario(imazu(None, cruise))
+    scenarios = {case: parse_scenario(imazu(case, cruise)) for case in cases}
+    for scenario in [without, *scenarios.values()]:
+        _timed(scenario)  # build every NLP first
+    walls: dict[int | None, list[float]] = {case: [] for case in [None, *cases]}
+    for _ in range(REPEATS):
+        for case, scenario in [(None, without), *scenarios.items()]:
+            walls[case].append(_timed(scenario)[1])
+    base = float(np.median(walls[None]))
+    ratios = {case: float(np.median(walls[case])) / base for case in cases}
+    within = [case for case in cases if ratios[case] <= 3.0]
+    worst = max(cases, key=ratios.get)
+    out = ["", f"### Speed: three vessels against the same map without traffic ({REPEATS} runs "
+           "each, interleaved, medians)", "",
+           f"Planning alone (one process, every NLP already built): without traffic "
+           f"{base:.2f} s; with three vessels median {np.median(list(ratios.values())):.1f}x "
+           f"over the {len(cases)} cases, {len(within)} of {len(cases)} within 3x, the "
+           f"slowest case {worst} ({ratios[worst]:.1f}x); case {SPEED_CASE} "
+           f"{np.median(walls[SPEED_CASE]):.2f} s, {ratios[SPEED_CASE]:.1f}x.", "",
+           "| case | " + " | ".join(str(c) for c in cases) + " |",
+           "|---|" + "---|" * len(cases),
+           "| planning s | " + " | ".join(f"{np.median(walls[c]):.2f}" for c in cases) + " |",
+           "| against no traffic | " + " | ".join(f"{ratios[c]:.1f}x" for c in cases) + " |"]
+    cli = {case: [] for case in (None, SPEED_CASE)}
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in cli:
+            path = Path(tmp) / f"case{case or 0}.yaml"
+            path.write_text(yaml.safe_dump(imazu(case, cruise), sort_keys=False))
+        for _ in range(REPEATS):
+            for case in cli:
+                scenario_file = str(Path(tmp) / f"case{case or 0}.yaml")
+                cli[case].append(_command("plan", scenario_file, "--out", str(Path(tmp) / "o")))
+    a, b = np.median(cli[SPEED_CASE]), np.median(cli[None])
+    out += ["", f"As a user runs it (`asvtraj plan case.yaml`, a fresh process, figures and "
+            f"all): case {SPEED_CASE} {a:.1f} s against {b:.1f} s without traffic, "
+            f"{a / b:.1f}x."]
+    return out
+
+
+def _command(*args: str) -> float:
+    """Run ``asvtraj ARGS`` as a user does (a fresh process); its wall time (s)."""
+    started = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "asvtraj", *args], check=True, capture_output=True)
+    return time.perf_counter() - started
 
 
 def _harbours(lines: list[str]) -> None:
@@ -141,7 +191,7 @@ def _harbours(lines: list[str]) -> None:
               "| case | objective | status | least clearance m | rules | total s | "
               "planning s (both objectives) |", "|" + "---|" * 7]
     cases = [("Chelsea Piers, a ferry crossing the route as the boat comes up the river and a "
-              "tug coming down it", ROOT / "scenarios" / "chelsea_traffic.yaml")]
+              "tug coming down it", CHELSEA)]
     trondheim = DATA / "ais" / "trondheim_case_C43BO.csv"
     chart = DATA / "charts" / "Trondheim.gdb"
     if trondheim.is_file() and chart.exists():
@@ -163,6 +213,12 @@ def _harbours(lines: list[str]) -> None:
                          "- | - | - |")
         else:
             lines += queue.get()
+        if scenario_path == CHELSEA:
+            with tempfile.TemporaryDirectory() as tmp:
+                wall = _command("plan", str(scenario_path), "--objective", "both", "--out", tmp)
+            lines.append(f"| ... as a user runs it: `asvtraj plan "
+                         f"{scenario_path.relative_to(ROOT)} --objective both` (figures and "
+                         f"all) | both | | | | | {wall:.0f} |")
         write("traffic.md", lines)
         if scenario_path.parent != ROOT / "scenarios":  # one written for the run
             scenario_path.unlink()

@@ -162,3 +162,20 @@ def test_errors_cross_to_and_from_worker_processes(error) -> None:
     again = pickle.loads(pickle.dumps(error))
     assert type(again) is type(error) and str(again) == str(error)
     assert getattr(again, "exit_code", None) == getattr(error, "exit_code", None)
+
+
+def test_workers_run_their_linear_algebra_on_one_thread_unless_the_user_says(monkeypatch) -> None:
+    """Workers run one per core: each gets OMP_NUM_THREADS=1 (Ipopt's MUMPS), where the user
+    did not set it; a value the user set is kept."""
+    import os
+
+    from asvtraj import workers
+
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    workers.context()
+    assert os.environ["OMP_NUM_THREADS"] == "3"
+    monkeypatch.delenv("OMP_NUM_THREADS")
+    workers.context()
+    assert os.environ["OMP_NUM_THREADS"] == workers.WORKER_THREADS == "1"
+    with workers.pool(1) as executor:
+        assert executor.submit(os.getenv, "OMP_NUM_THREADS").result() == "1"

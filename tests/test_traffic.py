@@ -477,3 +477,53 @@ def test_a_real_harbour_with_a_ferry_and_a_tug_keeps_clear_and_the_rules() -> No
     for vessel in scenario.traffic:
         assert _dense_clearance(r, vessel) >= d - 1e-3
     assert r.traffic.min_clearance < 3 * d  # the tug's passage is close: a real encounter
+
+
+def test_the_search_s_check_agrees_with_each_footprint_and_zone_checked_alone() -> None:
+    """TrafficSpace.meets computes each vessel's frame once for its footprint and its rules:
+    the masks it gives must be those of the stretched footprint (by shapely, from the
+    vessel's position and velocity) and of each zone's box (in a frame made here), for a
+    straight vessel, one that turns, and one lying still on its heading."""
+    import shapely
+
+    from asvtraj.frontend.spacetime import TIMING_SLACK_S, TrafficSpace
+    from asvtraj.traffic.rules import Zone
+
+    straight = TrafficVessel("ferry", 6.0, 2.0, ((0.0, 0.0, 0.0), (10.0, 5.0, 0.0)))
+    turning = TrafficVessel("launch", 4.0, 1.5, ((0.0, 10.0, -10.0), (10.0, 10.0, 0.0),
+                                                 (20.0, 20.0, 0.0)))
+    still = TrafficVessel("barge", 8.0, 3.0, ((0.0, -5.0, 8.0), (1.0, -5.0, 8.0)), heading=0.7)
+    vessels = (straight, turning, still)
+    zones = (Zone("ferry", "head_on", straight, (-4.0, 4.0, -50.0, 0.0)),
+             Zone("launch", "crossing_give_way", turning, (0.0, 12.0, -3.0, 3.0)))
+    space = TrafficSpace(vessels, 1.5, zones)
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(-15.0, 25.0, (400, 2))
+    ts = rng.uniform(-2.0, 22.0, 400)
+    masks = dict(space.meets(pts, ts))
+    for v in vessels:
+        w = velocities(v, ts)
+        moving = np.hypot(w[:, 0], w[:, 1]) > 1e-9
+        psi = np.where(moving, np.arctan2(w[:, 1], w[:, 0]), v.heading)
+        # The footprint stretched at bow and stern by TIMING_SLACK_S of its way (its speed
+        # at the departure)
+        half_l = 0.5 * v.length + float(np.hypot(*velocities(v, [0.0])[0])) * TIMING_SLACK_S
+        centre = positions(v, ts)
+        expected = []
+        for p, c, a in zip(pts, centre, psi, strict=True):
+            u, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+            box = [c + sa * half_l * u + sc * 0.5 * v.width * n
+                   for sa, sc in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+            expected.append(shapely.Polygon(box).distance(shapely.Point(p)) < 1.5)
+        assert np.array_equal(masks[v.name], expected), v.name
+        assert 0 < np.count_nonzero(expected) < len(pts)  # the draw tests both answers
+    for z in zones:
+        w = velocities(z.vessel, ts)
+        a = np.arctan2(w[:, 1], w[:, 0])
+        d = pts - positions(z.vessel, ts)
+        along = np.cos(a) * d[:, 0] + np.sin(a) * d[:, 1]
+        port = -np.sin(a) * d[:, 0] + np.cos(a) * d[:, 1]
+        a0, a1, p0, p1 = z.box
+        expected = (along >= a0) & (along <= a1) & (port >= p0) & (port <= p1)
+        assert np.array_equal(masks[z.describe()], expected)
+        assert 0 < np.count_nonzero(expected) < len(pts)

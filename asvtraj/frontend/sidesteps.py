@@ -27,10 +27,8 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from asvtraj.frontend.spacetime import TIMING_SLACK_S, Schedule, TrafficSpace, edge_cost
+from asvtraj.frontend.spacetime import Schedule, TrafficSpace, edge_cost
 from asvtraj.geometry.shapes import arc_lengths
-from asvtraj.scenario.tracks import speed as speed_of
-from asvtraj.traffic.clearance import point_to_footprint
 from asvtraj.world.space import DiscSpace
 
 Array = NDArray[np.float64]
@@ -49,10 +47,8 @@ def met_stretch(route: Array, speed: float, t0: float, traffic: TrafficSpace
     xy = np.column_stack([np.interp(s, cum, route[:, 0]), np.interp(s, cum, route[:, 1])])
     t = t0 + s / speed
     met = np.zeros(len(s), dtype=bool)
-    for v in traffic.vessels:
-        met |= point_to_footprint(xy, t, v, speed_of(v) * TIMING_SLACK_S) < traffic.clearance
-    for z in traffic.zones:
-        met |= z.inside(xy, t)
+    for _, mask in traffic.meets(xy, t):
+        met |= mask
     hit = np.nonzero(met)[0]
     if hit.size == 0:
         return None

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -34,7 +34,7 @@ from asvtraj.frontend.sampling import NeighbourIndex, Sampler
 from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import speed
-from asvtraj.traffic.clearance import point_to_footprint
+from asvtraj.traffic.clearance import footprint_distance, in_vessel_frame
 from asvtraj.traffic.rules import Zone
 from asvtraj.world.space import DiscSpace
 
@@ -69,6 +69,18 @@ class TrafficSpace:
         s = np.linspace(0.0, 1.0, n)
         return a + s[:, None] * (b - a), ta + s * (tb - ta)
 
+    def meets(self, pts: Array, ts: Array) -> Iterator[tuple[str, NDArray[np.bool_]]]:
+        """Each vessel (by name) and rule (described) with where, among own centre's
+        positions ``pts`` ((N, 2)) at times ``ts`` ((N,)), it is met: within the clearance of
+        the stretched footprint, or inside the zone. Each vessel's frame is computed once, for
+        its footprint and its rules alike."""
+        frames: dict[int, Array] = {}
+        for v, u in zip(self.vessels, self._speeds, strict=True):
+            frames[id(v)] = local = in_vessel_frame(pts, ts, v)
+            yield v.name, footprint_distance(local, v, u * TIMING_SLACK_S) < self.clearance
+        for z in self.zones:
+            yield z.describe(), z.inside(pts, ts, frames.get(id(z.vessel)))
+
     def first_conflict(self, a: ArrayLike, ta: float, b: ArrayLike, tb: float
                        ) -> tuple[str, float] | None:
         """The first vessel or rule a straight move from ``a`` at ``ta`` to ``b`` at ``tb``
@@ -76,14 +88,9 @@ class TrafficSpace:
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         pts, ts = self.samples(a, ta, b, tb)
         found: tuple[str, float] | None = None
-        for v, u in zip(self.vessels, self._speeds, strict=True):
-            near = point_to_footprint(pts, ts, v, u * TIMING_SLACK_S) < self.clearance
-            if near.any() and (found is None or ts[near][0] < found[1]):
-                found = (v.name, float(ts[near][0]))
-        for z in self.zones:
-            inside = z.inside(pts, ts)
-            if inside.any() and (found is None or ts[inside][0] < found[1]):
-                found = (z.describe(), float(ts[inside][0]))
+        for name, met in self.meets(pts, ts):
+            if met.any() and (found is None or ts[met][0] < found[1]):
+                found = (name, float(ts[met][0]))
         return found
 
     def move_free(self, a: ArrayLike, ta: float, b: ArrayLike, tb: float) -> bool:

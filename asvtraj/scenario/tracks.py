@@ -85,6 +85,26 @@ def poses(vessel: TrafficVessel, t: ArrayLike) -> Array:
                             np.repeat(psi, len(t)) if len(psi) == 1 else psi])
 
 
+def axes(vessel: TrafficVessel, t: ArrayLike) -> tuple[Array, Array, Array]:
+    """Where the centre is ((N, 2)) and the cosine and sine of the footprint's heading
+    ((N,), or (1,) for a constant-velocity track) at each of ``t``: the vessel's frame, as
+    the search asks for it thousands of times."""
+    t, t0, xy0, v = _on_legs(vessel, t)
+    centre = xy0 + v * (t - t0)[:, None]
+    if len(v) == 1:
+        c, s = _constant_axes(vessel)
+        return centre, c, s
+    psi = _heading_of(vessel, v)
+    return centre, np.cos(psi), np.sin(psi)
+
+
+@lru_cache(maxsize=256)
+def _constant_axes(vessel: TrafficVessel) -> tuple[Array, Array]:
+    """A constant-velocity track's heading as (1,) cosine and sine, made once per vessel."""
+    psi = _heading_of(vessel, _on_legs(vessel, 0.0)[3])
+    return np.cos(psi), np.sin(psi)
+
+
 def footprints(vessel: TrafficVessel, t: ArrayLike) -> Array:
     """(N, 4, 2): the footprint's corners at each of ``t``."""
     return hull_corners(poses(vessel, t), vessel.length, vessel.width)

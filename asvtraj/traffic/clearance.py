@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from asvtraj.geometry.distance import convex_signed_distance
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.scenario.records import TrafficVessel
-from asvtraj.scenario.tracks import footprints, poses
+from asvtraj.scenario.tracks import axes, footprints
 
 Array = NDArray[np.float64]
 
@@ -39,14 +39,14 @@ def point_to_footprint(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel,
     """(N,) m: the distance from each of ``points`` ((N, 2)) to the vessel's footprint at
     the same times ``t``, the footprint lengthened by ``stretch`` at bow and stern (where it
     will be, and was, ``stretch / speed`` s either side); negative inside."""
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    t = np.asarray(t, dtype=float).reshape(-1)
-    q = poses(vessel, t)
-    c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
-    dx, dy = p[:, 0] - q[:, 0], p[:, 1] - q[:, 1]
-    along, across = c * dx + s * dy, -s * dx + c * dy
-    qa = np.abs(along) - (0.5 * vessel.length + stretch)
-    qc = np.abs(across) - 0.5 * vessel.width
+    return footprint_distance(in_vessel_frame(points, t, vessel), vessel, stretch)
+
+
+def footprint_distance(local: Array, vessel: TrafficVessel, stretch: float = 0.0) -> Array:
+    """(N,) m: :func:`point_to_footprint` of points already in the vessel's frame ((N, 2),
+    :func:`in_vessel_frame`), so that a caller who needs the frame anyway computes it once."""
+    qa = np.abs(local[:, 0]) - (0.5 * vessel.length + stretch)
+    qc = np.abs(local[:, 1]) - 0.5 * vessel.width
     outside = np.hypot(np.maximum(qa, 0.0), np.maximum(qc, 0.0))
     return outside + np.minimum(np.maximum(qa, qc), 0.0)
 
@@ -54,8 +54,6 @@ def point_to_footprint(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel,
 def in_vessel_frame(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel) -> Array:
     """(N, 2): each of ``points`` as (ahead of, to port of) the vessel's centre, in its own
     frame, at the same times ``t``: where own ship is as the other vessel sees it."""
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    q = poses(vessel, t)
-    c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
-    dx, dy = p[:, 0] - q[:, 0], p[:, 1] - q[:, 1]
-    return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+    centre, c, s = axes(vessel, t)
+    d = np.asarray(points, dtype=float).reshape(-1, 2) - centre
+    return np.column_stack([c * d[:, 0] + s * d[:, 1], c * d[:, 1] - s * d[:, 0]])

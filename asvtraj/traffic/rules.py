@@ -82,12 +82,15 @@ class Zone:
     route: Array | None = None
     until: float = math.inf
 
-    def inside(self, points: ArrayLike, t: ArrayLike) -> NDArray[np.bool_]:
-        """(N,) whether own ship's centre at ``points`` ((N, 2)) at times ``t`` breaks it."""
+    def inside(self, points: ArrayLike, t: ArrayLike, local: Array | None = None
+               ) -> NDArray[np.bool_]:
+        """(N,) whether own ship's centre at ``points`` ((N, 2)) at times ``t`` breaks it;
+        ``local``: the points in the vessel's frame, where the caller has them already."""
         t = np.asarray(t, dtype=float).reshape(-1)
         if self.box is None:
             return (signed_offsets(points, self.route) > PORT_TOLERANCE) & (t <= self.until)
-        local = in_vessel_frame(points, t, self.vessel)
+        if local is None:
+            local = in_vessel_frame(points, t, self.vessel)
         a0, a1, p0, p1 = self.box
         return (local[:, 0] >= a0) & (local[:, 0] <= a1) & (local[:, 1] >= p0) & \
             (local[:, 1] <= p1)
