@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from asvtraj.backend import strategies
 from asvtraj.backend.calibration import PAPER_TOTALS, route_problem
 from asvtraj.backend.dynamics import Hydro, state_derivative
 from asvtraj.backend.integrate import forward_drift
@@ -316,6 +317,39 @@ def test_the_goal_heading_is_met_without_an_extra_turn() -> None:
     seg = solve_joint(problem).trajectory.segments[0]
     assert abs(seg.x[-1, 2]) < 1e-6
     assert np.abs(seg.x[:, 2]).max() < math.radians(5)
+
+
+def test_a_long_route_solves_its_straying_segments_again_on_their_own(monkeypatch) -> None:
+    """From LOCAL_REFINE_KNOTS knots a straying segment is solved again alone, between the
+    answer's states and thrusts at its ends and in its own time: it strays less, and the
+    other segment, the junction and every time stay as they were."""
+    monkeypatch.setattr(strategies, "LOCAL_REFINE_KNOTS", 0)
+    problem = _corner("min_control")
+    coarse = replace(problem, segments=(replace(problem.segments[0], intervals=8),
+                                        problem.segments[1]))
+    first = solve_joint(coarse, refined=False)
+    hydro = Hydro.of(KINGFISHER)
+    drift = [forward_drift(seg, hydro, "fossen")[0] for seg in first.trajectory.segments]
+    assert drift[0] > REFINE_DRIFT >= drift[1]
+    fine = refine(coarse, first)
+    (old, new), (kept, same) = zip(first.trajectory.segments, fine.trajectory.segments,
+                                   strict=True)
+    assert len(new.t) - 1 > 8 and forward_drift(new, hydro, "fossen")[0] < REFINE_DRIFT
+    assert np.array_equal(same.x, kept.x) and np.array_equal(same.t, kept.t)
+    assert new.t[0] == old.t[0] and new.t[-1] == pytest.approx(old.t[-1], abs=1e-9)
+    for i in (0, -1):
+        assert np.allclose(new.x[i], old.x[i], atol=1e-9)
+        assert np.allclose(new.F[i], old.F[i], atol=1e-9)
+    assert [s.index for s in fine.solves] == [0, 1]  # the joint solve, then segment 1 alone
+    assert math.isfinite(fine.cost) and fine.cost != first.cost
+    # Four intervals stray 17 cm: pinned at both ends the segment does not solve, and the
+    # whole route is solved again instead (a second joint solve, the junction free).
+    rough = replace(coarse, segments=(replace(coarse.segments[0], intervals=4),
+                                      coarse.segments[1]))
+    fine = refine(rough, solve_joint(rough, refined=False))
+    assert [s.index for s in fine.solves][:2] == [0, 0]
+    assert max(forward_drift(seg, hydro, "fossen")[0]
+               for seg in fine.trajectory.segments) < REFINE_DRIFT
 
 
 def test_asvtraj_plans_sail_ahead() -> None:

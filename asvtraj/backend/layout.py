@@ -135,6 +135,9 @@ class Window:
     goal_thrust: tuple[float, float] = (0.0, 0.0)
     environment: tuple[float, float, float, float] | None = None  # current, wind (east, north)
     start_time: float = 0.0  # s from the departure: when the first knot is
+    # Per segment, its time held fixed (s; a local refinement between the states of an
+    # answer, asvtraj.backend.strategies); None: free, up to limits.segment_time_max.
+    durations: tuple[float, ...] | None = None
 
     def is_ahead(self, s: int) -> bool:
         return s < len(self.ahead) and self.ahead[s]
@@ -255,6 +258,8 @@ class Layout:
             lo_f[-1] = hi_f[-1] = e.goal_thrust
         lo_t = np.full(S, min_segment_time)
         hi_t = np.full(S, lim.segment_time_max)
+        if e.durations is not None:
+            lo_t = hi_t = np.asarray(e.durations, dtype=float)
         return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)
 
 

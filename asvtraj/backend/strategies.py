@@ -33,6 +33,7 @@ from asvtraj.backend.guesses import unwrap_near
 from asvtraj.backend.integrate import simulator
 from asvtraj.backend.layout import Nlp
 from asvtraj.backend.problem import RouteProblem
+from asvtraj.backend.refinement import resolve_segments
 from asvtraj.backend.solve import (
     DEFAULT_SETTINGS,
     IpoptSettings,
@@ -184,7 +185,7 @@ def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
     goal = arrival_heading(problem)
     z_warm = None
     if warm is not None:
-        warm = _resampled(warm, [problem.intervals_of(s) for s in range(problem.count)])
+        warm = warm.resampled([problem.intervals_of(s) for s in range(problem.count)])
         segs = warm.segments
         X = np.vstack([segs[0].x] + [s.x[1:] for s in segs[1:]])  # noqa: N806
         F = np.vstack([segs[0].F] + [s.F[1:] for s in segs[1:]])  # noqa: N806
@@ -205,6 +206,13 @@ def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
 REFINE_DRIFT = 0.02  # m: a segment whose forward simulation strays further is refined,
 REFINE_TO = 0.005  # m: for about this (the trapezoid rule's error goes with h^2)
 REFINE_ROUNDS = 2
+# Knots from which a route's straying segments are solved again each on its own, between the
+# answer's states at its ends and in its time, not the whole route again: there a second
+# build and solve of the whole NLP costs seconds (Chelsea Piers with traffic, 1450 knots:
+# 7 s to build, 4.5 s to solve, for 1 segment of 68), a segment's own NLP a fraction of one.
+# Below it (the paper map: 113 knots, 0.3 s a build) the whole route is solved again, its
+# junctions free once more.
+LOCAL_REFINE_KNOTS = 1000
 
 
 def refine(problem: RouteProblem, back: BackEnd,
@@ -215,43 +223,41 @@ def refine(problem: RouteProblem, back: BackEnd,
     dynamics. So each segment is integrated again (:func:`asvtraj.backend.integrate.simulator`,
     what the verification does); one that strays more than :data:`REFINE_DRIFT` from the plan
     gets sqrt(drift / :data:`REFINE_TO`) times its intervals, and the route is solved again
-    from the answer resampled on the new grid; at most :data:`REFINE_ROUNDS` times. The
-    paper's sequential mode is never refined."""
+    from the answer resampled on the new grid; at most :data:`REFINE_ROUNDS` times. From
+    :data:`LOCAL_REFINE_KNOTS` knots only the straying segments are solved again
+    (:func:`asvtraj.backend.refinement.resolve_segments`; the whole route where one of
+    them fails). The paper's sequential mode is never refined."""
     simulate = simulator(Hydro.of(problem.vessel), problem.model, problem.environment)
+    local = sum(len(seg.t) - 1 for seg in back.trajectory.segments) >= LOCAL_REFINE_KNOTS
     for _ in range(REFINE_ROUNDS):
         segs = back.trajectory.segments
         drift = [simulate(seg)[0] for seg in segs]
         if max(drift) <= REFINE_DRIFT:
             break
         plans = list(problem.segments)
-        for s, d in enumerate(drift):
-            if d > REFINE_DRIFT:
-                n = len(segs[s].t) - 1
-                plans[s] = replace(plans[s], intervals=math.ceil(
-                    n * math.sqrt(min(d, 1e3) / REFINE_TO)))
+        straying = [s for s, d in enumerate(drift) if d > REFINE_DRIFT]
+        for s in straying:
+            n = len(segs[s].t) - 1
+            plans[s] = replace(plans[s], intervals=math.ceil(
+                n * math.sqrt(min(drift[s], 1e3) / REFINE_TO)))
         problem = replace(problem, segments=tuple(plans))
+        finer = None
+        if local:
+            try:
+                r = resolve_segments(problem, back.trajectory, straying, settings)
+                finer = replace(back, trajectory=r.trajectory, cost=back.cost + r.cost_change,
+                                solves=r.solves, build_s=r.build_s,
+                                solve_s=sum(s.solve_s for s in r.solves))
+            except SolveFailed:  # pinned at both ends, one that strayed far may not solve:
+                pass  # the whole route then
         try:
-            finer = solve_joint(problem, back.trajectory, settings, refined=False)
+            finer = finer or solve_joint(problem, back.trajectory, settings, refined=False)
         except SolveFailed:
             break  # keep the coarser answer; the verification judges it
         back = replace(finer, fallback=back.fallback, solves=back.solves + finer.solves,
                        build_s=back.build_s + finer.build_s,
                        solve_s=back.solve_s + finer.solve_s)
     return back
-
-
-def _resampled(trajectory: Trajectory, intervals: Sequence[int]) -> Trajectory:
-    """``trajectory`` sampled on a grid of ``intervals[s]`` equal intervals per segment (an
-    initial guess: the derivatives are left out)."""
-    out = []
-    for seg, n in zip(trajectory.segments, intervals, strict=True):
-        if len(seg.t) == n + 1:
-            out.append(seg)
-            continue
-        t = np.linspace(seg.t[0], seg.t[-1], n + 1)
-        x, F, tau = seg.sample(t)  # noqa: N806
-        out.append(SegmentTrajectory(t=t, x=x, F=F, xdot=np.zeros_like(x), tau=tau))
-    return Trajectory(tuple(out))
 
 
 def solve_route(problem: RouteProblem, mode: str,

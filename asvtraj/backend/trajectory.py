@@ -16,6 +16,7 @@ where f_k is the state derivative the dynamics give at knot k. Sampling outside
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,6 +92,19 @@ class Trajectory:
     @property
     def segment_times(self) -> list[float]:
         return [seg.duration for seg in self.segments]
+
+    def resampled(self, intervals: Sequence[int]) -> Trajectory:
+        """This trajectory sampled on ``intervals[s]`` equal intervals per segment (an
+        initial guess on another grid: the derivatives are left out)."""
+        out = []
+        for seg, n in zip(self.segments, intervals, strict=True):
+            if len(seg.t) == n + 1:
+                out.append(seg)
+                continue
+            t = np.linspace(seg.t[0], seg.t[-1], n + 1)
+            x, F, tau = seg.sample(t)  # noqa: N806
+            out.append(SegmentTrajectory(t=t, x=x, F=F, xdot=np.zeros_like(x), tau=tau))
+        return Trajectory(tuple(out))
 
     def knots(self) -> tuple[NDArray[np.int64], Array, Array, Array, Array, Array]:
         """All knots in time order: segment number (from 1), t, x, F, xdot, tau. Junction
