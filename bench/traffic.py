@@ -9,7 +9,7 @@ every target runs straight through the origin and, unmanoeuvred, reaches it when
 does; its heading is given clockwise (to starboard) from own ship's, and it starts R away
 at own ship's speed, or 0.7 R away at 0.7 x ("slow"). Targets are 4 x 1.6 m.
 
-Run: `make bench` (or `.venv/bin/python bench/traffic.py`), about 15 minutes on 2 cores. The
+Run: `make bench` (or `.venv/bin/python bench/traffic.py`), about 8 minutes on 2 cores. The
 table is rewritten after every case, so an interrupted run keeps what it measured.
 """
 

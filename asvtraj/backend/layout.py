@@ -136,7 +136,7 @@ class Window:
     environment: tuple[float, float, float, float] | None = None  # current, wind (east, north)
     start_time: float = 0.0  # s from the departure: when the first knot is
     # Per segment, its time held fixed (s; a local refinement between the states of an
-    # answer, asvtraj.backend.strategies); None: free, up to limits.segment_time_max.
+    # answer, asvtraj.backend.refinement); None: free, up to limits.segment_time_max.
     durations: tuple[float, ...] | None = None
 
     def is_ahead(self, s: int) -> bool:

@@ -241,23 +241,29 @@ def refine(problem: RouteProblem, back: BackEnd,
             plans[s] = replace(plans[s], intervals=math.ceil(
                 n * math.sqrt(min(drift[s], 1e3) / REFINE_TO)))
         problem = replace(problem, segments=tuple(plans))
-        finer = None
-        if local:
-            try:
-                r = resolve_segments(problem, back.trajectory, straying, settings)
-                finer = replace(back, trajectory=r.trajectory, cost=back.cost + r.cost_change,
-                                solves=r.solves, build_s=r.build_s,
-                                solve_s=sum(s.solve_s for s in r.solves))
-            except SolveFailed:  # pinned at both ends, one that strayed far may not solve:
-                pass  # the whole route then
+        finer = _locally_refined(problem, back, straying, settings) if local else None
         try:
-            finer = finer or solve_joint(problem, back.trajectory, settings, refined=False)
+            if finer is None:
+                finer = solve_joint(problem, back.trajectory, settings, refined=False)
         except SolveFailed:
             break  # keep the coarser answer; the verification judges it
         back = replace(finer, fallback=back.fallback, solves=back.solves + finer.solves,
                        build_s=back.build_s + finer.build_s,
                        solve_s=back.solve_s + finer.solve_s)
     return back
+
+
+def _locally_refined(problem: RouteProblem, back: BackEnd, straying: Sequence[int],
+                     settings: IpoptSettings) -> BackEnd | None:
+    """``back`` with its ``straying`` segments solved again each on its own (new solves and
+    times only); None where one does not solve (pinned at both ends, a segment that strayed
+    far may have no room)."""
+    try:
+        r = resolve_segments(problem, back.trajectory, straying, settings)
+    except SolveFailed:
+        return None
+    return replace(back, trajectory=r.trajectory, cost=back.cost + r.cost_change,
+                   solves=r.solves, build_s=r.build_s, solve_s=sum(s.solve_s for s in r.solves))
 
 
 def solve_route(problem: RouteProblem, mode: str,
