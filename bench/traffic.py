@@ -163,15 +163,14 @@ def _speed(cases: list[int], cruise: float) -> list[str]:
            "|---|" + "---|" * len(cases),
            "| planning s | " + " | ".join(f"{np.median(walls[c]):.2f}" for c in cases) + " |",
            "| against no traffic | " + " | ".join(f"{ratios[c]:.1f}x" for c in cases) + " |"]
-    cli = {case: [] for case in (None, SPEED_CASE)}
+    cli: dict[int | None, list[float]] = {case: [] for case in (None, SPEED_CASE)}
     with tempfile.TemporaryDirectory() as tmp:
-        for case in cli:
-            path = Path(tmp) / f"case{case or 0}.yaml"
+        files = {case: Path(tmp) / f"case{case or 0}.yaml" for case in cli}
+        for case, path in files.items():
             path.write_text(yaml.safe_dump(imazu(case, cruise), sort_keys=False))
         for _ in range(REPEATS):
-            for case in cli:
-                scenario_file = str(Path(tmp) / f"case{case or 0}.yaml")
-                cli[case].append(_command("plan", scenario_file, "--out", str(Path(tmp) / "o")))
+            for case, path in files.items():
+                cli[case].append(_command("plan", str(path), "--out", str(Path(tmp) / "o")))
     a, b = np.median(cli[SPEED_CASE]), np.median(cli[None])
     out += ["", f"As a user runs it (`asvtraj plan case.yaml`, a fresh process, figures and "
             f"all): case {SPEED_CASE} {a:.1f} s against {b:.1f} s without traffic, "

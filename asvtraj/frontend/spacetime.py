@@ -62,6 +62,11 @@ class TrafficSpace:
         """m/s, each vessel's (read once: every move the search tries asks)."""
         return tuple(speed(v) for v in self.vessels)
 
+    @cached_property
+    def _zone_names(self) -> tuple[str, ...]:
+        """Each zone's description (made once: :meth:`meets` names every zone per move)."""
+        return tuple(z.describe() for z in self.zones)
+
     def samples(self, a: Array, ta: float, b: Array, tb: float) -> tuple[Array, Array]:
         fastest = max(self._speeds, default=0.0)
         travel = float(np.hypot(*(b - a))) + fastest * (tb - ta)
@@ -78,8 +83,8 @@ class TrafficSpace:
         for v, u in zip(self.vessels, self._speeds, strict=True):
             frames[id(v)] = local = in_vessel_frame(pts, ts, v)
             yield v.name, footprint_distance(local, v, u * TIMING_SLACK_S) < self.clearance
-        for z in self.zones:
-            yield z.describe(), z.inside(pts, ts, frames.get(id(z.vessel)))
+        for z, name in zip(self.zones, self._zone_names, strict=True):
+            yield name, z.inside(pts, ts, frames.get(id(z.vessel)))
 
     def first_conflict(self, a: ArrayLike, ta: float, b: ArrayLike, tb: float
                        ) -> tuple[str, float] | None:
