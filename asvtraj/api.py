@@ -27,6 +27,7 @@ from typing import Any, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from asvtraj.backend.layout import ConstraintFamily
 from asvtraj.errors import Status
 from asvtraj.output.exports.registry import export_run, parse_formats, require_origin
 from asvtraj.output.maps import DETAILS
@@ -37,6 +38,8 @@ from asvtraj.pipeline import PlanResult, with_budget
 from asvtraj.pipeline import plan as _plan
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.scenario.records import OBJECTIVES, Scenario
+from asvtraj.traffic.rulebook import RULES
+from asvtraj.traffic.rules import Rulebook
 
 __all__ = ["OBJECTIVE_CHOICES", "Result", "TrajectoryColumns", "load", "plan", "write_run"]
 
@@ -143,8 +146,9 @@ def plan(scenario: Scenario | str | Path, objective: str, **options: Any
 def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
          seed: int | None = None, mode: str | None = None, iterations: int | None = None,
          time_budget_s: float | None = None, simulate: bool = False, trials: int = 0,
-         workers: int | None = 1, executor: Executor | None = None
-         ) -> Result | dict[str, Result]:
+         workers: int | None = 1, executor: Executor | None = None,
+         constraints: Sequence[ConstraintFamily] = (),
+         rules: Rulebook | None = None) -> Result | dict[str, Result]:
     """Plan ``scenario`` (a :class:`Scenario`, or a path :func:`load` reads) for
     ``objective``: ``min_control``, ``min_acceleration``, ``both`` (a mapping by objective
     name), or None (the scenario's own). Writes nothing.
@@ -154,6 +158,10 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
     (sail each verified plan on the simulated boat) with ``trials`` Monte-Carlo trials,
     ``workers`` (processes for the objectives; None: as many as pay; more than one needs the
     usual ``if __name__ == "__main__":`` guard) or a caller's process pool as ``executor``.
+    ``constraints`` adds constraint families of your own to every NLP the back-end solves
+    (:class:`asvtraj.backend.layout.ConstraintFamily`; docs/architecture.md shows one), and
+    ``rules`` a COLREGs rulebook of your own in place of
+    :data:`asvtraj.traffic.rulebook.RULES` (one record a rule).
     """
     if objective is not None and objective not in OBJECTIVE_CHOICES:
         raise ValueError(f"objective {objective!r} is not one of {', '.join(OBJECTIVE_CHOICES)}")
@@ -164,7 +172,8 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
     scenario = with_budget(scenario, iterations, time_budget_s)
     objectives = OBJECTIVES if objective == "both" else (objective,) if objective else None
     runs = _plan(scenario, objectives, seed=seed, mode=mode, simulate=simulate,
-                 workers=workers, trials=trials, executor=executor)
+                 workers=workers, trials=trials, executor=executor,
+                 constraints=tuple(constraints), rules=RULES if rules is None else rules)
     results = {r.objective: _result(r) for r in runs}
     return results if objective == "both" else results[runs[0].objective]
 

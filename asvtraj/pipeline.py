@@ -13,6 +13,7 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 
+from asvtraj.backend.layout import ConstraintFamily
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.strategies import BackEnd, solve_objectives
 from asvtraj.backend.windows import goal_pose
@@ -24,6 +25,8 @@ from asvtraj.frontend.stages import FrontEnd, front_end
 from asvtraj.scenario.records import OBJECTIVES, Scenario
 from asvtraj.simulate.experiment import Experiment, run_experiment, unsafe
 from asvtraj.simulate.trials import run_trials
+from asvtraj.traffic.rulebook import RULES
+from asvtraj.traffic.rules import Rulebook
 from asvtraj.workers import cores
 from asvtraj.workers import pool as worker_pool
 from asvtraj.world.collision import World, build_world
@@ -117,8 +120,10 @@ def with_budget(scenario: Scenario, iterations: int | None = None,
     return replace(scenario, planner=planner)
 
 
-def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteProblem:
-    """The back-end's problem for a scenario and its front-end answer."""
+def route_problem(scenario: Scenario, front: FrontEnd, objective: str,
+                  constraints: tuple[ConstraintFamily, ...] = ()) -> RouteProblem:
+    """The back-end's problem for a scenario and its front-end answer (with ``constraints``,
+    constraint families of the caller's own, :mod:`asvtraj.backend.families`)."""
     o = scenario.optimizer
     weight = o.lambda_control if objective == "min_control" else o.lambda_acceleration
     extra = {} if o.thrust_weight is None else {"thrust_weight": o.thrust_weight}
@@ -135,7 +140,7 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str) -> RouteP
                         safety_distance=scenario.colregs.distance(scenario.vessel.length),
                         schedule=None if front.traffic is None else front.traffic.schedule,
                         zones=() if front.traffic is None else front.traffic.zones,
-                        **extra)
+                        extra_constraints=tuple(constraints), **extra)
 
 
 def _what_to_change(scenario: Scenario) -> str:
@@ -183,7 +188,7 @@ class _Checked:
 
 
 def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
-           front: FrontEnd, simulate: bool) -> _Checked:
+           front: FrontEnd, simulate: bool, rules: Rulebook = RULES) -> _Checked:
     """Verify ``back``'s trajectory, sail it (with ``simulate``, when verified), grade it."""
     t1 = time.perf_counter()
     check = verify(back.trajectory, world, scenario.vessel, scenario.limits, front.segments,
@@ -193,7 +198,7 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
         plan_ = front.traffic
         traffic = check_traffic(back.trajectory, scenario.vessel, scenario.traffic,
                                 plan_.encounters, plan_.safety_distance, plan_.nominal_route,
-                                problem.cruise_speed)
+                                problem.cruise_speed, rules=rules)
     verify_s = time.perf_counter() - t1
     experiment, simulate_s = None, None
     if simulate and check.passed:
@@ -257,7 +262,9 @@ def _with_trials(results: list[PlanResult], world: World, count: int,
 def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: int | None = None,
          mode: str | None = None, world: World | None = None,
          simulate: bool = False, workers: int | None = 1, trials: int = 0,
-         executor: Executor | None = None) -> list[PlanResult]:
+         executor: Executor | None = None,
+         constraints: tuple[ConstraintFamily, ...] = (),
+         rules: Rulebook = RULES) -> list[PlanResult]:
     """Plan ``scenario`` for each objective (default: the scenario's own).
 
     The front-end runs once and serves every objective. Bad input raises ScenarioError; a run
@@ -271,7 +278,10 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     on ``executor``'s when one is given (a caller that made its pool early). With ``trials`` (and
     ``simulate``), every sailed plan is also sailed that many times more on a boat perturbed
     by what the planner did not know (:func:`asvtraj.simulate.trials.draw_trials`, seeded by
-    ``seed``), on as many processes as the machine has (or ``workers``).
+    ``seed``), on as many processes as the machine has (or ``workers``). ``constraints`` are
+    constraint families of the caller's own, added to every NLP
+    (:class:`asvtraj.backend.layout.ConstraintFamily`); ``rules`` the COLREGs kept among
+    traffic (:data:`asvtraj.traffic.rulebook.RULES`, or a rulebook of the caller's own).
     """
     started = time.perf_counter()
     objectives = objectives or (scenario.objective,)
@@ -288,13 +298,13 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
 
     problems: dict[str, RouteProblem] = {}
     try:
-        front = front_end(scenario, world, seed)
+        front = front_end(scenario, world, seed, rules=rules)
     except PlanningFailed as exc:
         t = {"frontend_s": time.perf_counter() - started, "backend_s": 0.0, "verify_s": 0.0,
              "total_s": time.perf_counter() - started}
         return [failed(objective, exc, None, t) for objective in objectives]
 
-    problems.update({o: route_problem(scenario, front, o) for o in OBJECTIVES})
+    problems.update({o: route_problem(scenario, front, o, constraints) for o in OBJECTIVES})
     processes = 1 if executor is not None else _workers(workers, problems, objectives)
     with worker_pool(processes) if processes > 1 else contextlib.nullcontext(executor) \
             as executor:
@@ -302,11 +312,11 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         answered = [o for o in outcomes if o.back is not None]
         if executor is not None and len(answered) > 1:
             futures = [executor.submit(_check, o.back, problems[o.objective], scenario, world,
-                                       front, simulate) for o in answered]
+                                       front, simulate, rules) for o in answered]
             checked = {o.objective: f.result() for o, f in zip(answered, futures, strict=True)}
         else:
             checked = {o.objective: _check(o.back, problems[o.objective], scenario, world,
-                                           front, simulate) for o in answered}
+                                           front, simulate, rules) for o in answered}
     results = []
     for outcome in outcomes:
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}

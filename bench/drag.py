@@ -81,9 +81,9 @@ def main() -> None:
             lines.append(
                 f"| {label} | {r.objective} | {r.status} | "
                 f"{_fmt(r.problem.cruise_speed, 2)} | {_fmt(r.verification.total_time, 1)} | "
-                f"{r.quality.thrust_share_max:.0%} | {_fmt(c['max_cross_track'])} | "
-                f"{_fmt(c['final_position_error'])} | {c['max_thrust_share']:.0%} | "
-                f"{_fmt(o['max_cross_track'])} | {collided} | {spread} |")
+                f"{r.quality.thrust_share_max:.0%} | {_fmt(c.max_cross_track)} | "
+                f"{_fmt(c.final_position_error)} | {c.max_thrust_share:.0%} | "
+                f"{_fmt(o.max_cross_track)} | {collided} | {spread} |")
         write("drag.md", lines)
 
 

@@ -46,7 +46,7 @@ def main() -> None:
                 lines.append(
                     f"| {name} | {label} | {r.objective} | {r.status} | "
                     f"{_fmt(r.verification.min_hull_clearance)} | "
-                    f"{_fmt(r.experiment.closed.metrics['max_cross_track'])} | "
+                    f"{_fmt(r.experiment.closed.metrics.max_cross_track)} | "
                     f"{t['collided']} of {t['runs']} | {_fmt(cross['p50'])} / "
                     f"{_fmt(cross['p95'])} / {_fmt(cross['max'])} | "
                     f"{_fmt(t['final_error_m']['p95'])} | "

@@ -128,6 +128,7 @@ def test_paper_waypoints_solve_with_continuous_junctions(paper, objective) -> No
             assert np.all(seg.F >= -12 - 1e-6) and np.all(seg.F <= 20 + 1e-6)
             assert seg.duration <= 35 + 1e-9
         assert be.cost == pytest.approx(objective_value(be.trajectory, spec), rel=1e-9)
+        assert be.cost == pytest.approx(_objective_by_hand(be.trajectory, spec), rel=1e-9)
 
 
 @pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
@@ -282,6 +283,30 @@ def test_the_asvtraj_objective_recomputes_from_the_knots(objective) -> None:
     problem = _corner(objective)
     back = solve_joint(problem)
     assert back.cost == pytest.approx(objective_value(back.trajectory, problem), rel=1e-6)
+    assert back.cost == pytest.approx(_objective_by_hand(back.trajectory, problem), rel=1e-6)
+
+
+def _objective_by_hand(trajectory, problem) -> float:
+    """The objective of asvtraj.backend.problem's docstring, written out again here in numpy
+    (the package evaluates its one definition, asvtraj.backend.costs, on numbers)."""
+    total = 0.0
+    for seg in trajectory.segments:
+        effort = (seg.tau ** 2).sum(axis=1)
+        running = effort if problem.objective == "min_control" \
+            else (seg.nu_dot ** 2).sum(axis=1)
+        if problem.formulation == "asvtraj":
+            if problem.objective == "min_acceleration":
+                running = running + problem.thrust_weight * effort
+            r = seg.x[:, 5]
+            turning = np.sqrt(r * r + 0.01 ** 2) - 0.01  # |r|, smoothed by 0.01 rad/s
+            running = running + problem.weight * problem.turn_s * turning
+            h = np.diff(seg.t)
+            rate = float(((np.diff(seg.F, axis=0) ** 2).sum(axis=1) / h).sum())
+            time_term = seg.duration + problem.thrust_rate_s * rate
+        else:
+            time_term = seg.duration ** 3 / 3.0
+        total += float(np.trapezoid(running, seg.t)) + problem.weight * time_term
+    return total
 
 
 def test_cutting_a_leg_in_two_leaves_the_asvtraj_cost_but_not_the_papers() -> None:

@@ -62,12 +62,12 @@ def test_a_plan_for_a_known_current_is_tracked_within_10_cm(known_current, name,
     r = known_current[(name, objective)]
     assert r.ok, r.reason
     closed = r.experiment.closed.metrics
-    assert closed["max_cross_track"] < 0.1
-    assert closed["max_tracking_error"] < 0.1
-    assert closed["min_hull_clearance"] > 0.0 and closed["min_area_margin"] > 0.0
-    assert not closed["collided"]
+    assert closed.max_cross_track < 0.1
+    assert closed.max_tracking_error < 0.1
+    assert closed.min_hull_clearance > 0.0 and closed.min_area_margin > 0.0
+    assert not closed.collided
     # Even the thrusts alone, replayed open loop, follow a plan made for the current.
-    assert r.experiment.open.metrics["max_cross_track"] < 0.5
+    assert r.experiment.open.metrics.max_cross_track < 0.5
 
 
 def test_the_plan_allows_for_the_current() -> None:
@@ -82,8 +82,8 @@ def test_the_plan_allows_for_the_current() -> None:
     boat = SimBoat.of(calm.vessel, calm.simulation, CROSS)
     drift_unaware = sail(a, replace(calm, environment=CROSS), world, boat, closed_loop=False)
     drift_aware = sail(b, replace(calm, environment=CROSS), world, boat, closed_loop=False)
-    assert drift_unaware.metrics["max_cross_track"] > 1.0
-    assert drift_aware.metrics["max_cross_track"] < 0.3
+    assert drift_unaware.metrics.max_cross_track > 1.0
+    assert drift_aware.metrics.max_cross_track < 0.3
 
 
 def test_no_current_leaves_the_plan_unchanged() -> None:
@@ -350,4 +350,4 @@ def test_the_real_boat_follows_its_plans_round_chelsea_piers() -> None:
                   workers=None):
         assert r.ok, r.reason
         closed = r.experiment.closed.metrics
-        assert closed["max_cross_track"] <= 0.1 and not closed["collided"], r.objective
+        assert closed.max_cross_track <= 0.1 and not closed.collided, r.objective

@@ -38,10 +38,10 @@ def test_planner_model_tracks_within_2_cm(paper, objective) -> None:
     s, world, runs = paper
     sim = replace(s, simulation=SimulationSettings(model="planner"))
     e = run_experiment(runs[objective].back.trajectory, sim, world)
-    assert e.closed.metrics["max_tracking_error"] < 0.02
-    assert e.closed.metrics["max_cross_track"] < 0.02
-    assert e.closed.metrics["final_position_error"] < 0.02
-    assert not e.closed.metrics["collided"]
+    assert e.closed.metrics.max_tracking_error < 0.02
+    assert e.closed.metrics.max_cross_track < 0.02
+    assert e.closed.metrics.final_position_error < 0.02
+    assert not e.closed.metrics.collided
 
 
 @pytest.mark.parametrize("objective", ["min_control", "min_acceleration"])
@@ -54,12 +54,12 @@ def test_rich_model_closed_loop_stays_on_the_plan(paper, objective, environment)
     closed, open_ = e.closed.metrics, e.open.metrics
     # The plan does not know the current here (plans for a known one: asvtraj.simulate.experiment's
     # tests below); the controller learns it, within a third of a metre of the plan.
-    assert closed["max_cross_track"] < (0.1 if environment.current == (0.0, 0.0) else 0.35)
-    assert closed["min_hull_clearance"] > 0.0 and not closed["collided"]
-    assert closed["max_cross_track"] <= open_["max_cross_track"]
+    assert closed.max_cross_track < (0.1 if environment.current == (0.0, 0.0) else 0.35)
+    assert closed.min_hull_clearance > 0.0 and not closed.collided
+    assert closed.max_cross_track <= open_.max_cross_track
     if environment.current != (0.0, 0.0):
-        assert open_["max_cross_track"] > 1.0  # replaying the thrusts drifts visibly
-        assert open_["collided"]
+        assert open_.max_cross_track > 1.0  # replaying the thrusts drifts visibly
+        assert open_.collided
 
 
 def _straight(duration: float = 10.0, thrust: float = 5.0) -> Trajectory:
@@ -118,7 +118,7 @@ def test_simulate_command_writes_the_experiment(tmp_path, cli, paper) -> None:
     header, data = read_csv(folder / "experiment.csv")
     assert header[:7] == ["t", "x", "y", "psi", "u", "v", "r"] and "cross_track" in header
     assert data[:, header.index("cross_track")].max() == pytest.approx(
-        closed["max_cross_track"], rel=1e-6)
+        closed.max_cross_track, rel=1e-6)
     plain = cli("plan", path, "--out", tmp_path / "plain", "--simulate")
     assert plain.exit_code == 0
     assert (tmp_path / "plain" / "current" / "min_control" / "experiment.csv").is_file()
@@ -151,12 +151,12 @@ def test_a_simulated_collision_is_never_a_success(tmp_path, cli) -> None:
     assert result.verification.passed  # the plan itself is clear ...
     assert result.verification.min_hull_clearance > 0.05
     closed = result.experiment.closed.metrics  # ... the sailed run is not
-    assert closed["collided"] and closed["min_hull_clearance"] < 0.0
+    assert closed.collided and closed.min_hull_clearance < 0.0
     assert result.status == "unsafe_in_simulation" and not result.ok
     assert "touches obstacles[0]" in result.reason
-    contact = closed["contact"]
+    contact = closed.contact
     assert contact["obstacle"] == 0 and contact["depth_m"] == pytest.approx(
-        -closed["min_hull_clearance"], rel=1e-9)
+        -closed.min_hull_clearance, rel=1e-9)
     # Where and when it touched: a hull there overlaps the wall.
     k = int(np.searchsorted(result.experiment.closed.t, contact["t"]))
     assert result.experiment.closed.hull_clearance[k] < 0.0

@@ -16,12 +16,12 @@ import pytest
 
 from asvtraj.backend.strategies import solve_joint
 from asvtraj.backend.windows import (
-    _rules,
     arrival_heading,
     nlp_bounds,
     nlp_for,
     start_state,
     window_for,
+    window_rules,
 )
 from asvtraj.check.traffic import check_traffic
 from asvtraj.pipeline import plan, route_problem
@@ -32,6 +32,8 @@ from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import footprints, positions, velocities
 from asvtraj.simulate.deviations import Deviation, deviated, draw_deviation
 from asvtraj.traffic.clearance import hull_to_hull, in_vessel_frame
+from asvtraj.traffic.encounters import EncounterKind
+from asvtraj.traffic.rulebook import RULES
 from asvtraj.world.collision import build_world
 
 from .conftest import ROOT
@@ -79,7 +81,9 @@ def test_a_head_on_vessel_is_passed_port_to_port_at_the_safety_distance() -> Non
         assert ("Rule 8" in r.traffic_line()) == (not p.verdict.apparent)
         small = replace(p, verdict=replace(p.verdict, apparent=False, course_change_deg=8.0))
         seen = replace(p, verdict=replace(p.verdict, apparent=True))
-        standing = replace(small, encounter=replace(p.encounter, kind="crossing_stand_on"))
+        stand_on = EncounterKind.CROSSING_STAND_ON
+        standing = replace(small, encounter=replace(p.encounter, kind=stand_on),
+                           rule=RULES[stand_on])
         for passages, named in (((small,), True), ((seen,), False), ((standing,), False)):
             line = replace(r, traffic=replace(r.traffic, passages=passages)).traffic_line()
             assert ("Rule 8" in line and "ferry (8 deg" in line) == named, line
@@ -122,9 +126,9 @@ def test_a_vessel_crossing_from_port_is_never_met_by_a_turn_to_port(monkeypatch)
         (p,) = r.traffic.passages
         assert p.encounter.kind == "crossing_stand_on"
         assert p.verdict.compliant, p.verdict.broken
-        rows = _rules(r.problem, 0, r.problem.count)
+        rows = window_rules(r.problem, 0, r.problem.count)
         assert rows and all("Rule 17(c)" in row.rule for row in rows)
-    monkeypatch.setattr("asvtraj.backend.windows._rules", lambda problem, first, take: ())
+    monkeypatch.setattr("asvtraj.backend.windows.window_rules", lambda problem, first, take: ())
     (blind,) = plan(parse_scenario(data), ("min_control",))
     assert blind.ok, blind.reason
     assert blind.traffic.passages[0].verdict.broken.startswith("Rule 17(c)")
@@ -313,9 +317,9 @@ def test_simulate_sails_the_other_vessels_too() -> None:
     (r,) = plan(_scenario([HEAD_ON]), simulate=True)
     assert r.ok, r.reason
     closed = r.experiment.closed.metrics
-    assert closed["nearest_vessel"] == "ferry" and closed["traffic_contact"] is None
-    assert closed["min_traffic_clearance"] > 0.5 * r.traffic.safety_distance
-    assert not closed["within_safety_distance"]
+    assert closed.traffic.nearest_vessel == "ferry" and closed.traffic.traffic_contact is None
+    assert closed.traffic.min_traffic_clearance > 0.5 * r.traffic.safety_distance
+    assert not closed.traffic.within_safety_distance
 
 
 def test_the_paper_s_sequential_mode_keeps_the_distance_too() -> None:
@@ -494,8 +498,9 @@ def test_the_search_s_check_agrees_with_each_footprint_and_zone_checked_alone() 
                                                  (20.0, 20.0, 0.0)))
     still = TrafficVessel("barge", 8.0, 3.0, ((0.0, -5.0, 8.0), (1.0, -5.0, 8.0)), heading=0.7)
     vessels = (straight, turning, still)
-    zones = (Zone("ferry", "head_on", straight, (-4.0, 4.0, -50.0, 0.0)),
-             Zone("launch", "crossing_give_way", turning, (0.0, 12.0, -3.0, 3.0)))
+    zones = (Zone("ferry", RULES[EncounterKind.HEAD_ON], straight, (-4.0, 4.0, -50.0, 0.0)),
+             Zone("launch", RULES[EncounterKind.CROSSING_GIVE_WAY], turning,
+                  (0.0, 12.0, -3.0, 3.0)))
     space = TrafficSpace(vessels, 1.5, zones)
     rng = np.random.default_rng(7)
     pts = rng.uniform(-15.0, 25.0, (400, 2))

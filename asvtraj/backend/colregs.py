@@ -1,23 +1,7 @@
-"""The COLREGs in the back-end: the side of each vessel that the front-end's timing kept,
-held as half-planes at the knots where the rule applies, so the optimiser cannot trade a
-rule for a shorter passage (without them, a plan for a vessel crossing from port turns to
-port to pass astern of it, against Rule 17(c)).
-
-Each zone of :mod:`asvtraj.traffic.rules` becomes, at a knot whose initial guess (the
-front-end's schedule) lies near it and on its allowed side, the plane of that side:
-
-* head-on (Rule 14): own centre on the vessel's port side (its lateral coordinate >= 0),
-  while the guess is alongside it (from a safety distance abaft its stern to one ahead of
-  its bow, widened by :data:`REACH`);
-* crossing, give way (Rule 15): own centre abaft the vessel's bow while the guess is within
-  the zone's width of its track (widened by :data:`REACH`), or clear ahead of the zone if
-  the guess is; and beside the zone, on the guess's side, while the guess is abreast of it;
-* crossing, stand-on (Rule 17(c)): own centre no more than ``PORT_TOLERANCE`` (less
-  :data:`BETWEEN_KNOTS`) to port of the nominal route's leg nearest the guess, until the
-  vessel is past (see :func:`_stand_on`).
-
-The vessel's plane moves with it (its velocity at the guess's time), so the row holds at
-the knot's own time, which the NLP is free to move.
+"""The COLREGs in the back-end: where the knots of a window are guessed to be (the
+front-end's schedule), which :func:`asvtraj.traffic.sides.rule_rows` turns into the
+half-planes of the side each vessel is passed on (each rule's own rows,
+:mod:`asvtraj.traffic.rulebook`).
 """
 
 from __future__ import annotations
@@ -27,85 +11,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from asvtraj.backend.layout import RuleRow
 from asvtraj.geometry.shapes import arc_lengths
-from asvtraj.scenario.tracks import headings, positions, velocities
-from asvtraj.traffic.rules import PORT_TOLERANCE, Zone, nearest_leg
 
 if TYPE_CHECKING:
     from asvtraj.backend.problem import RouteProblem
 
 Array = NDArray[np.float64]
-REACH = 2.0  # m beyond a zone (and at least one safety distance) where its side is held
-# m: the stand-on rows hold this much inside the verdict's PORT_TOLERANCE, for the curve
-# between knots (held to exactly 1 m at the knots, a plan strayed 1.5 um past it between)
-BETWEEN_KNOTS = 0.05
-
-
-def rule_rows(zones: tuple[Zone, ...], knot_times: Array, knot_points: Array,
-              safety_distance: float) -> tuple[RuleRow, ...]:
-    """The rows for one NLP window, from its knots' guessed times ((K,) s) and positions
-    ((K, 2))."""
-    rows: list[RuleRow] = []
-    margin = max(REACH, safety_distance)
-    for zone in zones:
-        if zone.box is None:
-            rows += _stand_on(zone, knot_times, knot_points, safety_distance)
-            continue
-        v = zone.vessel
-        centre, psi = positions(v, knot_times), headings(v, knot_times)
-        speed = velocities(v, knot_times)
-        c, s = np.cos(psi), np.sin(psi)
-        dx, dy = knot_points[:, 0] - centre[:, 0], knot_points[:, 1] - centre[:, 1]
-        along, port = c * dx + s * dy, -s * dx + c * dy
-        a0, a1, p0, p1 = zone.box
-        for k in range(len(knot_times)):
-            normal, bound = None, 0.0
-            if zone.kind == "head_on":
-                if a0 - margin <= along[k] <= a1 + margin and port[k] >= 0.0:
-                    normal = (float(s[k]), float(-c[k]))  # -port <= 0
-            elif p0 - margin <= port[k] <= p1 + margin:
-                if along[k] <= a0:
-                    normal, bound = (float(c[k]), float(s[k])), a0  # along <= a0
-                elif along[k] >= a1:
-                    normal, bound = (float(-c[k]), float(-s[k])), -a1  # along >= a1
-            elif a0 - margin <= along[k] <= a1 + margin:  # beside the zone: stay beside it
-                if port[k] >= p1:
-                    normal, bound = (float(s[k]), float(-c[k])), -p1  # port >= p1
-                else:
-                    normal, bound = (float(-s[k]), float(c[k])), p0  # port <= p0
-            if normal is not None:
-                rows.append(RuleRow(k, normal, tuple(map(float, centre[k])),
-                                    tuple(map(float, speed[k])), float(knot_times[k]),
-                                    bound, zone.describe()))
-    return tuple(rows)
-
-
-def _stand_on(zone: Zone, knot_times: Array, knot_points: Array,
-              safety_distance: float) -> list[RuleRow]:
-    """Rule 17(c) rows until the vessel is past: at every knot whose guess lies on a leg of
-    the nominal route up to the one where the guess comes closest to the vessel, and at the
-    knots within a few safety distances beyond that point. Held by place, not time: the
-    NLP keeps its knots near where the guess put them but may pass them much later
-    (slowing for the vessel)."""
-    v = zone.vessel
-    legs, _, d, rel = nearest_leg(knot_points, zone.route)
-    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
-    normal = np.column_stack([-d[:, 1], d[:, 0]]) / length[:, None]  # to port of the leg
-    offset = np.einsum("ij,ij->i", normal, rel)  # signed_offsets, by the same leg
-    starts = np.asarray(zone.route, dtype=float)[legs]
-    gap = np.hypot(*(knot_points - positions(v, knot_times)).T)
-    closest = int(np.argmin(gap))
-    beyond = np.hypot(*(knot_points - knot_points[closest]).T)
-    near = (legs <= legs[closest]) | (knot_times <= zone.until) | \
-        (beyond <= v.length + 3.0 * safety_distance + REACH)
-    out = []
-    for k in np.nonzero(near & (offset <= PORT_TOLERANCE))[0]:
-        out.append(RuleRow(int(k), (float(normal[k, 0]), float(normal[k, 1])),
-                           (float(starts[k, 0]), float(starts[k, 1])), (0.0, 0.0),
-                           float(knot_times[k]), PORT_TOLERANCE - BETWEEN_KNOTS,
-                           zone.describe()))
-    return out
 
 
 def window_knots(problem: RouteProblem, first: int, take: int, clock: tuple[Array, Array],

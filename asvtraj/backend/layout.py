@@ -7,8 +7,9 @@ it, its named :class:`ConstraintGroup` s, and the transcribed :class:`Nlp` itsel
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
 
 import casadi as ca
 import numpy as np
@@ -18,6 +19,10 @@ from asvtraj.backend.dynamics import Hydro
 from asvtraj.geometry.shapes import Box, Strip
 from asvtraj.scenario.records import Limits
 from asvtraj.scenario.vessel import Vessel
+from asvtraj.traffic.sides import RuleRow
+
+if TYPE_CHECKING:
+    from asvtraj.backend.transcript import Transcript
 
 Array = NDArray[np.float64]
 
@@ -42,32 +47,18 @@ class TrafficTerm:
     speed: float
 
 
-@dataclass(frozen=True)
-class RuleRow:
-    """One COLREGs row of the NLP (:mod:`asvtraj.backend.rules`): at knot ``knot`` of the
-    window, ``normal . (own centre - (q + w (t_knot - t_ref))) <= bound``, a half-plane that
-    moves with the vessel (``w`` its velocity) or stands still (``w`` = 0: own ship's
-    nominal route), on the side of it the front-end's timing kept."""
-
-    knot: int
-    normal: tuple[float, float]
-    q: tuple[float, float]
-    w: tuple[float, float]
-    t_ref: float
-    bound: float
-    rule: str  # the zone's words, for the NLP's diagnostics
-
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Shape:
-    """What fixes the NLP's structure; everything else is bounds and parameters."""
+    """What fixes the NLP's structure; everything else is bounds and parameters. Built by
+    keyword (:func:`asvtraj.backend.windows.nlp_for`); hashable, so one transcription serves
+    every solve of the same shape in a process."""
 
     hydro: Hydro
     model: str
     objective: str
     intervals: tuple[int, ...]  # per segment
     hull: tuple[float, float]  # length, width
-    accel_bounds: bool
+    accel_bounds: bool = False
     lanes: bool = False  # rows for turned strips (and their angles as parameters)
     formulation: str = "paper"  # paper | asvtraj: the objective's form (asvtraj.backend.problem)
     # Per segment: whether its corridor comes near enough to the area's edge for the hull's
@@ -83,23 +74,13 @@ class Shape:
     # Per traffic term, the knots that get its clearance rows: those whose corridor comes
     # within reach of the vessel's path (asvtraj.backend.colregs.near_knots); None: all.
     traffic_knots: tuple[tuple[int, ...], ...] | None = None
+    # Constraint families beyond the built-in ones (asvtraj.backend.families), transcribed
+    # after them: how a user adds a constraint without editing the package.
+    extra_constraints: tuple[ConstraintFamily, ...] = ()
 
     @property
     def segments(self) -> int:
         return len(self.intervals)
-
-    @property
-    def weights(self) -> int:
-        """How many numbers of :class:`Weights` the parameters hold (lambda alone for the
-        paper's formulation)."""
-        return len(Weights.__dataclass_fields__) if self.formulation == "asvtraj" else 1
-
-    @property
-    def parameters(self) -> int:
-        """The objective's weights, then the environment's four numbers (with one), then two
-        per strip, then (with traffic) the time of the window's first knot."""
-        return self.weights + (4 if self.environment else 0) + \
-            (2 * self.segments if self.lanes else 0) + (1 if self.traffic else 0)
 
 
 @dataclass(frozen=True)
@@ -286,6 +267,77 @@ class ConstraintGroup:
 
 
 @dataclass(frozen=True)
+class Rows:
+    """What a constraint family adds to g: ``rows`` (an SX matrix, read column by column:
+    ``per`` rows a knot or interval), their ``bounds`` for a window, and the NLP's knot of
+    each column (None: column n is knot n). Named for the diagnosis of a failed solve."""
+
+    name: str
+    rows: ca.SX
+    per: int
+    bounds: Bounds
+    knots: tuple[int, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One named block of the NLP's parameter vector p (rockit's ``stage.parameter()``):
+    its ``size`` and the numbers a solve fills it with, from the window and the weights."""
+
+    name: str
+    size: int
+    values: Callable[[Window, Weights], Sequence[float]]
+
+
+class ConstraintFamily(Protocol):
+    """A kind of constraint the transcription adds (Drake's constraint objects added to a
+    program): the parameters it needs, declared from the problem's shape, and its rows,
+    built from the variables of :class:`~asvtraj.backend.transcript.Transcript`. A family
+    that does not apply to a shape declares nothing and returns no rows. Families must be
+    hashable (a frozen dataclass, or a module-level instance), as shapes are."""
+
+    name: str
+
+    def parameters(self, shape: Shape) -> Sequence[Parameter]: ...
+
+    def rows(self, nlp: Transcript) -> Sequence[Rows]: ...
+
+
+@dataclass(frozen=True)
+class ParameterLayout:
+    """Where each named parameter sits in p: the blocks in order. Every consumer reads p by
+    name (:meth:`of` for the symbols, :meth:`values` for a solve's numbers)."""
+
+    blocks: tuple[Parameter, ...]
+
+    @property
+    def size(self) -> int:
+        return sum(b.size for b in self.blocks)
+
+    def slices(self) -> Mapping[str, slice]:
+        out, start = {}, 0
+        for b in self.blocks:
+            out[b.name] = slice(start, start + b.size)
+            start += b.size
+        return out
+
+    def of(self, p: ca.SX) -> dict[str, ca.SX]:
+        """The blocks of the symbolic ``p``, by name."""
+        return {name: p[where] for name, where in self.slices().items()}
+
+    def values(self, window: Window, weights: Weights) -> Array:
+        """The numbers of one solve, block after block."""
+        out: list[float] = []
+        for b in self.blocks:
+            numbers = list(b.values(window, weights))
+            if len(numbers) != b.size:
+                raise ValueError(f"parameter {b.name!r} has {b.size} numbers, got "
+                                 f"{len(numbers)}")
+            out += numbers
+        return np.array(out, dtype=float)
+
+
+@dataclass(frozen=True)
 class Violation:
     """The worst-violated constraint group of a failed solve."""
 
@@ -306,6 +358,7 @@ class Nlp:
     problem: dict[str, ca.SX]  # x, p, f, g: what ca.nlpsol takes
     functions: ca.Function  # (z, p) -> (f, g), for diagnosis and tests
     groups: tuple[ConstraintGroup, ...]
+    parameter_layout: ParameterLayout
     build_s: float = 0.0
     solvers: dict[object, ca.Function] = field(default_factory=dict)  # per solver settings
 
@@ -326,19 +379,8 @@ class Nlp:
         return np.concatenate(lo), np.concatenate(hi)
 
     def parameters(self, window: Window, weights: Weights) -> Array:
-        """The parameter vector (see :attr:`Shape.parameters`)."""
-        out = [weights.weight]
-        if self.shape.formulation == "asvtraj":
-            out += [weights.thrust_weight, weights.turn_s, weights.rate_s, 1.0 / weights.scale]
-        if self.shape.environment:
-            out += list(window.environment or (0.0, 0.0, 0.0, 0.0))
-        if self.shape.lanes:
-            for s in range(self.shape.segments):
-                lane = window.lane(s)
-                out += [1.0, 0.0] if lane is None else list(lane.axes[0])
-        if self.shape.traffic:
-            out.append(window.start_time)
-        return np.array(out)
+        """The parameter vector of one solve (:class:`ParameterLayout`)."""
+        return self.parameter_layout.values(window, weights)
 
     def worst_violation(self, z: Array, g: Array, lbx: Array, ubx: Array, lbg: Array,
                         ubg: Array) -> Violation:

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asvtraj.backend.layout import TrafficTerm
+from asvtraj.backend.layout import ConstraintFamily, TrafficTerm, Weights
 from asvtraj.frontend.segments import SegmentPlan, given_segments
 from asvtraj.frontend.spacetime import Schedule
 from asvtraj.geometry.shapes import Box
@@ -113,6 +113,9 @@ class RouteProblem:
     # The COLREGs zones the schedule kept out of: the NLP holds the side it kept
     # (asvtraj.backend.colregs).
     zones: tuple[Zone, ...] = ()
+    # Constraint families beyond the built-in ones (asvtraj.backend.families), e.g. a user's
+    # own: each adds its rows to every NLP of this problem.
+    extra_constraints: tuple[ConstraintFamily, ...] = ()
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
@@ -165,6 +168,15 @@ class RouteProblem:
         steady = 2.0 * u * drag * slope - drag * drag if self.vessel.quadratic_damping[0] \
             else (self.vessel.damping[0] * u) ** 2
         return steady if self.objective == "min_control" else self.thrust_weight * steady
+
+    @property
+    def weights(self) -> Weights:
+        """The objective's numbers as the NLP takes them (asvtraj.backend.costs)."""
+        if self.formulation == "paper":
+            return Weights(self.weight)
+        return Weights(self.weight, self.thrust_weight if self.objective ==
+                       "min_acceleration" else 0.0, self.turn_s, self.thrust_rate_s,
+                       self.weight * self.time_scale)
 
     @property
     def thrust_bounds(self) -> tuple[float, float]:

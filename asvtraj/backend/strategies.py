@@ -25,9 +25,11 @@ from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from asvtraj.backend.costs import Knots, numeric_weights, total_cost
 from asvtraj.backend.dynamics import Hydro
 from asvtraj.backend.guesses import unwrap_near
 from asvtraj.backend.integrate import simulator
@@ -42,7 +44,7 @@ from asvtraj.backend.solve import (
     solve,
 )
 from asvtraj.backend.trajectory import SegmentTrajectory, Trajectory
-from asvtraj.backend.transcription import TURN_SMOOTHING, segment_trajectories
+from asvtraj.backend.transcription import segment_trajectories
 from asvtraj.backend.windows import (
     arrival_heading,
     check_reachable,
@@ -368,24 +370,11 @@ def solve_objectives(problems: dict[str, RouteProblem], wanted: Sequence[str], m
 
 
 def objective_value(trajectory: Trajectory, problem: RouteProblem) -> float:
-    """The objective of a trajectory for ``problem``, recomputed from its knots (trapezoid
-    rule; see :mod:`asvtraj.backend.problem` for the forms)."""
-    total = 0.0
-    for seg in trajectory.segments:
-        effort = (seg.tau ** 2).sum(axis=1)
-        running = effort if problem.objective == "min_control" \
-            else (seg.nu_dot ** 2).sum(axis=1)
-        if problem.formulation == "asvtraj":
-            if problem.objective == "min_acceleration":
-                running = running + problem.thrust_weight * effort
-            r = seg.x[:, 5]
-            turning = np.sqrt(r * r + TURN_SMOOTHING ** 2) - TURN_SMOOTHING
-            running = running + problem.weight * problem.turn_s * turning
-        if problem.formulation == "paper":
-            time_term = seg.duration ** 3 / 3.0
-        else:
-            h = np.diff(seg.t)
-            rate = float(((np.diff(seg.F, axis=0) ** 2).sum(axis=1) / h).sum())
-            time_term = seg.duration + problem.thrust_rate_s * rate
-        total += float(np.trapezoid(running, seg.t)) + problem.weight * time_term
-    return total
+    """The objective of a trajectory for ``problem``, from its knots: the terms of
+    :mod:`asvtraj.backend.costs` evaluated on numbers (the NLP's own definition, unscaled)."""
+    weights = numeric_weights(problem.formulation, problem.weights)
+    weights.pop("inverse_scale", None)
+    segments = [Knots.of(ca.DM(seg.x.T), ca.DM(seg.F.T), ca.DM(seg.tau.T),
+                         ca.DM(seg.nu_dot.T), ca.DM(seg.duration))
+                for seg in trajectory.segments]
+    return float(total_cost(segments, weights, problem.formulation, problem.objective))

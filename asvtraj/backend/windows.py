@@ -13,10 +13,10 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from asvtraj.backend.colregs import rule_rows, window_knots
+from asvtraj.backend.colregs import window_knots
 from asvtraj.backend.dynamics import Hydro, earth_to_body, station_keeping
 from asvtraj.backend.guesses import route_guess, straight_guess, unwrap_near
-from asvtraj.backend.layout import Nlp, RuleRow, Shape, Weights, Window, scales
+from asvtraj.backend.layout import Nlp, RuleRow, Shape, Window, scales
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.solve import (
     DEFAULT_SETTINGS,
@@ -32,6 +32,7 @@ from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Limits, Pose
 from asvtraj.scenario.tracks import positions
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
+from asvtraj.traffic.sides import rule_rows
 
 Array = NDArray[np.float64]
 
@@ -50,14 +51,18 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
     reach = problem.area.shrunk(problem.vessel.circumscribed_radius + HULL_AREA_ALLOWANCE)
     near = tuple(not reach.contains_box(problem.segments[s].corridor) for s in window)
     slowing = tuple(problem.segments[s].slowing for s in window)
-    shape = Shape(Hydro.of(problem.vessel), problem.model, problem.objective,
-                  tuple(problem.intervals_of(s) for s in window),
-                  (problem.vessel.length, problem.vessel.width), accel,
-                  any(s.lane is not None for s in problem.segments), problem.formulation,
-                  None if all(near) else near, problem.environment is not None,
-                  slowing if any(slowing) else None, problem.traffic_terms,
-                  problem.own_speed_max if problem.traffic_terms else 0.0,
-                  _rules(problem, first, take), near_knots(problem, first, take))
+    shape = Shape(hydro=Hydro.of(problem.vessel), model=problem.model,
+                  objective=problem.objective,
+                  intervals=tuple(problem.intervals_of(s) for s in window),
+                  hull=(problem.vessel.length, problem.vessel.width), accel_bounds=accel,
+                  lanes=any(s.lane is not None for s in problem.segments),
+                  formulation=problem.formulation, near_edge=None if all(near) else near,
+                  environment=problem.environment is not None,
+                  slowing=slowing if any(slowing) else None, traffic=problem.traffic_terms,
+                  own_speed=problem.own_speed_max if problem.traffic_terms else 0.0,
+                  rules=window_rules(problem, first, take),
+                  traffic_knots=near_knots(problem, first, take),
+                  extra_constraints=problem.extra_constraints)
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
     nlp = transcribe(shape, tuple(xs), tuple(fs), ts)
@@ -95,7 +100,7 @@ def near_knots(problem: RouteProblem, first: int, take: int
     return tuple(out)
 
 
-def _rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow, ...]:
+def window_rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow, ...]:
     """The COLREGs rows of the window (asvtraj.backend.colregs): the side of each vessel the
     front-end's timing kept; none without traffic rules or a schedule."""
     clock = _clock(problem) if problem.zones and problem.traffic else None
@@ -106,12 +111,7 @@ def _rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow, ...]:
 
 
 def nlp_bounds(problem: RouteProblem, window: Window) -> Bounds:
-    if problem.formulation == "paper":
-        weights = Weights(problem.weight)
-    else:
-        weights = Weights(problem.weight, problem.thrust_weight if problem.objective ==
-                          "min_acceleration" else 0.0, problem.turn_s, problem.thrust_rate_s,
-                          problem.weight * problem.time_scale)
+    weights = problem.weights
     low, high = problem.thrust_bounds  # the vessel's, less the controller's reserve
     planned = problem.vessel if (low, high) == (problem.vessel.thrust_min,
                                                 problem.vessel.thrust_max) else \

@@ -24,12 +24,11 @@ from asvtraj.scenario.tracks import sampled_track
 from asvtraj.scenario.vessel import Vessel
 from asvtraj.traffic.clearance import hull_to_hull
 from asvtraj.traffic.encounters import Encounter
-from asvtraj.traffic.rules import Verdict, judge
+from asvtraj.traffic.rulebook import RULES
+from asvtraj.traffic.rules import Rule, Rulebook, Verdict, judge
 
 Array = NDArray[np.float64]
 CLEARANCE_TOL = 1e-3  # m: the dense check's allowance on the safety distance
-# The encounters in which own ship must act (Rules 13-15): where Rule 8 asks it to be seen to.
-GIVE_WAY_KINDS = ("head_on", "crossing_give_way", "overtaking")
 
 
 @dataclass(frozen=True)
@@ -38,12 +37,13 @@ class VesselPassage:
 
     vessel: TrafficVessel
     encounter: Encounter
+    rule: Rule  # the encounter's rule, as the plan kept it
     clearance: float  # m, the least hull-to-hull distance
     clearance_time: float  # s, when
     verdict: Verdict
 
     def as_dict(self, t_end: float) -> dict[str, object]:
-        """The vessel's record in ``summary.json`` (``CONTRACT.md``, round 3)."""
+        """The vessel's record in ``summary.json`` (docs/formats.md)."""
         return {**vessel_record(self.vessel, t_end, self.encounter.kind),
                 "clearance": self.clearance, "clearance_time": self.clearance_time,
                 "passed": self.verdict.passed, "rules": self.verdict.as_dict(),
@@ -84,7 +84,7 @@ class TrafficCheck:
         change under 30 deg and no slowing to half speed): reported, not a rule broken, as
         the plan keeps the distance and the side; a watch-keeper on the other vessel may not
         see it coming."""
-        return tuple(p for p in self.passages if p.encounter.kind in GIVE_WAY_KINDS
+        return tuple(p for p in self.passages if p.rule.own_ship_acts
                      and not p.verdict.apparent)
 
     @property
@@ -96,17 +96,19 @@ class TrafficCheck:
 
 def check_traffic(trajectory: Trajectory, own: Vessel, vessels: tuple[TrafficVessel, ...],
                   encounters: tuple[Encounter, ...], safety_distance: float,
-                  nominal_route: Array, cruise: float, per_interval: int = 10) -> TrafficCheck:
-    """Measure and judge ``trajectory`` against ``vessels`` (see the module docstring);
-    ``nominal_route`` is the route own ship would have sailed with no traffic, at
-    ``cruise``."""
+                  nominal_route: Array, cruise: float, per_interval: int = 10,
+                  rules: Rulebook = RULES) -> TrafficCheck:
+    """Measure and judge ``trajectory`` against ``vessels`` (see the module docstring) by
+    the COLREGs of ``rules``; ``nominal_route`` is the route own ship would have sailed with
+    no traffic, at ``cruise``."""
     t, x, _, _ = trajectory.dense(per_interval)
     passages, problems = [], []
     for v, e in zip(vessels, encounters, strict=True):
         d = hull_to_hull(x[:, :3], t, own.length, own.width, v)
         k = int(np.argmin(d))
-        verdict = judge(e, v, t, x, float(t[k]), nominal_route, cruise)
-        passages.append(VesselPassage(v, e, float(d[k]), float(t[k]), verdict))
+        rule = rules[e.kind]
+        verdict = judge(rule, v, t, x, float(t[k]), nominal_route, cruise)
+        passages.append(VesselPassage(v, e, rule, float(d[k]), float(t[k]), verdict))
         if d[k] < safety_distance - CLEARANCE_TOL:
             what = "meets" if d[k] < 0.0 else f"comes within {d[k]:.2f} m of"
             problems.append(f"the hull {what} {v.name} at t = {t[k]:.1f} s (safety distance "

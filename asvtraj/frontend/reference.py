@@ -22,11 +22,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.geometry.distance import (
-    convex_signed_distance,
-    point_segment_distance,
     point_signed_distance,
 )
-from asvtraj.geometry.shapes import Box, Cuboid, Obstacle
+from asvtraj.geometry.shapes import Box, Obstacle
 
 _EPS = 1e-9
 _ARC_STEP = 0.02  # m between the points at which an arc's clearance is checked
@@ -41,28 +39,14 @@ class ReferencePath:
 
 
 def _circles(obstacles: Sequence[Obstacle], rho: float) -> list[tuple[NDArray, float]]:
-    out = []
-    for o in obstacles:
-        if isinstance(o, Cuboid):
-            out.extend((np.asarray(c, dtype=float), rho) for c in o.corners)
-        else:
-            out.append((np.asarray(o.center, dtype=float), o.radius + rho))
-    return out
+    return [c for o in obstacles for c in o.circles(rho)]
 
 
 def _segment_clear(a: NDArray, b: NDArray, obstacles: Sequence[Obstacle], rho: float,
                    inner: Box) -> bool:
     if not (inner.contains(a, 1e-7) and inner.contains(b, 1e-7)):
         return False
-    seg = np.vstack([a, b])
-    for o in obstacles:
-        if isinstance(o, Cuboid):
-            d = convex_signed_distance(seg, o.corners)
-        else:
-            d = float(point_segment_distance([o.center], a, b)[0]) - o.radius
-        if d < rho - 1e-7:
-            return False
-    return True
+    return all(o.segment_distance(a, b) >= rho - 1e-7 for o in obstacles)
 
 
 def _points_clear(points: NDArray, obstacles: Sequence[Obstacle], rho: float,

@@ -54,7 +54,9 @@ from asvtraj.frontend.segments import (
 )
 from asvtraj.frontend.timing import TrafficPlan, plan_traffic
 from asvtraj.geometry.shapes import Box
-from asvtraj.scenario.records import Scenario
+from asvtraj.scenario.records import PlannerSettings, Scenario
+from asvtraj.traffic.rulebook import RULES
+from asvtraj.traffic.rules import Rulebook
 from asvtraj.world.collision import World
 from asvtraj.world.margins import Margins, plan_margins
 from asvtraj.world.space import DiscSpace, edge_radius, enclosure, safety_radius
@@ -123,11 +125,12 @@ def _covered_area(scenario: Scenario) -> float:
 
 
 def front_end(scenario: Scenario, world: World, seed: int | None = None,
-              margins: Margins | None = None) -> FrontEnd:
+              margins: Margins | None = None, rules: Rulebook = RULES) -> FrontEnd:
     """Route and segments for ``scenario``: the given waypoints (and corridors), or berths,
     RRT*, route and corridor chains (see the module docstring), keeping ``margins`` (default:
-    :func:`asvtraj.world.margins.plan_margins`'). Where the map plans only without the default
-    margin, it is planned without, and ``margins.dropped`` says why.
+    :func:`asvtraj.world.margins.plan_margins`'), among traffic by the COLREGs of ``rules``.
+    Where the map plans only without the default margin, it is planned without, and
+    ``margins.dropped`` says why.
 
     Raises :class:`PlanningFailed` (``invalid_start``, ``invalid_goal``, ``no_path``,
     ``no_corridor``) or, for given waypoints that no corridor can hold, a ScenarioError.
@@ -137,7 +140,7 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None,
         margins = plan_margins(scenario, world, safety_radius(scenario.vessel, 0.0)
                                + ROUTE_SLACK)
     try:
-        return _front_end(scenario, world, seed, margins, started)
+        return _front_end(scenario, world, seed, margins, started, rules)
     except (PlanningFailed, ScenarioError) as exc:
         # (a traffic conflict is about other vessels' hulls: a smaller margin would not help)
         if not (margins.adaptive and margins.any) or \
@@ -145,46 +148,114 @@ def front_end(scenario: Scenario, world: World, seed: int | None = None,
             raise
         dropped = Margins.none(len(world.obstacles),
                                f"with it, {getattr(exc, 'status', 'bad_input')}: {exc}")
-        return _front_end(scenario, world, seed, dropped, started)
+        return _front_end(scenario, world, seed, dropped, started, rules)
+
+
+@dataclass(frozen=True)
+class _Stage:
+    """What every step of one front-end run shares: the world with its obstacles grown by
+    the margins, the planner's disc in it, and the speeds and limits segments are cut by."""
+
+    scenario: Scenario
+    true_world: World  # the obstacles as they are (berth legs are held to the hull in it)
+    margins: Margins
+    world: World  # the obstacles grown by their margins
+    space: DiscSpace
+    radius: float  # the safety radius (hull + margin)
+    cruise: float  # m/s
+    rules: Rulebook
+
+    @staticmethod
+    def of(scenario: Scenario, true_world: World, margins: Margins,
+           rules: Rulebook) -> _Stage:
+        v = scenario.vessel
+        world = margins.world(true_world)
+        radius = safety_radius(v, margins.uniform)
+        return _Stage(scenario, true_world, margins, world,
+                      DiscSpace(world, radius + ROUTE_SLACK, edge_radius(v, margins.uniform)),
+                      radius, max(min(scenario.optimizer.cruise(v),
+                                      scenario.limits.surge[1]), 1e-3), rules)
+
+    @property
+    def limits(self) -> Box:
+        return self.space.bounds
+
+    @property
+    def cap(self) -> int:
+        return self.scenario.optimizer.intervals
+
+    @property
+    def cruise_max(self) -> float:
+        return CRUISE_TIME_SHARE * self.scenario.limits.segment_time_max
+
+    def ahead(self, distance: float) -> float:
+        return distance / self.cruise
+
+    def front(self, route: Array, segments: list[SegmentPlan], started: float,
+              **found: object) -> FrontEnd:
+        return FrontEnd(route=route, segments=tuple(segments), safety_radius=self.radius,
+                        route_radius=self.space.radius, corridor_limits=self.limits,
+                        elapsed_s=time.perf_counter() - started, margins=self.margins,
+                        area=self.margins.area(self.true_world.area), **found)
+
+
+@dataclass(frozen=True)
+class _Ends:
+    """The straight legs at the route's ends, where there are any: out of a berth at the
+    start, into a berth or along a final approach at the goal."""
+
+    departure: Berth | None = None
+    arrival: Berth | Approach | None = None
+
+    @property
+    def approach(self) -> Approach | None:
+        return self.arrival if self.arrival is not None and self.arrival.kind == "approach" \
+            else None
 
 
 def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins: Margins,
-               started: float) -> FrontEnd:
-    v, lim, cap = scenario.vessel, scenario.limits, scenario.optimizer.intervals
-    margin = margins.uniform
-    world = margins.world(true_world)  # the obstacles grown by their margins
-    radius = safety_radius(v, margin)
-    space = DiscSpace(world, radius + ROUTE_SLACK, edge_radius(v, margin))
-    limits = space.bounds
-    area = margins.area(true_world.area)
-    time_max = LEG_TIME_SHARE * lim.segment_time_max
-    cruise = max(min(scenario.optimizer.cruise(v), lim.surge[1]), 1e-3)
-
-    def ahead(distance: float) -> float:
-        return distance / cruise
-
-    cruise_max = CRUISE_TIME_SHARE * lim.segment_time_max
-
+               started: float, rules: Rulebook) -> FrontEnd:
+    stage = _Stage.of(scenario, true_world, margins, rules)
     if scenario.waypoints is not None:
         route = np.vstack([scenario.start.xy, np.array(scenario.waypoints).reshape(-1, 2),
                            scenario.goal.xy])
-        segments = _given(scenario, route, world, radius, limits, ahead, cruise_max, cap)
-        traffic = plan_traffic(scenario, space, route, 0.0, cruise, 0.0, None)
-        return FrontEnd(route=route, segments=tuple(segments), rrt=None, route_info=None,
-                        safety_radius=radius, route_radius=space.radius,
-                        corridor_limits=limits, elapsed_s=time.perf_counter() - started,
-                        margins=margins, area=area, traffic=traffic)
+        segments = _given(scenario, route, stage.world, stage.radius, stage.limits,
+                          stage.ahead, stage.cruise_max, stage.cap)
+        traffic = plan_traffic(scenario, stage.space, route, 0.0, stage.cruise, 0.0, None,
+                               rules)
+        return stage.front(route, segments, started, rrt=None, route_info=None,
+                           traffic=traffic)
+    ends = _ends(stage)
+    settings = scenario.planner if seed is None else replace(scenario.planner, seed=seed)
+    rrt, info, ends = _searched(stage, ends, settings)
+    # With traffic, a timing clear of every vessel, and the route that timing needs.
+    rrt_start = _rrt_start(scenario, ends)
+    t0 = _leg_time(scenario, ends.departure.astern)(float(np.hypot(
+        *(rrt_start - np.array(scenario.start.xy))))) if ends.departure else 0.0
+    traffic = plan_traffic(scenario, stage.space, info.points, t0, stage.cruise,
+                           _step(stage, settings), np.random.default_rng(settings.seed), rules)
+    if traffic.searched:
+        info = replace(info, points=traffic.schedule.points)
+    route, segments = _route_segments(stage, ends, info.points)
+    return stage.front(route, segments, started, rrt=rrt, route_info=info,
+                       departure=ends.departure, arrival=ends.arrival, traffic=traffic)
 
-    berths: dict[str, Berth | Approach] = {}
+
+def _ends(stage: _Stage) -> _Ends:
+    """A berth leg at each end whose point the planner's disc cannot reach, and otherwise a
+    straight final approach into the goal, where it fits."""
+    scenario, space, v = stage.scenario, stage.space, stage.scenario.vessel
+    margin = stage.margins.uniform
+    found: dict[str, Berth | Approach | None] = {"start": None, "goal": None}
     for name, pose in (("start", scenario.start), ("goal", scenario.goal)):
         point = np.array(pose.xy)
         if space.is_free(point):
             continue
         # The leg out of a berth is held to the hull (and a given margin) in the real world.
-        berth = find_berth(name, pose, space, true_world, v, margin,
-                           astern=lim.surge[0] < 0.0)
+        berth = find_berth(name, pose, space, stage.true_world, v, margin,
+                           astern=scenario.limits.surge[0] < 0.0)
         if berth is None:
-            index, clearance = world.nearest(point)
+            index, clearance = stage.world.nearest(point)
             near = (f"{clearance:.2f} m from obstacles[{index}]" if index >= 0
                     else "too near the area's edge")
             raise PlanningFailed(
@@ -195,71 +266,88 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
                 f"no straight leg along its heading (ahead or astern) leads there with the "
                 f"hull clear. Move the {name}, turn its heading, or give waypoints and "
                 "corridors.")
-        berths[name] = berth
-    if "goal" not in berths:  # open water: a straight final approach, where it fits
+        found[name] = berth
+    if found["goal"] is None:  # open water: a straight final approach, where it fits
         env = scenario.environment
         arrival = scenario.goal if env.calm else replace(
             scenario.goal, heading=env.holding_heading(
                 v.damping[1] + v.quadratic_damping[1] * math.hypot(*env.current)))
-        approach = find_approach(arrival, space, true_world, v, margin)
-        if approach is not None:
-            berths["goal"] = approach
+        found["goal"] = find_approach(arrival, space, stage.true_world, v, margin)
+    departure = found["start"]
+    assert departure is None or isinstance(departure, Berth)
+    return _Ends(departure, found["goal"])
 
-    settings = scenario.planner if seed is None else replace(scenario.planner, seed=seed)
-    rrt_start = berths["start"].point if "start" in berths else np.array(scenario.start.xy)
-    step = settings.step if settings.step is not None else default_step(
-        limits, len(scenario.obstacles), _covered_area(scenario), space.radius)
+
+def _rrt_start(scenario: Scenario, ends: _Ends) -> Array:
+    return ends.departure.point if ends.departure else np.array(scenario.start.xy)
+
+
+def _step(stage: _Stage, settings: PlannerSettings) -> float:
+    """The RRT*'s longest edge (m): the scenario's, or its default for the map."""
+    scenario = stage.scenario
+    return settings.step if settings.step is not None else default_step(
+        stage.limits, len(scenario.obstacles), _covered_area(scenario), stage.space.radius)
+
+
+def _searched(stage: _Stage, ends: _Ends, settings: PlannerSettings
+              ) -> tuple[RrtResult, Route, _Ends]:
+    """The RRT*'s path from the start (or the end of its berth leg) to the goal (or the
+    start of its approach), pulled taut; a final approach that would need a U-turn onto it
+    is dropped and the route searched again to the goal itself."""
+    scenario, space = stage.scenario, stage.space
+    rrt_start, step = _rrt_start(scenario, ends), _step(stage, settings)
 
     def search(goal: Array) -> tuple[RrtResult, Route]:
         rrt = plan_path(space, rrt_start, goal, settings, np.random.default_rng(settings.seed),
-                        cap=iteration_cap(limits, step, len(scenario.obstacles)), step=step,
-                        obstacles=len(scenario.obstacles))
+                        cap=iteration_cap(stage.limits, step, len(scenario.obstacles)),
+                        step=step, obstacles=len(scenario.obstacles))
         if not rrt.status.ok:
-            raise PlanningFailed(Status.NO_PATH, _no_path_reason(rrt, space, world, rrt_start,
-                                                                 goal, settings.seed))
+            raise PlanningFailed(Status.NO_PATH, _no_path_reason(rrt, space, stage.world,
+                                                                 rrt_start, goal,
+                                                                 settings.seed))
         return rrt, extract_route(rrt.path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step))
 
-    rrt, info = search(berths["goal"].point if "goal" in berths else np.array(scenario.goal.xy))
-    if "goal" in berths and berths["goal"].kind == "approach" and \
-            _turn_onto(info.points, berths["goal"].pose.heading) > APPROACH_TURN_MAX:
+    rrt, info = search(ends.arrival.point if ends.arrival else np.array(scenario.goal.xy))
+    approach = ends.approach
+    if approach is not None and _turn_onto(info.points, approach.pose.heading) > \
+            APPROACH_TURN_MAX:
         # The route would run past the goal and turn back onto its approach: a U-turn in
         # the last metres is what the approach was to spare; the boat turns at the goal.
-        del berths["goal"]
+        ends = replace(ends, arrival=None)
         rrt, info = search(np.array(scenario.goal.xy))
-    # With traffic, a timing clear of every vessel, and the route that timing needs.
-    t0 = _leg_time(scenario, berths["start"].astern)(float(np.hypot(
-        *(rrt_start - np.array(scenario.start.xy))))) if "start" in berths else 0.0
-    traffic = plan_traffic(scenario, space, info.points, t0, cruise, step,
-                           np.random.default_rng(settings.seed))
-    if traffic.searched:
-        info = replace(info, points=traffic.schedule.points)
-    links = corridor_chain(info.points, world, radius, limits)
+    return rrt, info, ends
+
+
+def _route_segments(stage: _Stage, ends: _Ends, points: Array
+                    ) -> tuple[Array, list[SegmentPlan]]:
+    """The whole route (start to goal, the end legs included) and its segments: corridor
+    chains over the searched route, a berth leg's or approach's segments at its ends."""
+    scenario, radius, cap = stage.scenario, stage.radius, stage.cap
+    links = corridor_chain(points, stage.world, radius, stage.limits)
     if links is None:
         raise PlanningFailed(Status.NO_CORRIDOR, "no chain of sailing corridors can hold the "
                              f"route: some stretch of it comes within {radius:.2f} m of an "
                              "obstacle")
     # The route ends at the goal, or joins a berth's leg or an approach anywhere in the
     # overlap of their corridors.
-    segments = with_pivots(chain_segments(links, info.points, ahead, cruise_max, cap,
-                                           "goal" not in berths), info.points, scenario, cap)
-    route = info.points
-    if "start" in berths:
-        b = berths["start"]
+    segments = with_pivots(chain_segments(links, points, stage.ahead, stage.cruise_max, cap,
+                                           ends.arrival is None), points, scenario, cap)
+    route = points
+    time_max = LEG_TIME_SHARE * scenario.limits.segment_time_max
+    if ends.departure is not None:
+        b = ends.departure
         segments = berth_segments(b, _leg_time(scenario, b.astern), time_max, cap) + segments
         route = np.vstack([scenario.start.xy, route])
-    if "goal" in berths and berths["goal"].kind == "approach":
-        b = berths["goal"]
-        segments = segments + approach_segments(b, _leg_time(scenario), cap)
-        route = np.vstack([route, b.inner, scenario.goal.xy])
-    elif "goal" in berths:
-        b = berths["goal"]
+    if ends.approach is not None:
+        a = ends.approach
+        segments = segments + approach_segments(a, _leg_time(scenario), cap)
+        route = np.vstack([route, a.inner, scenario.goal.xy])
+    elif ends.arrival is not None:
+        b = ends.arrival
         arrival = berth_segments(b, _leg_time(scenario, b.astern), time_max, cap)
         segments = segments + [*arrival[:-1], replace(arrival[-1], end_fixed=True)]
         route = np.vstack([route, scenario.goal.xy])
-    return FrontEnd(route=route, segments=tuple(segments), rrt=rrt, route_info=info,
-                    safety_radius=radius, route_radius=space.radius, corridor_limits=limits,
-                    elapsed_s=time.perf_counter() - started, departure=berths.get("start"),
-                    arrival=berths.get("goal"), margins=margins, area=area, traffic=traffic)
+    return route, segments
 
 
 def _given(scenario: Scenario, route: Array, world: World, radius: float, limits: Box,

@@ -31,7 +31,8 @@ from asvtraj.frontend.spacetime import (
 from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Scenario
 from asvtraj.traffic.encounters import Encounter, classify
-from asvtraj.traffic.rules import Zone, zones
+from asvtraj.traffic.rulebook import RULES
+from asvtraj.traffic.rules import Rulebook, Zone, zones
 from asvtraj.world.space import DiscSpace
 
 Array = NDArray[np.float64]
@@ -74,8 +75,8 @@ def nominal_passage(route: Array, cruise: float, t0: float = 0.0) -> tuple[Array
 
 
 def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
-                 cruise: float, step: float,
-                 rng: np.random.Generator | None) -> TrafficPlan:
+                 cruise: float, step: float, rng: np.random.Generator | None,
+                 rules: Rulebook = RULES) -> TrafficPlan:
     """The traffic stage for the static ``route`` ((K, 2), from where the search starts to
     where it ends) that own ship begins at ``t0`` s (after a berth leg); see the module
     docstring. Without ``rng`` (given waypoints, which the route must keep) nothing is
@@ -90,7 +91,7 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     heading = math.atan2(*(route[1] - route[0])[::-1])
     encounters = tuple(classify(v, t, xy, heading, distance, own.length) for v in vessels)
     ruled = tuple(z for e, v in zip(encounters, vessels, strict=True)
-                  for z in zones(e, v, distance, route, until=e.tcpa_s)) \
+                  for z in zones(rules[e.kind], e, v, distance, route, until=e.tcpa_s)) \
         if scenario.colregs.rules else ()
     clearance = space.radius + distance
     top = min(own.steady_surge(2.0 * own.thrust_max * 0.8), scenario.limits.surge[1])

@@ -1,40 +1,26 @@
-"""Exact signed distances between points, obstacles and convex footprints (positive apart,
-negative overlapping: minus the penetration depth).
+"""Exact signed distances between points, segments, convex footprints and obstacles
+(positive apart, negative overlapping: minus the penetration depth).
 
-Closed form for cuboids and cylinders, the separating-axis theorem for convex polygons,
-shapely (GEOS) for polygons (whose penetration depth is a lower bound; the sign is exact).
-:mod:`asvtraj.world.collision` answers the same questions with FCL, and the tests hold the
-two to 1e-6 of each other.
+The primitives here are closed forms: a point to a segment or a box, the separating-axis
+theorem for convex polygons. Each obstacle shape answers its own distances
+(:class:`asvtraj.geometry.shapes.Obstacle`: closed forms for cuboids and cylinders, shapely
+(GEOS) for polygons, whose penetration depth is a lower bound; the sign is exact); the
+functions at the end ask them. :mod:`asvtraj.world.collision` answers the same questions with
+FCL, and the tests hold the two to 1e-6 of each other.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import shapely
-import shapely.ops
 from numpy.typing import ArrayLike, NDArray
 
-from asvtraj.geometry.shapes import Cuboid, Cylinder, Obstacle, Polygon, rotation
+if TYPE_CHECKING:
+    from asvtraj.geometry.shapes import Box, Obstacle
 
 Array = NDArray[np.float64]
-
-
-def point_signed_distance(obstacle: Obstacle, points: ArrayLike) -> Array:
-    """Exact signed distance from each of ``points`` ((N, 2)) to the obstacle's boundary."""
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    if isinstance(obstacle, Polygon):
-        d = shapely.distance(obstacle._boundary, shapely.points(p))
-        return np.where(shapely.contains_xy(obstacle.shape, p[:, 0], p[:, 1]), -d, d)
-    c = np.asarray(obstacle.center, dtype=float)
-    if isinstance(obstacle, Cylinder):
-        return np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - obstacle.radius
-    local = (p - c) @ rotation(obstacle.yaw)  # earth -> obstacle frame: R^T (p - c)
-    q = np.abs(local) - 0.5 * np.asarray(obstacle.size, dtype=float)
-    outside = np.hypot(np.maximum(q[:, 0], 0.0), np.maximum(q[:, 1], 0.0))
-    inside = np.minimum(np.maximum(q[:, 0], q[:, 1]), 0.0)
-    return outside + inside
 
 
 def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> Array:
@@ -47,7 +33,23 @@ def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> Arr
     return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
 
 
-def _polygon_edges_distance(poly_a: Array, poly_b: Array) -> float:
+def segment_point_distance(ax: float, ay: float, bx: float, by: float, px: float,
+                           py: float) -> float:
+    """Distance from (px, py) to the segment a-b (scalar arithmetic, for the hot path)."""
+    dx, dy = bx - ax, by - ay
+    denom = dx * dx + dy * dy
+    t = 0.0 if denom == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / denom))
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+def box_point_distance(box: Box, px: float, py: float) -> float:
+    """Signed distance from (px, py) to an axis-aligned box (negative inside)."""
+    qx = max(box.x_min - px, px - box.x_max)
+    qy = max(box.y_min - py, py - box.y_max)
+    return math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
+
+
+def polygon_edges_distance(poly_a: Array, poly_b: Array) -> float:
     """Smallest vertex-to-edge distance between two disjoint convex polygons."""
     best = math.inf
     for src, dst in ((poly_a, poly_b), (poly_b, poly_a)):
@@ -79,38 +81,33 @@ def convex_signed_distance(poly_a: ArrayLike, poly_b: ArrayLike) -> float:
     """
     a, b = np.asarray(poly_a, dtype=float), np.asarray(poly_b, dtype=float)
     overlap = _sat_overlap(a, b)
-    return _polygon_edges_distance(a, b) if overlap <= 0.0 else -overlap
+    return polygon_edges_distance(a, b) if overlap <= 0.0 else -overlap
+
+
+def point_signed_distance(obstacle: Obstacle, points: ArrayLike) -> Array:
+    """Exact signed distance from each of ``points`` ((N, 2)) to the obstacle's boundary."""
+    return obstacle.point_distance(points)
 
 
 def footprint_signed_distance(obstacle: Obstacle, corners: ArrayLike) -> float:
     """Exact signed distance between a convex footprint (e.g. the hull) and an obstacle."""
-    poly = np.asarray(corners, dtype=float)
-    if isinstance(obstacle, Cuboid):
-        return convex_signed_distance(poly, obstacle.corners)
-    if isinstance(obstacle, Polygon):  # the hull of the corners: a point, a segment or a polygon
-        return obstacle.signed_distance_to(shapely.convex_hull(shapely.multipoints(poly)), poly)
-    center = np.asarray(obstacle.center, dtype=float)
-    # Signed distance from the disc centre to the polygon, minus the radius.
-    outside = _polygon_edges_distance(center[None, :], poly)
-    edges = np.roll(poly, -1, axis=0) - poly
-    cross = edges[:, 0] * (center[1] - poly[:, 1]) - edges[:, 1] * (center[0] - poly[:, 0])
-    nxt = np.roll(poly, -1, axis=0)
-    area2 = float(np.sum(poly[:, 0] * nxt[:, 1] - nxt[:, 0] * poly[:, 1]))
-    inside = abs(area2) > 1e-18 and bool(np.all(cross >= 0.0) or np.all(cross <= 0.0))
-    return (-outside if inside else outside) - obstacle.radius
+    return obstacle.footprint_distance(corners)
 
 
 def obstacles_signed_distance(a: Obstacle, b: Obstacle) -> float:
-    """Signed distance between two obstacles' footprints (the width of water between them)."""
-    if isinstance(b, Polygon) and not isinstance(a, Polygon):
-        a, b = b, a
-    if isinstance(a, Polygon):
-        if isinstance(b, Cylinder):
-            return float(point_signed_distance(a, [b.center])[0]) - b.radius
-        return a.signed_distance_to(b.shape if isinstance(b, Polygon) else
-                                    shapely.Polygon(b.corners), b.corners)
-    if isinstance(a, Cylinder) and isinstance(b, Cylinder):
-        return math.dist(a.center, b.center) - a.radius - b.radius
-    if isinstance(a, Cylinder):
-        return footprint_signed_distance(a, b.corners)
-    return footprint_signed_distance(b, a.corners)
+    """Signed distance between two obstacles' footprints (the width of water between them):
+    two discs by their centres; a shape given by its region (a polygon, or a shape of its
+    own) against a disc by the disc's centre, against anything else by the other's region;
+    otherwise (convex polygons and discs) one against the other's convex corners."""
+    if a.disc is not None and b.disc is not None:
+        return math.dist(a.disc[0], b.disc[0]) - a.disc[1] - b.disc[1]
+    regional = [o for o in (a, b) if o.disc is None and o.convex_corners is None]
+    if regional:
+        region = regional[0]
+        other = b if region is a else a
+        if other.disc is not None:
+            return float(region.point_distance([other.disc[0]])[0]) - other.disc[1]
+        return region.region_distance(other.footprint(), other.outline())
+    if a.convex_corners is not None:
+        return b.footprint_distance(a.convex_corners)
+    return a.footprint_distance(b.convex_corners)

@@ -137,12 +137,12 @@ def sailed_lines(r: PlanResult) -> list[str]:
         return []
     c, o = r.experiment.closed.metrics, r.experiment.open.metrics
     lines = [f"{r.objective}: sailed on the {r.experiment.boat.name} model: closed loop max "
-             f"cross-track {c['max_cross_track']:.3f} m, final error "
-             f"{c['final_position_error']:.3f} m, "
-             f"{'COLLIDED' if c['collided'] else 'hull clear'}; open-loop replay max "
-             f"cross-track {o['max_cross_track']:.3f} m, along-track "
-             f"{o['max_along_track_error']:.3f} m, final error "
-             f"{o['final_position_error']:.3f} m"]
+             f"cross-track {c.max_cross_track:.3f} m, final error "
+             f"{c.final_position_error:.3f} m, "
+             f"{'COLLIDED' if c.collided else 'hull clear'}; open-loop replay max "
+             f"cross-track {o.max_cross_track:.3f} m, along-track "
+             f"{o.max_along_track_error:.3f} m, final error "
+             f"{o.final_position_error:.3f} m"]
     t = r.experiment.trials
     if t is not None:
         d = t.as_dict()

@@ -183,8 +183,8 @@ def tracking_figure(result: PlanResult) -> plt.Figure:
     env = e.boat.current
     axes[0].set_title(f"{result.scenario.name} - {result.objective}: tracking on the "
                       f"{e.boat.name} model, current ({env[0]:.2f}, {env[1]:.2f}) m/s\n"
-                      f"closed loop: max cross-track {m['max_cross_track']:.3f} m, final "
-                      f"error {m['final_position_error']:.3f} m; open loop: max "
-                      f"{e.open.metrics['max_cross_track']:.2f} m", fontsize=9)
+                      f"closed loop: max cross-track {m.max_cross_track:.3f} m, final "
+                      f"error {m.final_position_error:.3f} m; open loop: max "
+                      f"{e.open.metrics.max_cross_track:.2f} m", fontsize=9)
     fig.tight_layout()
     return fig

@@ -21,9 +21,9 @@ import difflib
 import math
 import types
 from collections.abc import Mapping
-from dataclasses import replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import shapely
 from pydantic import ValidationError
@@ -63,6 +63,8 @@ from asvtraj.scenario.schema import (
 from asvtraj.scenario.traffic_reader import colregs_settings, read_traffic
 from asvtraj.scenario.vessel import OVERRIDABLE, PRESETS, Vessel, vessel_from
 
+T = TypeVar("T")
+
 
 def _range(pair: tuple[float, float], key: str, problems: list[tuple[str, str]],
            must_hold_zero: bool = False, strict: bool = True) -> None:
@@ -74,12 +76,17 @@ def _range(pair: tuple[float, float], key: str, problems: list[tuple[str, str]],
                          "at rest"))
 
 
-def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
-    problems: list[tuple[str, str]] = []
-    _range(spec.area.x, "area.x", problems)
-    _range(spec.area.y, "area.y", problems)
-    area = Box(spec.area.x[0], spec.area.x[1], spec.area.y[0], spec.area.y[1])
+Problems = list[tuple[str, str]]  # (key path, what is wrong), gathered before raising
 
+
+def _settings(cls: type[T], spec: object) -> T:
+    """The frozen settings record ``cls`` from the schema's ``spec``: every field of the
+    record taken by its name (the schema and the record share their keys)."""
+    return cls(**{f.name: getattr(spec, f.name) for f in fields(cls)})  # type: ignore[arg-type]
+
+
+def _vessel(spec: ScenarioSpec, problems: Problems) -> Vessel | None:
+    """The vessel: a preset, with the scenario's overrides (None when the preset is unknown)."""
     if isinstance(spec.vessel, str):
         preset, overrides = spec.vessel, {}
         preset_key = "vessel"
@@ -88,49 +95,58 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
         overrides = {k: v for k in OVERRIDABLE
                      if (v := getattr(spec.vessel, k)) is not None}
         preset_key = "vessel.preset"
-    vessel: Vessel | None = None
     if preset not in PRESETS:
         close = difflib.get_close_matches(preset, list(PRESETS), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
         problems.append((preset_key, f"unknown vessel preset {preset!r}{hint} "
                          f"(presets: {', '.join(PRESETS)})"))
-    else:
-        vessel = vessel_from(preset, **overrides)
-        if not vessel.thrust_min <= 0.0 < vessel.thrust_max:
-            problems.append(("vessel", f"thrust_min ({vessel.thrust_min:g} N) must be <= 0 < "
-                             f"thrust_max ({vessel.thrust_max:g} N): the vessel must be able "
-                             "to stop"))
+        return None
+    vessel = vessel_from(preset, **overrides)
+    if not vessel.thrust_min <= 0.0 < vessel.thrust_max:
+        problems.append(("vessel", f"thrust_min ({vessel.thrust_min:g} N) must be <= 0 < "
+                         f"thrust_max ({vessel.thrust_max:g} N): the vessel must be able "
+                         "to stop"))
+    return vessel
 
-    frame = None if spec.origin is None else LocalFrame(spec.origin.lat, spec.origin.lon)
 
-    def position(p: tuple[float, float] | LatLonSpec, key: str) -> tuple[float, float]:
+@dataclass(frozen=True)
+class _Places:
+    """Positions in the scenario's frame: local metres, or lat/lon with an origin."""
+
+    area: Box
+    frame: LocalFrame | None
+    problems: Problems
+
+    def position(self, p: tuple[float, float] | LatLonSpec, key: str) -> tuple[float, float]:
         """Local metres of a position given either way (lat/lon needs the origin)."""
         if not isinstance(p, LatLonSpec):
             return (float(p[0]), float(p[1]))
-        if frame is None:
-            problems.append((key, "lat/lon needs the scenario's origin: add origin: "
-                             "{lat: .., lon: ..} at the top level (or give x, y in metres)"))
+        if self.frame is None:
+            self.problems.append((key, "lat/lon needs the scenario's origin: add origin: "
+                                  "{lat: .., lon: ..} at the top level (or give x, y in "
+                                  "metres)"))
             return (math.nan, math.nan)
-        return frame.point(p.lat, p.lon)
+        return self.frame.point(p.lat, p.lon)
 
-    def pose(p: PoseSpec, key: str) -> Pose:
+    def pose(self, p: PoseSpec, key: str) -> Pose:
         local, geographic = (p.x, p.y), (p.lat, p.lon)
         given = [any(v is not None for v in pair) for pair in (local, geographic)]
         if given[0] == given[1] or None in (local if given[0] else geographic):
-            problems.append((key, "give either x and y (metres) or lat and lon (degrees, "
-                             "with an origin), not both or a mix"))
+            self.problems.append((key, "give either x and y (metres) or lat and lon "
+                                  "(degrees, with an origin), not both or a mix"))
             return Pose(math.nan, math.nan, 0.0)
-        x, y = position(LatLonSpec(lat=p.lat, lon=p.lon), key) if p.x is None else (p.x, p.y)
+        x, y = self.position(LatLonSpec(lat=p.lat, lon=p.lon), key) if p.x is None \
+            else (p.x, p.y)
+        area = self.area
         if math.isfinite(x) and not area.contains((x, y)):
-            problems.append((key, f"({x:g}, {y:g}) is outside the area "
-                             f"x [{area.x_min:g}, {area.x_max:g}], "
-                             f"y [{area.y_min:g}, {area.y_max:g}]"))
+            self.problems.append((key, f"({x:g}, {y:g}) is outside the area "
+                                  f"x [{area.x_min:g}, {area.x_max:g}], "
+                                  f"y [{area.y_min:g}, {area.y_max:g}]"))
         return Pose(x, y, math.radians(p.heading_deg))
 
-    start, goal = pose(spec.start, "start"), pose(spec.goal, "goal")
-    if math.hypot(start.x - goal.x, start.y - goal.y) < 1e-6:  # False for NaN
-        problems.append(("goal", "is the same point as the start; a plan needs somewhere to go"))
 
+def _obstacles(spec: ScenarioSpec, places: _Places) -> list[Obstacle]:
+    """The obstacles written in the scenario, in order."""
     obstacles: list[Obstacle] = []
     for i, o in enumerate(spec.obstacles):
         if isinstance(o, CuboidSpec):
@@ -139,14 +155,106 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
             obstacles.append(Cylinder(o.center, o.radius))
         else:
             key = f"obstacles[{i}].points"
-            points = [position(p, f"{key}[{k}]") for k, p in enumerate(o.points)]
+            points = [places.position(p, f"{key}[{k}]") for k, p in enumerate(o.points)]
             if any(math.isnan(p[0]) for p in points):
                 continue
             problem = polygon_problem(points)
             if problem:
-                problems.append((key, problem))
+                places.problems.append((key, problem))
                 continue
             obstacles.append(polygon_obstacles(shapely.Polygon(points))[0])
+    return obstacles
+
+
+def _limits(spec: ScenarioSpec, problems: Problems) -> Limits:
+    ls = spec.limits
+    _range(ls.surge, "limits.surge", problems, must_hold_zero=True)
+    _range(ls.sway, "limits.sway", problems, must_hold_zero=True)
+    _range(ls.yaw_rate_deg, "limits.yaw_rate_deg", problems, must_hold_zero=True)
+    for key, pair in (("limits.surge_accel", ls.surge_accel), ("limits.sway_accel", ls.sway_accel),
+                      ("limits.yaw_accel_deg", ls.yaw_accel_deg)):
+        if pair is not None:
+            _range(pair, key, problems, must_hold_zero=True)
+
+    def rad(pair: tuple[float, float] | None) -> tuple[float, float] | None:
+        return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
+
+    yaw_rate = rad(ls.yaw_rate_deg)
+    assert yaw_rate is not None
+    return Limits(surge=ls.surge, sway=ls.sway, yaw_rate=yaw_rate,
+                  segment_time_max=ls.segment_time_max, surge_accel=ls.surge_accel,
+                  sway_accel=ls.sway_accel, yaw_accel=rad(ls.yaw_accel_deg))
+
+
+def _waypoints(spec: ScenarioSpec, places: _Places) -> tuple[tuple[float, float], ...] | None:
+    if spec.waypoints is None:
+        return None
+    waypoints = tuple(places.position(w, f"waypoints[{i}]")
+                      for i, w in enumerate(spec.waypoints))
+    for i, w in enumerate(waypoints):
+        if math.isfinite(w[0]) and not places.area.contains(w):
+            places.problems.append((f"waypoints[{i}]",
+                                    f"({w[0]:g}, {w[1]:g}) is outside the area"))
+    return waypoints
+
+
+def _corridors(spec: ScenarioSpec, area: Box, points: list[tuple[float, float]] | None,
+               problems: Problems) -> tuple[Box, ...] | None:
+    """The given corridors, one per segment of the given waypoints ``points`` (start,
+    waypoints, goal), a missing side the area's."""
+    if spec.corridors is None:
+        return None
+    if points is None:
+        problems.append(("corridors", "given without waypoints; corridors are one per "
+                         "segment, so give the waypoints too"))
+        return None
+    if len(spec.corridors) != len(points) - 1:
+        problems.append(("corridors", f"{len(spec.corridors)} corridors for "
+                         f"{len(points) - 1} segments; give one per segment"))
+        return None
+    boxes = []
+    for i, c in enumerate(spec.corridors):
+        box = Box(area.x_min if c.x_min is None else c.x_min,
+                  area.x_max if c.x_max is None else c.x_max,
+                  area.y_min if c.y_min is None else c.y_min,
+                  area.y_max if c.y_max is None else c.y_max)
+        if box.x_min >= box.x_max or box.y_min >= box.y_max:
+            problems.append((f"corridors[{i}]", "min must be less than max"))
+        elif not box.contains([points[i], points[i + 1]]):
+            problems.append((f"corridors[{i}]", f"does not hold its segment's ends "
+                             f"{points[i]} -> {points[i + 1]}; widen it"))
+        boxes.append(box)
+    return tuple(boxes)
+
+
+def _environment(spec: ScenarioSpec) -> Environment:
+    env = spec.environment
+
+    def vector(magnitude: float, direction_deg: float) -> tuple[float, float]:
+        a = math.radians(direction_deg)
+        return (magnitude * math.cos(a), magnitude * math.sin(a))
+
+    return Environment(
+        current=(0.0, 0.0) if env.current is None else vector(env.current.speed,
+                                                               env.current.direction_deg),
+        wind=(0.0, 0.0) if env.wind is None else vector(env.wind.force, env.wind.direction_deg))
+
+
+def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
+    """The scenario of a schema-valid ``spec``: every problem found is gathered, and all are
+    raised at once (:class:`ScenarioError`), each with its key and line."""
+    problems: Problems = []
+    _range(spec.area.x, "area.x", problems)
+    _range(spec.area.y, "area.y", problems)
+    area = Box(spec.area.x[0], spec.area.x[1], spec.area.y[0], spec.area.y[1])
+    vessel = _vessel(spec, problems)
+    frame = None if spec.origin is None else LocalFrame(spec.origin.lat, spec.origin.lon)
+    places = _Places(area, frame, problems)
+    start, goal = places.pose(spec.start, "start"), places.pose(spec.goal, "goal")
+    if math.hypot(start.x - goal.x, start.y - goal.y) < 1e-6:  # False for NaN
+        problems.append(("goal", "is the same point as the start; a plan needs somewhere to go"))
+
+    obstacles = _obstacles(spec, places)
     if spec.obstacles_from and frame is None:
         problems.append(("obstacles_from", "GeoJSON is in lat/lon: add origin: {lat: .., "
                          "lon: ..} at the top level to place it"))
@@ -160,96 +268,27 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                          "lon: ..} at the top level"))
     elif spec.charts_from and not problems and vessel is not None:
         here = Path(file).parent
-        c = spec.charts
         chart = read_charts([chart_path(name, here) for name in spec.charts_from], frame, area,
-                            vessel.draught, ChartSettings(**c.model_dump()))
+                            vessel.draught, ChartSettings(**spec.charts.model_dump()))
         obstacles.extend(chart.obstacles)
 
-    ls = spec.limits
-    _range(ls.surge, "limits.surge", problems, must_hold_zero=True)
-    _range(ls.sway, "limits.sway", problems, must_hold_zero=True)
-    _range(ls.yaw_rate_deg, "limits.yaw_rate_deg", problems, must_hold_zero=True)
-    for key, pair in (("limits.surge_accel", ls.surge_accel), ("limits.sway_accel", ls.sway_accel),
-                      ("limits.yaw_accel_deg", ls.yaw_accel_deg)):
-        if pair is not None:
-            _range(pair, key, problems, must_hold_zero=True)
-
-    def rad(pair: tuple[float, float] | None) -> tuple[float, float] | None:
-        return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
-
-    limits = Limits(surge=ls.surge, sway=ls.sway, yaw_rate=rad(ls.yaw_rate_deg),
-                    segment_time_max=ls.segment_time_max, surge_accel=ls.surge_accel,
-                    sway_accel=ls.sway_accel, yaw_accel=rad(ls.yaw_accel_deg))
-
-    waypoints = None
-    if spec.waypoints is not None:
-        waypoints = tuple(position(w, f"waypoints[{i}]")
-                          for i, w in enumerate(spec.waypoints))
-        for i, w in enumerate(waypoints):
-            if math.isfinite(w[0]) and not area.contains(w):
-                problems.append((f"waypoints[{i}]", f"({w[0]:g}, {w[1]:g}) is outside the area"))
-
-    corridors = None
-    if spec.corridors is not None:
-        if waypoints is None:
-            problems.append(("corridors", "given without waypoints; corridors are one per "
-                             "segment, so give the waypoints too"))
-        elif len(spec.corridors) != len(waypoints) + 1:
-            problems.append(("corridors", f"{len(spec.corridors)} corridors for "
-                             f"{len(waypoints) + 1} segments; give one per segment"))
-        else:
-            points = [start.xy, *waypoints, goal.xy]
-            boxes = []
-            for i, c in enumerate(spec.corridors):
-                box = Box(area.x_min if c.x_min is None else c.x_min,
-                          area.x_max if c.x_max is None else c.x_max,
-                          area.y_min if c.y_min is None else c.y_min,
-                          area.y_max if c.y_max is None else c.y_max)
-                if box.x_min >= box.x_max or box.y_min >= box.y_max:
-                    problems.append((f"corridors[{i}]", "min must be less than max"))
-                elif not box.contains([points[i], points[i + 1]]):
-                    problems.append((f"corridors[{i}]", f"does not hold its segment's ends "
-                                     f"{points[i]} -> {points[i + 1]}; widen it"))
-                boxes.append(box)
-            corridors = tuple(boxes)
-
+    limits = _limits(spec, problems)
+    waypoints = _waypoints(spec, places)
+    corridors = _corridors(spec, area, None if waypoints is None else
+                           [start.xy, *waypoints, goal.xy], problems)
     traffic, traffic_sources, traffic_notes = read_traffic(
         spec.traffic, spec.traffic_from, spec.departure, file, frame, area, start, vessel,
         problems, lambda k: line_of(lines, k))
     if problems:
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in problems])
     assert vessel is not None
-    p = spec.planner
-    planner = PlannerSettings(seed=p.seed, iterations=p.iterations, step=p.step,
-                              goal_bias=p.goal_bias, variant=p.variant,
-                              time_budget_s=p.time_budget_s, margin=p.margin,
-                              rewire_factor=p.rewire_factor)
-    o = spec.optimizer
-    optimizer = OptimizerSettings(mode=o.mode, model=o.model, intervals=o.intervals,
-                                  lambda_control=o.lambda_control,
-                                  lambda_acceleration=o.lambda_acceleration,
-                                  formulation=o.formulation, cruise_speed=o.cruise_speed,
-                                  thrust_reserve=o.thrust_reserve,
-                                  thrust_weight=o.thrust_weight, turn_cost_s=o.turn_cost_s)
-    env = spec.environment
-
-    def vector(magnitude: float, direction_deg: float) -> tuple[float, float]:
-        a = math.radians(direction_deg)
-        return (magnitude * math.cos(a), magnitude * math.sin(a))
-
-    environment = Environment(
-        current=(0.0, 0.0) if env.current is None else vector(env.current.speed,
-                                                               env.current.direction_deg),
-        wind=(0.0, 0.0) if env.wind is None else vector(env.wind.force, env.wind.direction_deg))
-    sim = spec.simulation
-    simulation = SimulationSettings(model=sim.model, added_mass=sim.added_mass,
-                                    quadratic_damping=sim.quadratic_damping,
-                                    thruster_time_constant=sim.thruster_time_constant,
-                                    dt=sim.dt, settle_s=sim.settle_s)
     return Scenario(name=spec.name, area=area, vessel=vessel, start=start, goal=goal,
-                    obstacles=tuple(obstacles), limits=limits, planner=planner,
-                    optimizer=optimizer, objective=spec.objective, waypoints=waypoints,
-                    corridors=corridors, environment=environment, simulation=simulation,
+                    obstacles=tuple(obstacles), limits=limits,
+                    planner=_settings(PlannerSettings, spec.planner),
+                    optimizer=_settings(OptimizerSettings, spec.optimizer),
+                    objective=spec.objective, waypoints=waypoints,
+                    corridors=corridors, environment=_environment(spec),
+                    simulation=_settings(SimulationSettings, spec.simulation),
                     origin=frame, traffic=traffic, colregs=colregs_settings(spec.colregs),
                     departure=spec.departure, traffic_sources=traffic_sources,
                     charts=None if chart is None else chart.record,

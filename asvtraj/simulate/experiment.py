@@ -36,50 +36,17 @@ arrives (at most :data:`LATE_SHARE` of the plan's duration longer).
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
-import numpy as np
-from numpy.typing import NDArray
-from scipy.spatial import cKDTree
-
-from asvtraj.backend.dynamics import earth_to_body
 from asvtraj.backend.trajectory import Trajectory
-from asvtraj.check.quality import thrust_share
-from asvtraj.geometry.hull import hull_area_margin
-from asvtraj.geometry.shapes import wrap_angle
 from asvtraj.scenario.records import Scenario
-from asvtraj.simulate.boat import SimBoat, boat_derivative
-from asvtraj.simulate.tracker import DEFAULT_MPC, MpcSettings, Tracker
-from asvtraj.traffic.clearance import hull_to_hull
+from asvtraj.simulate.boat import SimBoat
+from asvtraj.simulate.sailing import LATE_SHARE, Run, sail, unsafe
+from asvtraj.simulate.tracker import DEFAULT_MPC, MpcSettings
+from asvtraj.simulate.trials import Trials
 from asvtraj.world.collision import World
 
-if TYPE_CHECKING:  # the trials sail through this module's sail()
-    from asvtraj.simulate.trials import Trials
-
-Array = NDArray[np.float64]
-
-LATE_SHARE = 0.5  # of the plan's duration a late closed-loop boat may sail on for
-
-
-@dataclass(frozen=True)
-class Run:
-    """One sailed run, sampled every controller step. ``state`` is [x y psi u v r] with u, v
-    the velocity over ground in the body frame (what a GPS/INS measures)."""
-
-    mode: str  # closed_loop | open_loop
-    t: Array
-    state: Array
-    thrust_cmd: Array
-    thrust: Array
-    reference: Array  # [x y psi] of the plan at t
-    cross_track: Array  # distance to the planned path (m)
-    tracking_error: Array  # distance to the plan's position at the same time (m)
-    heading_error: Array  # rad, wrapped
-    hull_clearance: Array  # m, FCL (inf with no obstacles)
-    area_margin: Array  # m, how far the hull stays inside the area
-    metrics: dict[str, float | bool | None] = field(default_factory=dict)
+__all__ = ["LATE_SHARE", "Experiment", "Run", "run_experiment", "sail", "unsafe"]
 
 
 @dataclass(frozen=True)
@@ -95,167 +62,11 @@ class Experiment:
     def as_dict(self) -> dict[str, object]:
         out = {"boat": self.boat.as_dict(),
                "controller": "nonlinear MPC on the plan, with a current estimate",
-               "closed_loop": self.closed.metrics, "open_loop": self.open.metrics}
+               "closed_loop": self.closed.metrics.as_dict(),
+               "open_loop": self.open.metrics.as_dict()}
         if self.trials is not None:
             out["trials"] = self.trials.as_dict()
         return out
-
-
-def _path_distance(points: Array, path: Array, tree: cKDTree) -> Array:
-    """Exact distance from each point to the polyline ``path``. A leg nearer than the
-    nearest vertex (at d) has both ends within d + its length, so only the legs of the
-    vertices within d + the longest leg are searched."""
-    a_all, b_all = path[:-1], path[1:]
-    longest = float(np.max(np.linalg.norm(b_all - a_all, axis=1))) if len(path) > 1 else 0.0
-    d0, _ = tree.query(points)
-    best = np.empty(len(points))
-    for n, (p, reach) in enumerate(zip(points, d0 + longest + 1e-12, strict=True)):
-        near = np.asarray(tree.query_ball_point(p, reach), dtype=int)
-        legs = np.unique(np.clip(np.concatenate([near - 1, near]), 0, len(path) - 2))
-        a, ab = a_all[legs], b_all[legs] - a_all[legs]
-        denom = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18)
-        w = np.clip(np.einsum("ij,ij->i", p - a, ab) / denom, 0.0, 1.0)
-        best[n] = float(np.min(np.hypot(*(p - (a + w[:, None] * ab)).T)))
-    return best
-
-
-def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
-         closed_loop: bool = True, settings_mpc: MpcSettings = DEFAULT_MPC,
-         start_error: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Run:
-    """Sail ``plan`` on ``boat``, closed loop or replaying the planned thrusts, from the
-    plan's first pose displaced by ``start_error`` (x, y m, heading rad), at rest over
-    ground."""
-    v, settings = scenario.vessel, scenario.simulation
-    dt = settings.dt
-    steps = int(math.ceil((plan.duration + settings.settle_s) / dt))
-    # A boat that fell behind the schedule (see Tracker) sails on until it has caught up
-    # with the plan's end, for at most half as long again.
-    most = steps + (int(math.ceil(LATE_SHARE * plan.duration / dt)) if closed_loop else 0)
-    start = plan.segments[0].x[0]
-    s = np.concatenate([start[:3] + np.asarray(start_error), [0.0, 0.0, 0.0], [0.0, 0.0]])
-    # Relative velocity: the boat starts at rest over ground, so it moves against the water.
-    s[3], s[4] = earth_to_body(s[2], -boat.current[0], -boat.current[1])
-    known = scenario.environment
-    tracker = Tracker(plan, v, settings_mpc, current=known.current, wind=known.wind) \
-        if closed_loop else None
-    t_all = plan.t_start + dt * np.arange(most + 1)
-    states = np.empty((most + 1, 6))
-    commands = np.empty((most + 1, 2))
-    thrusts = np.empty((most + 1, 2))
-
-    def measure(state: Array) -> Array:
-        over_u, over_v = earth_to_body(state[2], *boat.current)
-        return np.array([state[0], state[1], state[2], state[3] + over_u, state[4] + over_v,
-                         state[5]])
-
-    for k in range(most + 1):
-        t = t_all[k]
-        meas = measure(s)
-        if tracker is not None:
-            cmd = tracker.command(t, meas, dt)
-        else:
-            cmd = np.zeros(2) if t > plan.t_end else plan.sample([t])[1][0]
-            cmd = np.clip(cmd, v.thrust_min, v.thrust_max)
-        states[k], commands[k] = meas, cmd
-        if boat.thruster_time_constant <= 0.0:
-            s[6:] = cmd
-        thrusts[k] = s[6:]
-        if k == most or (k >= steps and (tracker is None or not tracker.late)):
-            break
-        k1 = boat_derivative(boat, s, cmd, t)
-        k2 = boat_derivative(boat, s + 0.5 * dt * k1, cmd, t + 0.5 * dt)
-        k3 = boat_derivative(boat, s + 0.5 * dt * k2, cmd, t + 0.5 * dt)
-        k4 = boat_derivative(boat, s + dt * k3, cmd, t + dt)
-        s = s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        if boat.thruster_time_constant <= 0.0:
-            s[6:] = cmd
-    extra = {} if tracker is None else {"controller_solves": tracker.solves,
-                                        "controller_failed_solves": tracker.failures,
-                                        "max_schedule_slip_s": tracker.max_slip_s}
-    n = k + 1
-    return _measure_run("closed_loop" if closed_loop else "open_loop", t_all[:n], states[:n],
-                        commands[:n], thrusts[:n], plan, scenario, world, extra)
-
-
-def _path_arc(points: Array, path: Array) -> Array:
-    """Arc length along the polyline ``path`` of the point of it nearest each of
-    ``points``."""
-    a, b = path[:-1], path[1:]
-    d = b - a
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(d, axis=1))])
-    denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-18)
-    out = np.empty(len(points))
-    for i, p in enumerate(points):
-        w = np.clip(np.einsum("ij,ij->i", p - a, d) / denom, 0.0, 1.0)
-        k = int(np.argmin(np.linalg.norm(a + w[:, None] * d - p, axis=1)))
-        out[i] = cum[k] + w[k] * math.sqrt(denom[k])
-    return out
-
-
-def _first(mask: Array, t: Array, states: Array, depth: Array) -> dict[str, float] | None:
-    """When, where and how deep the first spell of ``mask`` went (None: never)."""
-    if not mask.any():
-        return None
-    k = int(np.argmax(mask))
-    spell = mask.copy()
-    spell[:k] = False
-    end = k + int(np.argmax(~spell[k:])) if (~spell[k:]).any() else len(mask)
-    worst = k + int(np.argmax(depth[k:end]))
-    return {"t": float(t[k]), "x": float(states[k, 0]), "y": float(states[k, 1]),
-            "depth_m": float(depth[worst]), "duration_s": float(t[end - 1] - t[k])}
-
-
-def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: Array,
-                 plan: Trajectory, scenario: Scenario, world: World,
-                 extra: dict[str, object]) -> Run:
-    _, dense, _, _ = plan.dense(20)
-    path = dense[:, :2]
-    ref, _, _ = plan.sample(np.clip(t, plan.t_start, plan.t_end))
-    cross = _path_distance(states[:, :2], path, cKDTree(path))
-    tracking = np.hypot(*(states[:, :2] - ref[:, :2]).T)
-    heading = wrap_angle(states[:, 2] - ref[:, 2])
-    v = scenario.vessel
-    if world.obstacles:
-        hull = world.hull_clearances(states[:, :3], v.length, v.width)
-    else:
-        hull = np.full(len(t), math.inf)
-    area = hull_area_margin(states[:, :3], v.length, v.width, world.area)
-    end = plan.segments[-1].x[-1]  # where and how the plan ends (into a current: turned)
-    on_time = int(np.searchsorted(t, plan.t_end - 1e-9))
-    # Along-track: how far ahead (+) or behind (-) the boat is of the plan, along the path.
-    step = max(1, len(t) // 400)
-    along = _path_arc(states[::step, :2], path) - _path_arc(ref[::step, :2], path)
-    min_hull = float(hull.min())
-    contact = _first(hull < 0.0, t, states, -hull)
-    if contact is not None:
-        contact["obstacle"] = world.hull_nearest(states[int(np.searchsorted(
-            t, contact["t"])), :3], v.length, v.width)[0]
-    if scenario.traffic:  # the other vessels sail their predicted tracks meanwhile
-        extra = {**extra, **_traffic_metrics(t, states, scenario)}
-    metrics: dict[str, object] = {
-        "max_cross_track": float(cross.max()),
-        "mean_cross_track": float(cross.mean()),
-        "max_tracking_error": float(tracking[:on_time + 1].max()),
-        "max_along_track_error": float(np.abs(along).max()),
-        "final_position_error": float(math.hypot(states[-1, 0] - end[0],
-                                                 states[-1, 1] - end[1])),
-        "final_heading_error_deg": float(abs(math.degrees(wrap_angle(states[-1, 2]
-                                                                     - end[2])))),
-        "position_error_at_plan_end": float(math.hypot(states[on_time, 0] - end[0],
-                                                       states[on_time, 1] - end[1])),
-        "min_hull_clearance": min_hull if math.isfinite(min_hull) else None,
-        "min_area_margin": float(area.min()),
-        # the most of a thruster's limit the controller commanded (the plan keeps a reserve)
-        "max_thrust_share": thrust_share(commands, scenario.vessel),
-        "collided": bool(min_hull < 0.0 or area.min() < 0.0
-                         or extra.get("traffic_contact") is not None),
-        "contact": contact,  # the first touch of an obstacle: when, where, how deep
-        "left_area": _first(area < 0.0, t, states, -area),
-        "duration_s": float(t[-1] - t[0]),
-        **extra,
-    }
-    return Run(mode, t, states, commands, thrusts, ref[:, :3], cross, tracking, heading, hull,
-               area, metrics)
 
 
 def run_experiment(plan: Trajectory, scenario: Scenario, world: World,
@@ -264,42 +75,5 @@ def run_experiment(plan: Trajectory, scenario: Scenario, world: World,
     boat = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
     return Experiment(boat, sail(plan, scenario, world, boat, True, settings_mpc),
                       sail(plan, scenario, world, boat, False, settings_mpc))
-
-
-def _traffic_metrics(t: Array, states: Array, scenario: Scenario) -> dict[str, object]:
-    """The sailed run against the other vessels, each on its predicted track: the least
-    hull-to-hull distance, whether it came within the safety distance, and the first touch."""
-    v, distance = scenario.vessel, scenario.colregs.distance(scenario.vessel.length)
-    least, contact, closest = math.inf, None, None
-    for other in scenario.traffic:
-        d = hull_to_hull(states[:, :3], t, v.length, v.width, other)
-        if d.min() < least:
-            least, closest = float(d.min()), other.name
-        touch = _first(d < 0.0, t, states, -d)
-        if touch is not None and (contact is None or touch["t"] < contact["t"]):
-            contact = {**touch, "vessel": other.name}
-    return {"min_traffic_clearance": least, "nearest_vessel": closest,
-            "within_safety_distance": bool(least < distance), "traffic_contact": contact}
-
-
-def unsafe(run: Run) -> str | None:
-    """What was unsafe about a sailed run, in words (None: nothing): the first touch of an
-    obstacle and where the hull left the area."""
-    m = run.metrics
-    parts = []
-    if m.get("contact"):
-        c = m["contact"]
-        parts.append(f"the hull touches obstacles[{c['obstacle']}] at t = {c['t']:.1f} s near "
-                     f"({c['x']:.2f}, {c['y']:.2f}), {c['depth_m']:.3f} m deep, for "
-                     f"{c['duration_s']:.1f} s")
-    if m.get("left_area"):
-        a = m["left_area"]
-        parts.append(f"the hull leaves the area at t = {a['t']:.1f} s near ({a['x']:.2f}, "
-                     f"{a['y']:.2f}), by up to {a['depth_m']:.3f} m")
-    if m.get("traffic_contact"):
-        c = m["traffic_contact"]
-        parts.append(f"the hull touches {c['vessel']} at t = {c['t']:.1f} s near "
-                     f"({c['x']:.2f}, {c['y']:.2f}), {c['depth_m']:.3f} m deep")
-    return "; ".join(parts) or None
 
 

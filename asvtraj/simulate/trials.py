@@ -28,7 +28,7 @@ from asvtraj.simulate.deviations import (
     deviated,
     draw_deviation,
 )
-from asvtraj.simulate.experiment import sail, unsafe
+from asvtraj.simulate.sailing import sail, unsafe
 from asvtraj.world.collision import World
 
 Array = NDArray[np.float64]
@@ -125,15 +125,15 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
                                                        strict=True)))
     run = sail(plan, scenario, world, trial.boat(base), True, start_error=trial.start_error)
     m = run.metrics
-    row = {**trial.row(), "max_cross_track": m["max_cross_track"],
-           "max_along_track_error": m["max_along_track_error"],
-           "final_error": m["final_position_error"],
-           "min_hull_clearance": m["min_hull_clearance"],
-           "min_area_margin": m["min_area_margin"], "collided": m["collided"]}
-    if trial.vessels:
-        row |= {"min_traffic_clearance": m["min_traffic_clearance"],
-                "nearest_vessel": m["nearest_vessel"],
-                "within_safety_distance": m["within_safety_distance"],
+    row = {**trial.row(), "max_cross_track": m.max_cross_track,
+           "max_along_track_error": m.max_along_track_error,
+           "final_error": m.final_position_error,
+           "min_hull_clearance": m.min_hull_clearance,
+           "min_area_margin": m.min_area_margin, "collided": m.collided}
+    if trial.vessels and m.traffic is not None:
+        row |= {"min_traffic_clearance": m.traffic.min_traffic_clearance,
+                "nearest_vessel": m.traffic.nearest_vessel,
+                "within_safety_distance": m.traffic.within_safety_distance,
                 "vessel_deviations": "; ".join(
                     f"{v.name}: course {d.course * 180 / math.pi:+.1f} deg, speed "
                     f"x{d.speed_factor:.2f}" + (f", turn {d.turn * 180 / math.pi:+.1f} deg "

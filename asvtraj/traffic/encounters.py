@@ -20,13 +20,14 @@ to port) and ``aspect`` own ship's bearing from it, relative to its course:
   planned for on its predicted track, which may never give way) but not by a turn to port.
 
 Sector bounds are NTNU's colav-simulator evaluator's (13 deg head-on, 112.5-247.5 deg stern
-sector; ../DOMAIN.md, section 7).
+sector; its `evaluation` module; Woerner et al. 2018).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,8 +40,20 @@ Array = NDArray[np.float64]
 HEAD_ON_DEG = 13.0  # courses within this of reciprocal
 AHEAD_DEG = 22.5  # and the vessel within this of own ship's bow
 STERN_SECTOR_DEG = 112.5  # abaft the beam by more than 22.5 deg
-KINDS = ("head_on", "crossing_give_way", "crossing_stand_on", "overtaking", "overtaken",
-         "none")
+
+
+class EncounterKind(StrEnum):
+    """The encounters (Rules 13-15, 17), the words ``summary.json`` writes."""
+
+    HEAD_ON = "head_on"
+    CROSSING_GIVE_WAY = "crossing_give_way"
+    CROSSING_STAND_ON = "crossing_stand_on"
+    OVERTAKING = "overtaking"
+    OVERTAKEN = "overtaken"
+    NONE = "none"
+
+
+KINDS = tuple(k.value for k in EncounterKind)
 
 
 @dataclass(frozen=True)
@@ -48,7 +61,7 @@ class Encounter:
     """One vessel's encounter with own ship, as classified at t = 0."""
 
     name: str
-    kind: str  # one of KINDS
+    kind: EncounterKind
     bearing_deg: float  # the vessel's relative bearing from own ship, anticlockwise
     aspect_deg: float  # own ship's bearing from the vessel, from its course
     course_difference_deg: float  # its course less own ship's
@@ -86,18 +99,19 @@ def classify(vessel: TrafficVessel, nominal_t: Array, nominal_xy: Array, course:
     difference = float(wrap_angle(heading - course))
     deg = math.degrees
 
-    def made(kind: str) -> Encounter:
+    def made(kind: EncounterKind) -> Encounter:
         return Encounter(vessel.name, kind, deg(bearing), deg(aspect), deg(difference), cpa,
                          tcpa)
 
     if speed < STILL_SPEED or cpa >= encounter_range(safety_distance, own_length, vessel):
-        return made("none")
+        return made(EncounterKind.NONE)
     stern = math.radians(STERN_SECTOR_DEG)
     if abs(aspect) > stern:
-        return made("overtaking")
+        return made(EncounterKind.OVERTAKING)
     if abs(bearing) > stern:
-        return made("overtaken")
+        return made(EncounterKind.OVERTAKEN)
     if abs(abs(difference) - math.pi) <= math.radians(HEAD_ON_DEG) and \
             abs(bearing) <= math.radians(AHEAD_DEG):
-        return made("head_on")
-    return made("crossing_give_way" if bearing < 0.0 else "crossing_stand_on")
+        return made(EncounterKind.HEAD_ON)
+    return made(EncounterKind.CROSSING_GIVE_WAY if bearing < 0.0
+                else EncounterKind.CROSSING_STAND_ON)

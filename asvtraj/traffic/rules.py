@@ -1,4 +1,7 @@
-"""The COLREGs as a planner can hold them, and as a plan is judged by them.
+"""The COLREGs as a planner can hold them, and as a plan is judged by them: the machinery
+(:class:`Rule`, :class:`Zone`, :func:`judge`); the rules themselves are records, one per
+encounter, in :mod:`asvtraj.traffic.rulebook`, and their rows in the NLP half-planes of
+:mod:`asvtraj.traffic.sides`.
 
 **While planning** (:class:`Zone`), a rule is water own ship must keep out of, moving with
 the vessel (Rules 14 and 15) or with own ship's nominal route (Rule 17(c)):
@@ -24,16 +27,21 @@ caused against the nominal route, and how long before the closest approach it be
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.geometry.shapes import wrap_angle
 from asvtraj.scenario.records import TrafficVessel
-from asvtraj.scenario.tracks import positions, speed
+from asvtraj.scenario.tracks import positions
 from asvtraj.traffic.clearance import in_vessel_frame
-from asvtraj.traffic.encounters import Encounter
+from asvtraj.traffic.encounters import Encounter, EncounterKind
+
+if TYPE_CHECKING:
+    from asvtraj.traffic.sides import RuleRow
 
 Array = NDArray[np.float64]
 BOW_TIME_S = 20.0  # s of a give-way vessel's way, beyond the CPA, that own ship does not cross
@@ -69,18 +77,78 @@ def signed_offsets(points: ArrayLike, route: ArrayLike) -> Array:
 
 
 @dataclass(frozen=True)
+class Judged:
+    """A plan's passage of one vessel, as a rule judges it: the dense samples ``t`` and
+    ``xy`` ((N, 2)), which of them come ``before`` the closest approach, the side the vessel
+    was ``passed`` on, the vessel and own ship's nominal ``route``."""
+
+    t: Array
+    xy: Array
+    before: NDArray[np.bool_]
+    passed: str
+    vessel: TrafficVessel
+    route: Array
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One COLREGs rule as data: the encounter it is for, its wording in reports, whether
+    own ship must keep out of the way (then Rule 8 asks that its action be readily apparent),
+    the water it keeps own ship out of while planning (``zone``: the zones of one encounter),
+    how a plan breaks it (``broken``: a sentence, or None when kept) and its rows in the NLP
+    (``sides``: the half-planes of :mod:`asvtraj.traffic.sides` that hold the side the
+    front-end kept). The records are :data:`asvtraj.traffic.rulebook.RULES`."""
+
+    kind: EncounterKind
+    title: str
+    own_ship_acts: bool
+    zone: Callable[[Rule, Encounter, TrafficVessel, float, Array, float],
+                   tuple[Zone, ...]] | None = None
+    broken: Callable[[Judged], str | None] | None = None
+    sides: Callable[[Zone, Array, Array, float], list[RuleRow]] | None = None
+
+
+@dataclass(frozen=True)
+class Rulebook(Mapping[EncounterKind, Rule]):
+    """The rules kept, one record per encounter, read as a mapping from the encounter to its
+    rule (immutable, and it crosses to worker processes)."""
+
+    rules: tuple[Rule, ...]
+
+    def __getitem__(self, kind: EncounterKind) -> Rule:
+        for rule in self.rules:
+            if rule.kind == kind:
+                return rule
+        raise KeyError(kind)
+
+    def __iter__(self) -> Iterator[EncounterKind]:
+        return iter(rule.kind for rule in self.rules)
+
+    def __len__(self) -> int:
+        return len(self.rules)
+
+    def with_rule(self, rule: Rule) -> Rulebook:
+        """This rulebook with ``rule`` in place of the one for its encounter (or added)."""
+        return Rulebook(tuple(r for r in self.rules if r.kind != rule.kind) + (rule,))
+
+
+@dataclass(frozen=True)
 class Zone:
     """Water own ship's centre keeps out of, for one vessel's rule (see the module
-    docstring). ``kind`` is the encounter; ``box`` is (ahead_min, ahead_max, port_min,
-    port_max) in the vessel's frame (head-on, give-way), or None for the stand-on rule, which
-    holds ``route`` (own ship's nominal route) until ``until`` s."""
+    docstring). ``box`` is (ahead_min, ahead_max, port_min, port_max) in the vessel's frame
+    (head-on, give-way), or None for a rule that holds ``route`` (own ship's nominal route,
+    the stand-on rule) until ``until`` s."""
 
     name: str
-    kind: str
+    rule: Rule
     vessel: TrafficVessel
     box: tuple[float, float, float, float] | None = None
     route: Array | None = None
     until: float = math.inf
+
+    @property
+    def kind(self) -> EncounterKind:
+        return self.rule.kind
 
     def inside(self, points: ArrayLike, t: ArrayLike, local: Array | None = None
                ) -> NDArray[np.bool_]:
@@ -96,34 +164,22 @@ class Zone:
             (local[:, 1] <= p1)
 
     def describe(self) -> str:
-        rule = {"head_on": "Rule 14 (pass port to port)",
-                "crossing_give_way": "Rule 15 (do not cross ahead)",
-                "crossing_stand_on": "Rule 17(c) (no turn to port)"}[self.kind]
-        return f"{rule} for {self.name}"
+        return f"{self.rule.title} for {self.name}"
 
 
-def zones(encounter: Encounter, vessel: TrafficVessel, safety_distance: float,
+def zones(rule: Rule, encounter: Encounter, vessel: TrafficVessel, safety_distance: float,
           route: Array, until: float) -> tuple[Zone, ...]:
-    """The water one encounter's rule keeps own ship out of (empty for those that only ask
-    for the safety distance: overtaking, overtaken, none)."""
-    half_l, half_w, d = 0.5 * vessel.length, 0.5 * vessel.width, safety_distance
-    if encounter.kind == "head_on":
-        return (Zone(vessel.name, encounter.kind, vessel, (-half_l - d, half_l + d, -FAR, 0.0)),)
-    if encounter.kind == "crossing_give_way":
-        bow = max(3.0 * d, (max(encounter.tcpa_s, 0.0) + BOW_TIME_S) * speed(vessel))
-        return (Zone(vessel.name, encounter.kind, vessel,
-                     (half_l, half_l + bow, -half_w - d, half_w + d)),)
-    if encounter.kind == "crossing_stand_on":
-        r = np.asarray(route, float)
-        return (Zone(vessel.name, encounter.kind, vessel, None, r,
-                     max(until, _past(vessel, r, half_l + d, until))),)
-    return ()
+    """The water one encounter's ``rule`` keeps own ship out of (none for a rule that only
+    asks for the safety distance: overtaking, overtaken, none)."""
+    if rule.zone is None:
+        return ()
+    return rule.zone(rule, encounter, vessel, safety_distance, route, until)
 
 
 PAST_HORIZON_S = 600.0  # s after the closest approach within which a crossing vessel is sought
 
 
-def _past(vessel: TrafficVessel, route: Array, clear: float, after: float) -> float:
+def time_past(vessel: TrafficVessel, route: Array, clear: float, after: float) -> float:
     """When a vessel crossing from port is past own ship's nominal ``route``: its centre more
     than ``clear`` to starboard of the route (it has crossed, stern and a safety distance
     included); ``after`` + :data:`PAST_HORIZON_S` if it never is. Until then a turn to port
@@ -151,11 +207,12 @@ class Verdict:
                 "action_lead_s": self.action_lead_s, "apparent": self.apparent}
 
 
-def judge(encounter: Encounter, vessel: TrafficVessel, t: Array, states: Array,
-          cpa_time: float, route: Array, cruise: float) -> Verdict:
+def judge(rule: Rule, vessel: TrafficVessel, t: Array, states: Array, cpa_time: float,
+          route: Array, cruise: float) -> Verdict:
     """The verdict on a plan sampled at times ``t`` with ``states`` ((N, >= 6): x, y, psi,
-    u, v, ...) against ``vessel``, closest at ``cpa_time``; ``route`` is own ship's nominal
-    route (what it would have sailed) and ``cruise`` its cruise speed."""
+    u, v, ...) against ``vessel`` by its encounter's ``rule``, closest at ``cpa_time``;
+    ``route`` is own ship's nominal route (what it would have sailed) and ``cruise`` its
+    cruise speed."""
     xy, psi = states[:, :2], states[:, 2]
     k = int(np.argmin(np.abs(t - cpa_time)))
     gap = positions(vessel, t[k:k + 1])[0] - xy[k]  # the vessel, seen from own ship
@@ -175,15 +232,8 @@ def judge(encounter: Encounter, vessel: TrafficVessel, t: Array, states: Array,
     acting = np.nonzero(change > 5.0)[0]
     lead = float(cpa_time - t[before][acting[0]]) if acting.size else None
     apparent = turn >= APPARENT_COURSE_DEG or slow <= -APPARENT_SPEED
-    broken = None
-    if encounter.kind == "head_on" and passed == "starboard":
-        broken = "Rule 14: passed starboard to starboard"
-    elif encounter.kind == "head_on" and _turned_to_port(xy[before], route):
-        broken = "Rule 14: altered to port"
-    elif encounter.kind == "crossing_give_way" and _crossed_ahead(xy, t, vessel):
-        broken = "Rule 15: crossed ahead of the vessel it gives way to"
-    elif encounter.kind == "crossing_stand_on" and _turned_to_port(xy[before], route):
-        broken = "Rule 17(c): turned to port for a vessel on its port side"
+    broken = None if rule.broken is None else \
+        rule.broken(Judged(t, xy, before, passed, vessel, route))
     return Verdict(passed, broken is None, broken, turn, slow, lead, apparent)
 
 
@@ -193,11 +243,12 @@ def _route_courses(points: Array, route: Array) -> Array:
     return np.arctan2(d[:, 1], d[:, 0])
 
 
-def _turned_to_port(points: Array, route: Array) -> bool:
+def turned_to_port(points: Array, route: Array) -> bool:
+    """Whether any of ``points`` lies more than :data:`PORT_TOLERANCE` to port of ``route``."""
     return bool(points.size) and bool((signed_offsets(points, route) > PORT_TOLERANCE).any())
 
 
-def _crossed_ahead(xy: Array, t: Array, vessel: TrafficVessel) -> bool:
+def crossed_ahead(xy: Array, t: Array, vessel: TrafficVessel) -> bool:
     """Whether own ship crossed the vessel's track ahead of it: its lateral coordinate in the
     vessel's frame changes sign while it is forward of the vessel's midships (crossing
     between midships and the bow is crossing its bow too, and closer)."""

@@ -8,18 +8,19 @@ obstacle's footprint goes into **one** FCL BVH model, so a query is one call int
 of obstacles. Because the footprint is a filled region, a query shape lying wholly inside an
 obstacle touches it too.
 
-Cuboids are exact in the mesh, and so are polygons (trimesh's prism of each, whose base is
-the triangulated footprint, holes and all); a cylinder is its circumscribed regular polygon of
-:data:`CIRCLE_SIDES` sides, slightly larger than the disc. So the mesh answers only the broad
-question (which obstacles may matter), conservatively: whatever it says is clear is clear.
-The answer for every obstacle it names is then settled by the exact formulas of
-:mod:`asvtraj.geometry.shapes` (the tests hold the two to 1e-9 of each other).
+Each obstacle gives its outline in the mesh (:meth:`asvtraj.geometry.shapes.Obstacle.outline`):
+cuboids and polygons exactly (trimesh's prism of a polygon, whose base is the triangulated
+footprint, holes and all), a cylinder as its circumscribed regular polygon, slightly larger
+than the disc. So the mesh answers only the broad question (which obstacles may matter),
+conservatively: whatever it says is clear is clear. The answer for every obstacle it names
+is then settled by the shape's own exact distances (the tests hold the two to 1e-9 of each
+other).
 
 The swept-disc questions (is a disc, a capsule, a box swept by a disc free?), the planner's
-hot path, ask a second BVH of the exact footprints alone (one FCL call, the first contact
-answers), and settle the cylinders by formula, finding them by their centres in a KD-tree:
-a cylinder's polygon would answer with one contact per triangle it touches, and collecting
-them cost more than the rest of the query.
+hot path, ask a second BVH of the exact outlines alone (one FCL call, the first contact
+answers), and settle the shapes whose outline is not exact (cylinders) by their own formulas,
+finding them by their centres in a KD-tree: a cylinder's polygon would answer with one
+contact per triangle it touches, and collecting them cost more than the rest of the query.
 
 Queries:
 
@@ -41,7 +42,7 @@ from collections.abc import Callable, Sequence
 
 import fcl
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
 from asvtraj.geometry.distance import (
@@ -50,10 +51,9 @@ from asvtraj.geometry.distance import (
     point_signed_distance,
 )
 from asvtraj.geometry.hull import hull_area_margin, hull_corners
-from asvtraj.geometry.shapes import Box, Cylinder, Obstacle, Polygon, box_corners
+from asvtraj.geometry.shapes import Box, Obstacle, box_corners
 from asvtraj.scenario.records import Scenario
 
-CIRCLE_SIDES = 32  # sides of the polygon that stands for a cylinder in the mesh
 _EPS = 1e-7  # m; broad-phase queries are grown by this, so FCL's tolerance hides no contact
 _POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one
 _HEIGHT = 1.0  # m; query boxes reach this far above and below the water plane
@@ -66,18 +66,6 @@ def _transform(x: float, y: float, yaw: float = 0.0) -> fcl.Transform:
     c, s = math.cos(yaw), math.sin(yaw)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     return fcl.Transform(rot, np.array([x, y, 0.0]))
-
-
-def footprint_outline(obstacle: Obstacle) -> NDArray[np.float64]:
-    """(K, 2) anticlockwise outline of the obstacle's footprint in the mesh: a cuboid's
-    corners, a polygon's outline, or the regular polygon circumscribing a cylinder's disc."""
-    if isinstance(obstacle, Cylinder):
-        k = np.arange(CIRCLE_SIDES)
-        r = obstacle.radius / math.cos(math.pi / CIRCLE_SIDES)
-        theta = 2.0 * math.pi * k / CIRCLE_SIDES
-        return np.asarray(obstacle.center) + r * np.column_stack([np.cos(theta),
-                                                                 np.sin(theta)])
-    return obstacle.corners
 
 
 def _sphere(x: float, y: float, radius: float) -> fcl.CollisionObject:
@@ -119,36 +107,37 @@ class World:
         vertices, triangles, owner = [], [], []
         for index, obstacle in enumerate(self.obstacles):
             base = len(vertices)
-            if isinstance(obstacle, Polygon):  # trimesh's prism; its base is the footprint
+            if not obstacle.convex:  # trimesh's prism; its base is the footprint
                 import trimesh  # here: 0.15 s to import, and only polygons need it
 
-                prism = trimesh.creation.extrude_polygon(obstacle.shape, _HEIGHT)
-                vertices.extend(map(tuple, prism.vertices.tolist()))
-                triangles.extend(map(tuple, (prism.faces + base).tolist()))
-                owner.extend([index] * len(prism.faces))
+                region = obstacle.footprint()
+                for part in getattr(region, "geoms", [region]):
+                    prism = trimesh.creation.extrude_polygon(part, _HEIGHT)
+                    vertices.extend(map(tuple, prism.vertices.tolist()))
+                    triangles.extend(map(tuple, (prism.faces + base).tolist()))
+                    owner.extend([index] * len(prism.faces))
+                    base = len(vertices)
                 continue
-            outline = footprint_outline(obstacle)
+            outline = obstacle.outline()
             vertices.extend((float(x), float(y), 0.0) for x, y in outline)
             for k in range(1, len(outline) - 1):  # a fan: these outlines are convex
                 triangles.append((base, base + k, base + k + 1))
                 owner.append(index)
         self._owner = np.array(owner, dtype=np.int64)
         self._mesh = _bvh(vertices, triangles)
-        # The swept-disc questions (_meets) ask the exact footprints (cuboids, polygons) in a
-        # mesh of their own, and the cylinders by formula, found by their centres: the
-        # cylinders' polygons would each answer with a contact per triangle touched.
-        exact = [t for t, o in zip(triangles, owner, strict=True)
-                 if not isinstance(self.obstacles[o], Cylinder)]
+        # The swept-disc questions (_meets) ask the exact outlines (cuboids, polygons) in a
+        # mesh of their own, and the other shapes (cylinders) by their own formulas, found by
+        # their centres: a cylinder's polygon would answer with a contact per triangle touched.
+        self._inexact = [not o.exact_outline for o in self.obstacles]
+        exact = [t for t, o in zip(triangles, owner, strict=True) if not self._inexact[o]]
         self._exact_mesh = _bvh(vertices, exact)
-        self._cylinders = [i for i, o in enumerate(self.obstacles) if isinstance(o, Cylinder)]
+        self._cylinders = [i for i, inexact in enumerate(self._inexact) if inexact]
         self._cylinder_centres = cKDTree(np.array(
             [self.obstacles[i].center for i in self._cylinders], dtype=float).reshape(-1, 2))
-        self._cylinder_reach = max((self.obstacles[i].radius for i in self._cylinders),
+        self._cylinder_reach = max((self.obstacles[i].reach() for i in self._cylinders),
                                    default=0.0)
-        # How much further from the disc a cylinder's polygon may reach (m).
-        self._slack = max((o.radius * (1.0 / math.cos(math.pi / CIRCLE_SIDES) - 1.0)
-                           for o in self.obstacles if isinstance(o, Cylinder)), default=0.0)
-        self._is_cylinder = [isinstance(o, Cylinder) for o in self.obstacles]
+        # How much further than the shape an outline may reach in the mesh (m).
+        self._slack = max((o.outline_slack() for o in self.obstacles), default=0.0)
         self._request = fcl.CollisionRequest(num_max_contacts=_MAX_CONTACTS)
         self._first = fcl.CollisionRequest(num_max_contacts=1)  # "is anything there?"
         self.queries = 0  # FCL calls made, for the benchmarks
@@ -169,12 +158,12 @@ class World:
         return sorted({int(self._owner[c.b1]) for c in result.contacts})
 
     def _meets(self, queries: Sequence[fcl.CollisionObject], centre: tuple[float, float],
-               reach: float, near_cylinder: Callable[[Cylinder], bool]) -> bool:
+               reach: float, near_cylinder: Callable[[Obstacle], bool]) -> bool:
         """Whether the union of ``queries`` (shapes that hold the question's exact region,
         conservatively by no more than :data:`_EPS`) meets an obstacle. Cuboids and polygons
-        are exact in their mesh, so touching one settles the question; the cylinders within
-        ``reach`` of ``centre`` (a circle round the region) are settled by ``near_cylinder``,
-        the exact formula."""
+        are exact in their mesh, so touching one settles the question; the other shapes
+        (cylinders) within ``reach`` of ``centre`` (a circle round the region) are settled by
+        ``near_cylinder``, the shape's exact formula."""
         if self._exact_mesh is not None:
             for query in queries:
                 self.queries += 1
@@ -202,13 +191,13 @@ class World:
         the nearest is settled by ``exact_of``."""
         distance, index = self._mesh_distance(query)
         distance += offset
-        if distance > _EPS and not self._is_cylinder[index]:
+        if distance > _EPS and not self._inexact[index]:
             # Exact for that cuboid, and every cylinder's polygon, no nearer, holds its disc.
             return index, distance
         reach = max(distance, 0.0) + self._slack + 2.0 * _EPS
         best, best_index = math.inf, -1
         for i in self._touching(grown(reach)):
-            d = distance if (i == index and distance > _EPS and not self._is_cylinder[i]) \
+            d = distance if (i == index and distance > _EPS and not self._inexact[i]) \
                 else exact_of(self.obstacles[i])
             if d < best:
                 best, best_index = d, i
@@ -242,14 +231,9 @@ class World:
             return -1, math.inf
         x, y, psi = (float(v) for v in np.asarray(pose, dtype=float)[:3])
         corners = hull_corners([(x, y, psi)], length, width)[0]
-        c, s = math.cos(psi), math.sin(psi)
 
         def exact(o: Obstacle) -> float:
-            if isinstance(o, Cylinder):  # the disc's centre in the hull's frame
-                dx, dy = o.center[0] - x, o.center[1] - y
-                hull = Box(-0.5 * length, 0.5 * length, -0.5 * width, 0.5 * width)
-                return _box_point_distance(hull, c * dx + s * dy, -s * dx + c * dy) - o.radius
-            return footprint_signed_distance(o, corners)
+            return o.hull_distance(x, y, psi, length, width, corners)
 
         return self._nearest(_box(x, y, length, width, psi, flat=True),
                              lambda d: _box(x, y, length + 2 * d, width + 2 * d, psi), exact)
@@ -282,8 +266,7 @@ class World:
         """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is not)."""
         x, y = float(point[0]), float(point[1])
         return not self._meets([_sphere(x, y, radius + _EPS)], (x, y), radius + _EPS,
-                               lambda o: math.hypot(x - o.center[0], y - o.center[1])
-                               <= o.radius + radius)
+                               lambda o: o.meets_disc(x, y, radius))
 
     def capsule_free(self, a: ArrayLike, b: ArrayLike, radius: float) -> bool:
         """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing."""
@@ -291,8 +274,7 @@ class World:
         return not self._meets([_capsule((ax, ay), (bx, by), radius + _EPS)],
                                (0.5 * (ax + bx), 0.5 * (ay + by)),
                                0.5 * math.hypot(bx - ax, by - ay) + radius + _EPS,
-                               lambda o: _segment_point_distance(ax, ay, bx, by, *o.center)
-                               <= o.radius + radius)
+                               lambda o: o.meets_capsule((ax, ay), (bx, by), radius))
 
     def box_free(self, box: Box, radius: float) -> bool:
         """True when a disc of ``radius`` anywhere in ``box`` meets no obstacle.
@@ -305,8 +287,7 @@ class World:
         parts += [_sphere(x, y, r) for x in (box.x_min, box.x_max) for y in (box.y_min,
                                                                             box.y_max)]
         return not self._meets(parts, (cx, cy), 0.5 * math.hypot(w, h) + r,
-                               lambda o: _box_point_distance(box, *o.center)
-                               <= o.radius + radius)
+                               lambda o: o.meets_box(box, radius))
 
     def _box_candidates(self, box: Box, radius: float) -> list[int]:
         cx, cy = box.center
@@ -334,8 +315,7 @@ class World:
         edge_below = below if edge_below is None else edge_below
         found = []
         for i, o in enumerate(self.obstacles):
-            outline = footprint_outline(o)
-            box = Box.around(outline)
+            box = Box.around(o.outline())
             for j in self._box_candidates(box, max(below, edge_below)):
                 if j <= i:
                     continue
@@ -345,11 +325,7 @@ class World:
                                          + np.asarray(self.obstacles[j].center)))
                     found.append((float(width), i, j, (float(where[0]), float(where[1]))))
             a = self.area
-            if isinstance(o, Cylinder):
-                reach = (o.center[0] - o.radius, o.center[0] + o.radius,
-                         o.center[1] - o.radius, o.center[1] + o.radius)
-            else:
-                reach = (box.x_min, box.x_max, box.y_min, box.y_max)
+            reach = o.bounds()
             for width, where in ((reach[0] - a.x_min, (a.x_min, o.center[1])),
                                  (a.x_max - reach[1], (a.x_max, o.center[1])),
                                  (reach[2] - a.y_min, (o.center[0], a.y_min)),
@@ -369,22 +345,6 @@ def _bvh(vertices: Sequence[tuple[float, float, float]],
     model.addSubModel(np.array(vertices), np.array(triangles))
     model.endModel()
     return fcl.CollisionObject(model, fcl.Transform())
-
-
-def _segment_point_distance(ax: float, ay: float, bx: float, by: float, px: float,
-                            py: float) -> float:
-    """Distance from (px, py) to the segment a-b (scalar arithmetic, for the hot path)."""
-    dx, dy = bx - ax, by - ay
-    denom = dx * dx + dy * dy
-    t = 0.0 if denom == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / denom))
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
-
-
-def _box_point_distance(box: Box, px: float, py: float) -> float:
-    """Signed distance from (px, py) to an axis-aligned box (negative inside)."""
-    qx = max(box.x_min - px, px - box.x_max)
-    qy = max(box.y_min - py, py - box.y_max)
-    return math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
 
 
 def build_world(scenario: Scenario) -> World:

@@ -37,9 +37,9 @@ import numpy as np
 
 from asvtraj.geometry.distance import obstacles_signed_distance, point_signed_distance
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder, Obstacle, polygon_obstacles
+from asvtraj.geometry.shapes import Box, Obstacle
 from asvtraj.scenario.records import Pose, Scenario
-from asvtraj.world.collision import World, footprint_outline
+from asvtraj.world.collision import World
 from asvtraj.world.space import edge_radius
 
 DEFAULT_MARGIN = 0.3  # m beyond the hull (see the module docstring)
@@ -178,30 +178,14 @@ class Margins:
 
 
 def grow(obstacle: Obstacle, margin: float) -> Obstacle:
-    """``obstacle`` grown by ``margin`` on every side (a cuboid's corners stay square: a
-    little more than the margin there)."""
-    if margin <= 0.0:
-        return obstacle
-    if isinstance(obstacle, Cylinder):
-        return replace(obstacle, radius=obstacle.radius + margin)
-    if isinstance(obstacle, Cuboid):
-        return replace(obstacle, size=(obstacle.size[0] + 2 * margin,
-                                       obstacle.size[1] + 2 * margin))
-    # A polygon's mitred offset holds every point within the margin (a bevel cuts a corner
-    # sharper than 2 x the margin's reach, never nearer than the margin); holes shrink.
-    grown = obstacle.shape.buffer(margin, join_style="mitre", mitre_limit=2.0)
-    return polygon_obstacles(grown, obstacle.label)[0]
+    """``obstacle`` grown by ``margin`` on every side (:meth:`Obstacle.grown`: a cuboid's
+    corners stay square, a little more than the margin there)."""
+    return obstacle.grown(margin)
 
 
 def _edge_gaps(obstacle: Obstacle, area: Box) -> list[tuple[int, float, tuple[float, float]]]:
     """(side, width, near) of the water between ``obstacle`` and each of the area's edges."""
-    outline = None if isinstance(obstacle, Cylinder) else footprint_outline(obstacle)
-    if outline is None:
-        r, (cx, cy) = obstacle.radius, obstacle.center
-        reach = (cx - r, cx + r, cy - r, cy + r)
-    else:
-        reach = (outline[:, 0].min(), outline[:, 0].max(), outline[:, 1].min(),
-                 outline[:, 1].max())
+    reach = obstacle.bounds()
     cx, cy = obstacle.center
     return [(0, reach[0] - area.x_min, (area.x_min, cy)),
             (1, area.x_max - reach[1], (area.x_max, cy)),

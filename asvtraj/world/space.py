@@ -13,7 +13,7 @@ from functools import cached_property
 import shapely
 from numpy.typing import ArrayLike
 
-from asvtraj.geometry.shapes import Box, Cylinder, Obstacle, Polygon
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import Scenario
 from asvtraj.scenario.vessel import Vessel
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
@@ -80,14 +80,6 @@ def check_endpoints(scenario: Scenario, world: World) -> None:
                                  f"{max(depth, 0.0):.3g} m; move it clear")
 
 
-def _footprint(obstacle: Obstacle) -> shapely.Geometry:
-    if isinstance(obstacle, Cylinder):
-        return shapely.Point(obstacle.center).buffer(obstacle.radius, quad_segs=16)
-    if isinstance(obstacle, Polygon):
-        return obstacle.shape
-    return shapely.Polygon(obstacle.corners)
-
-
 @dataclass(frozen=True)
 class Enclosure:
     """Why a disc cannot get from one point to another: the obstacles (indices) whose grown
@@ -120,7 +112,7 @@ def enclosure(space: DiscSpace, start: ArrayLike, goal: ArrayLike) -> Enclosure 
     pocket of free water: the free region is the area shrunk by the edge less every
     obstacle grown by the radius (shapely's exact buffer), and a pocket is one of its parts."""
     world = space.world
-    grown = [_footprint(o).buffer(space.radius, quad_segs=16) for o in world.obstacles]
+    grown = [o.footprint().buffer(space.radius, quad_segs=16) for o in world.obstacles]
     b = space.bounds
     water = shapely.box(b.x_min, b.y_min, b.x_max, b.y_max)
     free = water.difference(shapely.union_all(grown)) if grown else water

@@ -1,0 +1,310 @@
+"""The constraint families of the collocation NLP, each a small builder that returns its
+named rows (:class:`~asvtraj.backend.layout.Rows`), registered in one list,
+:data:`CONSTRAINT_FAMILIES`, whose order is the order of g (Betts 2010, Sec. 4.6; Kelly 2017).
+
+* *dynamics defect*: x_{k+1} - x_k - (h / 2) (f(x_k, F_k) + f(x_{k+1}, F_{k+1})) = 0, h = t_i / N;
+* *bound between knots*: between knots the states follow the trapezoid's quadratic
+  (:mod:`asvtraj.backend.trajectory`), which lies in the convex hull of its three Bezier control
+  points, the two knot values and P1 = x_k + (h / 2) f_k; holding P1 to the corridor and the
+  speed limits keeps the whole interpolated trajectory inside them, not just its knots;
+* *ahead over ground* (in a current): sailing ahead is held over ground;
+* *hull inside the area*: the hull's four corners at every knot of a segment whose corridor
+  comes within the hull's reach of the area's edge (elsewhere the corridor holds it);
+* *slowing on the final approach*: the surge may not rise from knot to knot on the straight
+  approach into the goal (:func:`asvtraj.frontend.berth.find_approach`);
+* *acceleration bound* (when the limits give one);
+* *berth lane*: a berth leg's turned strip (:mod:`asvtraj.frontend.berth`), its axis a parameter;
+* *segment clock* and *traffic clearance* (among other vessels): each segment's start time, and
+  own ship's distance from every vessel at every knot near it;
+* *COLREGs side*: the side of each vessel the front-end's timing kept
+  (:mod:`asvtraj.backend.colregs`).
+
+Bounds on the variables themselves (speeds, thrusts, the corridor on the centre at every
+knot, a berth leg's heading, the fixed start, segment ends and goal) are Ipopt's variable
+bounds (:meth:`asvtraj.backend.layout.Layout.bounds`).
+
+**Adding a family**: a hashable object with a ``name``, ``parameters(shape)`` (the
+parameter blocks it reads, :class:`~asvtraj.backend.layout.Parameter`) and ``rows(nlp)``
+(its rows from a :class:`~asvtraj.backend.transcript.Transcript`); register it in
+:data:`CONSTRAINT_FAMILIES`, or, from outside the package, pass it in
+``RouteProblem.extra_constraints``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.backend.layout import Parameter, Rows, Shape, Window
+from asvtraj.backend.transcript import Transcript
+from asvtraj.geometry.shapes import Box
+from asvtraj.scenario.records import Limits
+from asvtraj.tolerances import HULL_AREA_ALLOWANCE
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Family:
+    """A built-in constraint family: its name, its rows, and the parameters it reads."""
+
+    name: str
+    build: Callable[[Transcript], Sequence[Rows]]
+    declare: Callable[[Shape], Sequence[Parameter]] | None = None
+
+    def parameters(self, shape: Shape) -> Sequence[Parameter]:
+        return () if self.declare is None else self.declare(shape)
+
+    def rows(self, nlp: Transcript) -> Sequence[Rows]:
+        return self.build(nlp)
+
+
+def _equal_to_zero(count: int) -> Callable[[Window, Limits, Box], tuple[Array, Array]]:
+    return lambda e, lim, area: (np.zeros(count), np.zeros(count))
+
+
+def _defects(nlp: Transcript) -> Sequence[Rows]:
+    X, xdot, xs = nlp.X, nlp.xdot, nlp.layout.x_scale  # noqa: N806
+    total = sum(nlp.shape.intervals)
+    defects = (X[:, 1:] - X[:, :-1] - nlp.half_steps() * (xdot[:, :-1] + xdot[:, 1:])) \
+        / ca.repmat(ca.DM(xs), 1, total)
+    return (Rows("dynamics defect", defects, 6, _equal_to_zero(6 * total)),)
+
+
+def _between_knots(nlp: Transcript) -> Sequence[Rows]:
+    middle = nlp.X[:, :-1] + nlp.half_steps() * nlp.xdot[:, :-1]  # each interval's P1
+    intervals = nlp.shape.intervals
+
+    def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        lo = [np.tile([box.x_min, box.y_min, e.surge_min(s, lim), lim.sway[0],
+                       lim.yaw_rate[0]], n)
+              for s, (box, n) in enumerate(zip(e.corridors, intervals, strict=True))]
+        hi = [np.tile([box.x_max, box.y_max, lim.surge[1], lim.sway[1], lim.yaw_rate[1]], n)
+              for box, n in zip(e.corridors, intervals, strict=True)]
+        return np.concatenate(lo), np.concatenate(hi)
+
+    return (Rows("bound between knots", middle[[0, 1, 3, 4, 5], :], 5, bounds),)
+
+
+def _ahead_over_ground(nlp: Transcript) -> Sequence[Rows]:
+    """Sailing ahead, over ground: the surge through the water plus the current's component
+    along the heading (Window.surge_min)."""
+    if not nlp.shape.environment:
+        return ()
+    X, cur = nlp.X, nlp.p["environment"][0:2]  # noqa: N806
+    over = X[3, :] + cur[0] * ca.cos(X[2, :]) + cur[1] * ca.sin(X[2, :])
+    K, first, S = nlp.knots, nlp.first, nlp.shape.segments  # noqa: N806
+
+    def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        lo = np.full(K, -np.inf)
+        for s in range(S):
+            if e.is_ahead(s):
+                lo[first[s]:first[s + 1] + 1] = 0.0
+        return lo, np.full(K, np.inf)
+
+    return (Rows("ahead over ground", over, 1, bounds),)
+
+
+def _hull_in_area(nlp: Transcript) -> Sequence[Rows]:
+    shape, first = nlp.shape, nlp.first
+    edge = sorted({k for s in range(shape.segments)
+                   if shape.near_edge is None or shape.near_edge[s]
+                   for k in range(first[s], first[s + 1] + 1)})
+
+    def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        # The corners are not polynomial in time, so no control-point argument bounds them
+        # between knots; HULL_AREA_ALLOWANCE covers their bulge in practice, and the
+        # verification samples them densely.
+        a = area.shrunk(HULL_AREA_ALLOWANCE)
+        return (np.tile([a.x_min, a.y_min], 4 * len(edge)),
+                np.tile([a.x_max, a.y_max], 4 * len(edge)))
+
+    return (Rows("hull inside the area", hull_corners(nlp.X[:, edge], shape.hull), 8, bounds,
+                 None if len(edge) == nlp.knots else tuple(edge)),)
+
+
+def _slowing(nlp: Transcript) -> Sequence[Rows]:
+    """A final approach: the surge falls (or holds) from each knot to the next."""
+    shape = nlp.shape
+    if shape.slowing is None:
+        return ()
+    steps = [k for s in range(shape.segments) if shape.slowing[s]
+             for k in nlp.interval_starts(s)]
+    rises = nlp.X[3, [k + 1 for k in steps]] - nlp.X[3, steps]
+    return (Rows("slowing on the final approach", rises, 1,
+                 lambda e, lim, area: (np.full(len(steps), -np.inf), np.zeros(len(steps))),
+                 tuple(steps)),)
+
+
+def _acceleration(nlp: Transcript) -> Sequence[Rows]:
+    if not nlp.shape.accel_bounds:
+        return ()
+    K = nlp.knots  # noqa: N806
+
+    def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        big = 1e19
+        pairs = [lim.surge_accel, lim.sway_accel, lim.yaw_accel]
+        return (np.tile([p[0] if p else -big for p in pairs], K),
+                np.tile([p[1] if p else big for p in pairs], K))
+
+    return (Rows("acceleration bound", nlp.nu_dot, 3, bounds),)
+
+
+def _lane_axes(shape: Shape) -> Sequence[Parameter]:
+    """cos and sin of each segment's strip angle (1, 0 where it has none)."""
+    if not shape.lanes:
+        return ()
+
+    def values(window: Window, weights: object) -> list[float]:
+        out: list[float] = []
+        for s in range(shape.segments):
+            lane = window.lane(s)
+            out += [1.0, 0.0] if lane is None else list(lane.axes[0])
+        return out
+
+    return (Parameter("lane_axes", 2 * shape.segments, values),)
+
+
+def _berth_lane(nlp: Transcript) -> Sequence[Rows]:
+    """Each segment's knots and middle control points on the strip's two axes (linear in
+    x, y, so the strip holds between knots as the corridor does)."""
+    shape = nlp.shape
+    if not shape.lanes:
+        return ()
+    X, xdot, first, axes = nlp.X, nlp.xdot, nlp.first, nlp.p["lane_axes"]  # noqa: N806
+    intervals, S = shape.intervals, shape.segments  # noqa: N806
+    rows = []
+    for s in range(S):
+        c, sn = axes[2 * s], axes[2 * s + 1]
+        ks, mid = range(first[s], first[s + 1] + 1), nlp.interval_starts(s)
+        x, y = (ca.horzcat(X[i, ks], X[i, mid] + nlp.half_steps(s, 1) * xdot[i, mid])
+                for i in (0, 1))
+        rows.append(ca.vertcat(c * x + sn * y, -sn * x + c * y))
+
+    def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        lo, hi = [], []
+        for s in range(S):
+            lane = e.lane(s)
+            lo.append(np.tile([-np.inf, -np.inf] if lane is None
+                              else [lane.along[0], lane.across[0]], 2 * intervals[s] + 1))
+            hi.append(np.tile([np.inf, np.inf] if lane is None
+                              else [lane.along[1], lane.across[1]], 2 * intervals[s] + 1))
+        return np.concatenate(lo), np.concatenate(hi)
+
+    return (Rows("berth lane", ca.horzcat(*rows), 2, bounds),)
+
+
+def _start_time(shape: Shape) -> Sequence[Parameter]:
+    """Among traffic, the time (s from the departure) of the window's first knot."""
+    if not shape.traffic:
+        return ()
+    return (Parameter("start_time", 1, lambda window, weights: [window.start_time]),)
+
+
+def _segment_clock(nlp: Transcript) -> Sequence[Rows]:
+    """Segment s + 1 starts when segment s ends (rows in units of t_scale)."""
+    if not nlp.shape.traffic:
+        return ()
+    S, C, T = nlp.shape.segments, nlp.C, nlp.T  # noqa: N806
+    ticks = [C[s] - (C[s - 1] if s > 0 else 0.0) - T[s] for s in range(S - 1)]
+    return (Rows("segment clock",
+                 ca.horzcat(*ticks) / nlp.layout.t_scale if ticks else ca.SX(1, 0), 1,
+                 _equal_to_zero(S - 1), tuple(nlp.first[1:S])),)
+
+
+def _traffic(nlp: Transcript) -> Sequence[Rows]:
+    if not nlp.shape.traffic:
+        return ()
+    tk, hk = nlp.knot_times()
+    rows, at = traffic_clearance(nlp.shape, nlp.X, tk, hk)
+    return (Rows("traffic clearance", rows, 1,
+                 lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)),
+                 at),)
+
+
+def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
+                      ) -> tuple[ca.SX, tuple[int, ...]]:
+    """(1, rows) and each row's knot: at every knot near a vessel (all knots, or
+    ``shape.traffic_knots``), own centre's distance to the centre line of the stadium
+    covering each vessel's footprint at the knot's time (one row: the distance to a segment
+    is smooth outside it), less the term's reach and half the most the two can close
+    in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
+    distance holds between knots too, since it changes no faster than that
+    (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
+    the boat may pass later or sooner; a track's position is piecewise linear in time, written
+    as ramps (exact, continuous), its direction changing at the track's knots."""
+    rows, at = [], []
+    for i, term in enumerate(shape.traffic):
+        near = list(range(X.size2())) if shape.traffic_knots is None else \
+            list(shape.traffic_knots[i])
+        if not near:
+            continue
+        k = np.asarray(term.knots, dtype=float)
+        legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
+        px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
+        py = k[0, 2] + legs[0, 1] * (tk - k[0, 0])
+        cx, cy = term.directions[0]
+        for j in range(1, len(legs)):
+            ramp = ca.fmax(tk - k[j, 0], 0.0)
+            px, py = px + (legs[j, 0] - legs[j - 1, 0]) * ramp, \
+                py + (legs[j, 1] - legs[j - 1, 1]) * ramp
+            after = tk >= k[j, 0]
+            cx = ca.if_else(after, term.directions[j][0], cx)
+            cy = ca.if_else(after, term.directions[j][1], cy)
+        allowance = 0.5 * hk * (shape.own_speed + term.speed)
+        cx, cy = (c[near] if isinstance(c, ca.SX) else c for c in (cx, cy))
+        rx, ry = X[0, near] - px[near], X[1, near] - py[near]
+        along = ca.fmin(ca.fmax(rx * cx + ry * cy, -term.half_length), term.half_length)
+        dx, dy = rx - along * cx, ry - along * cy
+        rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance[near])
+        at += near
+    return (ca.horzcat(*rows) if rows else ca.SX(1, 0)), tuple(at)
+
+
+def _colregs_side(nlp: Transcript) -> Sequence[Rows]:
+    """The side of each vessel kept: normal . (own centre - (q + w (t_knot - t_ref))) <= bound
+    at the rule's knot."""
+    rules = nlp.shape.rules
+    if not rules:
+        return ()
+    X = nlp.X  # noqa: N806
+    tk, _ = nlp.knot_times()
+    sides = ca.vertcat(*[
+        rule.normal[0] * (X[0, rule.knot] - rule.q[0] - rule.w[0] * (tk[rule.knot] -
+                                                                   rule.t_ref)) +
+        rule.normal[1] * (X[1, rule.knot] - rule.q[1] - rule.w[1] * (tk[rule.knot] -
+                                                                   rule.t_ref)) -
+        rule.bound for rule in rules])
+    return (Rows("COLREGs side", sides.T, 1,
+                 lambda e, lim, area: (np.full(sides.numel(), -np.inf),
+                                       np.zeros(sides.numel())),
+                 tuple(rule.knot for rule in rules)),)
+
+
+def hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:
+    """(8, n): the hull's four corners (x, y in turn) at each column of states ``x``."""
+    length, width = hull
+    c, s = ca.cos(x[2, :]), ca.sin(x[2, :])
+    rows = []
+    for cx, cy in [(sx * length / 2, sy * width / 2) for sx in (1, -1) for sy in (1, -1)]:
+        rows += [x[0, :] + c * cx - s * cy, x[1, :] + s * cx + c * cy]
+    return ca.vertcat(*rows)
+
+
+# The order of g: a new built-in family goes here (see the module docstring).
+CONSTRAINT_FAMILIES: tuple[Family, ...] = (
+    Family("dynamics defect", _defects),
+    Family("bound between knots", _between_knots),
+    Family("ahead over ground", _ahead_over_ground),
+    Family("hull inside the area", _hull_in_area),
+    Family("slowing on the final approach", _slowing),
+    Family("acceleration bound", _acceleration),
+    Family("berth lane", _berth_lane, _lane_axes),
+    Family("segment clock", _segment_clock, _start_time),
+    Family("traffic clearance", _traffic),
+    Family("COLREGs side", _colregs_side),
+)
