@@ -3,11 +3,9 @@ a harbour with traffic (Chelsea Piers with a ferry and a tug), a real moment in 
 harbour from AIS on Kartverket's chart (where the team's data folder is present), and the
 speed of a three-vessel case against the same map without traffic.
 
-The Imazu cases (Sawada, Sato & Majima, J. Mar. Sci. Technol. 26, 2021, Table 4, after
-Imazu 1987): own ship from (-R, 0) to (R, 0) heading east, R = 40 m at its cruise speed;
-every target runs straight through the origin and, unmanoeuvred, reaches it when own ship
-does; its heading is given clockwise (to starboard) from own ship's, and it starts R away
-at own ship's speed, or 0.7 R away at 0.7 x ("slow"). Targets are 4 x 1.6 m.
+The Imazu cases are bench/situations.py's (:func:`situations.imazu`): own ship from (-R, 0)
+to (R, 0) heading east, R = 40 m at its cruise speed, every target through the origin when
+own ship is there, 4 x 1.6 m.
 
 Run: `make bench` (or `.venv/bin/python bench/traffic.py`), about 8 minutes on 2 cores. The
 table is rewritten after every case, so an interrupted run keeps what it measured.
@@ -15,7 +13,6 @@ table is rewritten after every case, so an interrupted run keeps what it measure
 
 from __future__ import annotations
 
-import math
 import multiprocessing
 import subprocess
 import sys
@@ -26,44 +23,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 from _common import ROOT, header, write
+from situations import IMAZU, R, imazu
 
 from asvtraj.pipeline import plan
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 
-R = 40.0  # m from the meeting point
-SIZE = (4.0, 1.6)  # the targets' length and width, m
-SLOW = 0.7
 SPEED_CASE = 12  # the three-vessel case timed against the map without traffic
 REPEATS = 5
 HARBOUR_TIMEOUT_S = 900.0  # a harbour case still planning after this is stopped and said so
-# Case: target headings (deg clockwise from own ship's), "s" = slow.
-IMAZU = {1: ["180"], 2: ["-90"], 3: ["0s"], 4: ["45"], 5: ["180", "-90"], 6: ["-10", "-45"],
-         7: ["0s", "-45"], 8: ["180", "90"], 9: ["-30", "-90"], 10: ["-90", "15"],
-         11: ["90", "-30"], 12: ["180", "-45", "-10"], 13: ["180", "10", "45"],
-         14: ["-10", "-45", "-90"], 15: ["0s", "-45", "-90"], 16: ["45s", "90", "-90"],
-         17: ["0s", "10", "-45"], 18: ["-135", "-15", "-30"], 19: ["15", "-15", "-135"],
-         20: ["0s", "-15", "-90"], 21: ["-15", "15", "-90"], 22: ["0s", "-45", "90"]}
 DATA = ROOT.parent / "shared" / "data"
 CHELSEA = ROOT / "scenarios" / "chelsea_traffic.yaml"
-
-
-def imazu(case: int | None, cruise: float) -> dict:
-    """The scenario of an Imazu case (None: the same map without traffic)."""
-    traffic = []
-    for i, code in enumerate(IMAZU.get(case, [])):
-        slow = code.endswith("s")
-        clockwise = float(code.rstrip("s"))
-        heading = -math.radians(clockwise)  # ours is anticlockwise from east
-        reach = (SLOW if slow else 1.0) * R
-        traffic.append({"name": f"target{i + 1}", "x": -reach * math.cos(heading),
-                        "y": -reach * math.sin(heading),
-                        "heading_deg": round(math.degrees(heading), 6),
-                        "speed": (SLOW if slow else 1.0) * cruise,
-                        "length": SIZE[0], "width": SIZE[1]})
-    return {"name": f"imazu{case:02d}" if case else "imazu_no_traffic",
-            "area": {"x": [-R - 15, R + 15], "y": [-R - 5, R + 5]},
-            "start": {"x": -R, "y": 0, "heading_deg": 0},
-            "goal": {"x": R, "y": 0, "heading_deg": 0}, "traffic": traffic}
 
 
 def _path_length(r) -> float:
