@@ -33,15 +33,16 @@ one factor too, so all bearings, aspects and courses, the order and ratios of th
 times, and every closest approach in proportion are DNV's; the first meeting comes 54 s
 after the start, as in every Imazu case, the later ones up to 2.1 R away (DNV's vector
 times differ by up to 29 / 14 min within a situation). Target dimensions scale by the same
-``scale`` (0.0065-0.013 here, 122 m becoming 0.8-1.6 m) but not below :data:`SIZE_FLOOR`,
-the Kingfisher's own 1.35 x 0.98 m: a target is never a smaller hull than the boat avoiding
-it (DNV's 50 x 10 m ship would be 0.3 x 0.07 m). Own ship starts at DNV's start, the origin,
-heading along its course, and its goal is on the same straight line R beyond its last
-meeting point; the area is the box around the start, the goal and every target's start and
-meeting point, :data:`MARGIN` m wider on every side.
+``scale`` (1:146 to 1:77 here, 122 m becoming 0.84-1.58 m) but not below
+:data:`SIZE_FLOOR`, the Kingfisher's own 1.35 x 0.98 m: a target is never a smaller hull
+than the boat avoiding it (DNV's 50 x 10 m ship would be 0.34-0.65 x 0.07-0.13 m). Own
+ship starts at DNV's start, the origin, heading along its course, and its goal is on the
+same straight line R beyond its last meeting point; the area is the box around the start,
+the goal and every target's start and meeting point, :data:`MARGIN` m wider on every side.
 
 Run: ``.venv/bin/python bench/situations.py [DATA_FOLDER]`` (the planner on all 55, one
-process a case, about 10 minutes on 2 cores); it writes results/bench/situations.md.
+process a case, about 3 minutes on 2 cores); it writes results/bench/situations.md (not yet
+part of ``make bench``).
 """
 
 from __future__ import annotations
