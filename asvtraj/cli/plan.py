@@ -135,9 +135,12 @@ def export_command(
              "origin, ros2 and moos; the skipped ones are named).")] = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
-    departure: Annotated[str, typer.Option(
-        metavar="TIME", help="ISO 8601 UTC time of the start, for the GPX track's times.")] =
-        "1970-01-01T00:00:00Z",
+    departure: Annotated[str | None, typer.Option(
+        metavar="TIME", show_default=False,
+        help="ISO 8601 UTC time of the start, for the times in route.gpx, "
+             "trajectory.geojson and path.yaml. Default: the scenario's departure (kept in "
+             "summary.json); without one, GPX counts from 1970-01-01T00:00:00Z and the "
+             "others in seconds from the start.")] = None,
     debug: DebugOpt = False,
 ) -> None:
     """Write a planned run's mission files for autopilots, ground stations and ROS (see

@@ -136,6 +136,8 @@ def summary(result: PlanResult) -> dict[str, object]:
         }
     if s.traffic or s.traffic_sources:
         out.update(_traffic(result))
+    elif s.departure is not None:  # when t = 0 is, for the exports' times
+        out["departure"] = s.departure
     if s.charts is not None:
         out["charts"] = dict(s.charts)
     if result.quality is not None:

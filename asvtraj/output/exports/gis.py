@@ -1,39 +1,39 @@
 """Geographic tracks for chartplotters and GIS: GPX 1.1 (``route.gpx``: a route of the
 mission's waypoints and a timed track) and RFC 7946 GeoJSON (``trajectory.geojson``).
+
+Times start at the departure: the scenario's ``departure`` (``summary.json`` keeps it) or
+the one the caller gives; without either, GPX counts from :data:`DEFAULT_DEPARTURE` and
+GeoJSON carries the seconds since the start alone.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from datetime import UTC, datetime, timedelta
+from datetime import datetime, timedelta
 from xml.sax.saxutils import escape
 
 import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from asvtraj.output.exports.runs import ExportError, RunFiles, area_ring, obstacle_rings
-
-DEFAULT_DEPARTURE = "1970-01-01T00:00:00Z"  # GPX times count from here unless told
+from asvtraj.output.exports.runs import (
+    DEFAULT_DEPARTURE,
+    RunFiles,
+    area_ring,
+    departure_time,
+    obstacle_rings,
+)
 
 
 def _iso(departure: datetime, t: float) -> str:
     return (departure + timedelta(seconds=float(t))).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3] + "Z"
 
 
-def _departure(text: str) -> datetime:
-    try:
-        when = datetime.fromisoformat(text.replace("Z", "+00:00"))
-    except ValueError:
-        raise ExportError(f"departure {text!r} is not an ISO 8601 time; write e.g. "
-                          "2026-06-01T08:00:00Z") from None
-    return when.astimezone(UTC) if when.tzinfo else when.replace(tzinfo=UTC)
-
-
-def gpx(run: RunFiles, departure: str = DEFAULT_DEPARTURE) -> str:
-    """GPX 1.1 (topografix.com/GPX/1/1): ``rte`` of the mission, ``trk`` of the knots."""
-    when = _departure(departure)
+def gpx(run: RunFiles, departure: str | None = None) -> str:
+    """GPX 1.1 (topografix.com/GPX/1/1): ``rte`` of the mission, ``trk`` of the knots, timed
+    from ``departure`` (None: :data:`DEFAULT_DEPARTURE`)."""
+    when = departure_time(departure or DEFAULT_DEPARTURE)
     points, _ = run.mission
     lat, lon = run.geographic(points[:, 0], points[:, 1])
     t, x = run.knots
@@ -52,9 +52,15 @@ def gpx(run: RunFiles, departure: str = DEFAULT_DEPARTURE) -> str:
     return "\n".join(out) + "\n"
 
 
-def geojson(run: RunFiles) -> str:
-    """An RFC 7946 FeatureCollection (lon, lat order; exterior rings anticlockwise)."""
+def geojson(run: RunFiles, departure: str | None = None) -> str:
+    """An RFC 7946 FeatureCollection (lon, lat order; exterior rings anticlockwise). With a
+    ``departure``, the trajectory's properties add it and ``times``, each point's UTC time
+    (ISO 8601, ms; the ``coordTimes`` of GPX converters), beside ``times_s``."""
     t, x = run.knots
+    timed = {}
+    if departure is not None:
+        when = departure_time(departure)
+        timed = {"departure": _iso(when, 0.0), "times": [_iso(when, tk) for tk in t]}
 
     def coords(xy: NDArray[np.float64]) -> list[list[float]]:
         la, lo = run.geographic(xy[:, 0], xy[:, 1])
@@ -79,7 +85,8 @@ def geojson(run: RunFiles) -> str:
                         objective=run.summary["objective"],
                         times_s=[round(float(v), 4) for v in t],
                         speeds_m_s=[round(float(v), 4) for v in speed],
-                        headings_deg=[round(math.degrees(float(v)), 3) for v in x[:, 2]])]
+                        headings_deg=[round(math.degrees(float(v)), 3) for v in x[:, 2]],
+                        **timed)]
     points, speeds = run.mission
     for k, (p, v) in enumerate(zip(points, speeds, strict=True)):
         features.append(feature({"type": "Point", "coordinates": coords(p[None, :])[0]},

@@ -42,28 +42,32 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from asvtraj.output.exports.gis import DEFAULT_DEPARTURE, geojson, gpx
+from asvtraj.output.exports.gis import geojson, gpx
 from asvtraj.output.exports.mavlink import ardupilot, qgc
 from asvtraj.output.exports.robotics import moos, ros2
-from asvtraj.output.exports.runs import ExportError, RunFiles, resampled_rows
+from asvtraj.output.exports.runs import ExportError, RunFiles, departure_time, resampled_rows
 from asvtraj.output.run_files import write_rows
 
 
 @dataclass(frozen=True)
 class Options:
-    """What the exports are asked beyond the run: the hold at the goal, the GPX departure."""
+    """What the exports are asked beyond the run: the hold at the goal, and the departure
+    the times start at (None: the run's own, the scenario's ``departure``, if it has one)."""
 
     hold_s: float = 0.0
-    departure: str = DEFAULT_DEPARTURE
+    departure: str | None = None
+
+    def departure_of(self, run: RunFiles) -> str | None:
+        return self.departure if self.departure is not None else run.departure
 
 
 # format -> (the file it writes, how it is made from the run's files)
 FORMATS: dict[str, tuple[str, Callable[[RunFiles, Options], str]]] = {
     "ardupilot": ("mission.waypoints", lambda run, o: ardupilot(run, o.hold_s)),
     "qgc": ("mission.plan", lambda run, o: qgc(run, o.hold_s)),
-    "gpx": ("route.gpx", lambda run, o: gpx(run, o.departure)),
-    "geojson": ("trajectory.geojson", lambda run, o: geojson(run)),
-    "ros2": ("path.yaml", lambda run, o: ros2(run)),
+    "gpx": ("route.gpx", lambda run, o: gpx(run, o.departure_of(run))),
+    "geojson": ("trajectory.geojson", lambda run, o: geojson(run, o.departure_of(run))),
+    "ros2": ("path.yaml", lambda run, o: ros2(run, departure=o.departure_of(run))),
     "moos": ("moos.bhv", lambda run, o: moos(run)),
 }
 FILES = {name: file for name, (file, _) in FORMATS.items()}
@@ -113,13 +117,17 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 def export_run(folder: Path, formats: Sequence[str], dt: float | None = None,
-               hold_s: float = 0.0, departure: str = DEFAULT_DEPARTURE) -> list[Path]:
+               hold_s: float = 0.0, departure: str | None = None) -> list[Path]:
     """Write ``formats`` (and, with ``dt``, ``trajectory_resampled.csv``) into the objective's
-    ``folder``; return the files written."""
+    ``folder``; return the files written. Times start at ``departure`` (ISO 8601 UTC; None:
+    the scenario's, which ``summary.json`` keeps; without one, GPX counts from 1970 and the
+    others from 0 s)."""
     run = RunFiles.read(folder)
     require_origin(formats, run.frame is not None, str(folder))
     if dt is not None and not 0.0 < dt <= 60.0:
         raise ExportError(f"--dt must be in (0, 60] s, got {dt:g}")
+    if departure is not None:
+        departure_time(departure)  # refused before anything is built
     options = Options(hold_s, departure)
     # Everything is built before anything is written.
     texts = {FORMATS[f][0]: FORMATS[f][1](run, options) for f in formats}

@@ -4,19 +4,35 @@
 
 from __future__ import annotations
 
+import calendar
 import math
 
-from asvtraj.output.exports.runs import ACCEPTANCE_RADIUS, RunFiles, cruise_speed
+from asvtraj.output.exports.runs import (
+    ACCEPTANCE_RADIUS,
+    RunFiles,
+    cruise_speed,
+    departure_time,
+)
 
 
-def ros2(run: RunFiles, frame_id: str = "map") -> str:
+def ros2(run: RunFiles, frame_id: str = "map", departure: str | None = None) -> str:
     """A ``nav_msgs/msg/Path`` as YAML (the form ``ros2 topic pub`` and ``ros2 bag`` take):
-    header, then one stamped pose per knot, the heading as a quaternion about z."""
+    header, then one stamped pose per knot, the heading as a quaternion about z. Stamps are
+    UTC (seconds since 1970, ROS time) from ``departure``; without one, seconds since the
+    start."""
     t, x = run.knots
 
     def stamp(seconds: float) -> str:
+        if departure is not None:  # in whole nanoseconds: 1.6e9 s leaves a float 0.2 us
+            sec, nanosec = divmod(base_ns + round(seconds * 1e9), 1_000_000_000)
+            return f"{{sec: {sec}, nanosec: {nanosec}}}"
         sec = math.floor(seconds)
         return f"{{sec: {sec}, nanosec: {round((seconds - sec) * 1e9) % 1_000_000_000}}}"
+
+    if departure is not None:
+        when = departure_time(departure)
+        base_ns = (calendar.timegm(when.utctimetuple()) * 1_000_000_000
+                   + when.microsecond * 1000)
 
     lines = ["header:", f"  stamp: {stamp(0.0)}", f"  frame_id: {frame_id}", "poses:"]
     for tk, s in zip(t, x, strict=True):

@@ -18,6 +18,7 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from functools import cached_property
 from pathlib import Path
 
@@ -35,6 +36,7 @@ WAYPOINT_TOLERANCE = 0.10  # m, largest distance of the planned path from the mi
 WAYPOINT_SPACING = 10.0  # m, longest mission leg
 ACCEPTANCE_RADIUS = 0.5  # m, NAV_WAYPOINT param2 and MOOS capture_radius
 CIRCLE_SIDES = 36  # a cylinder as a polygon where a format has no circle
+DEFAULT_DEPARTURE = "1970-01-01T00:00:00Z"  # GPX times count from here without a departure
 
 
 class ExportError(UsageError):
@@ -53,6 +55,11 @@ class RunFiles:
     @property
     def name(self) -> str:
         return f"{self.summary['scenario']}_{self.summary['objective']}"
+
+    @property
+    def departure(self) -> str | None:
+        """The scenario's ``departure`` (UTC, ISO 8601: when t = 0 is), None without one."""
+        return self.summary.get("departure")
 
     @staticmethod
     def read(folder: Path) -> RunFiles:
@@ -88,6 +95,16 @@ class RunFiles:
             raise ExportError("geographic formats need the scenario's origin: add "
                               "origin: {lat: .., lon: ..} to the scenario and plan again")
         return self.frame.to_geodetic(x, y)
+
+
+def departure_time(text: str) -> datetime:
+    """``text`` (ISO 8601; UTC when it names no zone) as a UTC datetime."""
+    try:
+        when = datetime.fromisoformat(str(text).strip().replace("Z", "+00:00"))
+    except ValueError:
+        raise ExportError(f"departure {text!r} is not an ISO 8601 time; write e.g. "
+                          "2026-06-01T08:00:00Z") from None
+    return when.astimezone(UTC) if when.tzinfo else when.replace(tzinfo=UTC)
 
 
 def read_trajectory(path: Path, current: Sequence[float] = (0.0, 0.0)) -> Trajectory:
