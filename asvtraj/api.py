@@ -172,8 +172,8 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
 def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,
               figures: bool = True, exports: str | Sequence[str] = (), dt: float | None = None,
               hold_s: float = 0.0, figure_detail: str = "auto", animate: bool = False,
-              progress: bool = False,
-              executor: Executor | None = None) -> Path | dict[str, Path]:
+              progress: bool = False, executor: Executor | None = None,
+              mission_tolerance: float | None = None) -> Path | dict[str, Path]:
     """Write the files ``asvtraj plan --out out_dir`` writes for ``result`` (or each result of
     a mapping), ``out_dir/<scenario>/<objective>/``, each folder atomically; return the
     folders. ``figures=False`` skips the PNGs; ``exports`` (``"gpx,ros2"``, ``"all"`` or a
@@ -181,14 +181,17 @@ def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,
     ``full``, ``plan`` or ``clean``) are ``--export``, ``--dt``, ``--hold`` and
     ``--figure-detail``; ``animate`` writes ``animation.gif`` too (``--animate``; a progress
     bar on stderr with ``progress``). With ``executor``, each objective is written on one of
-    its processes."""
+    its processes. ``mission_tolerance`` (m) is ``--mission-tolerance``: how far the
+    missions' legs may stray from the planned path (None: half what the plan keeps beyond
+    the hull, :func:`asvtraj.output.exports.missions.mission_tolerance`)."""
     many = isinstance(result, Mapping)
     results = list(result.values()) if many else [result]
     formats = parse_formats(exports) if isinstance(exports, str) else \
         parse_formats(",".join(exports)) if exports else ()
     for r in results:
         require_origin(formats, r._run.scenario.origin is not None, r._run.scenario.source)
-    finish = functools.partial(export_run, formats=formats, dt=dt, hold_s=hold_s)
+    finish = functools.partial(export_run, formats=formats, dt=dt, hold_s=hold_s,
+                               mission_tolerance=mission_tolerance)
     if figure_detail not in DETAILS:
         raise ValueError(f"figure_detail {figure_detail!r} is not one of {', '.join(DETAILS)}")
     jobs = [(r._run, Path(out_dir), None, figures,

@@ -24,13 +24,8 @@ from pyproj import Geod
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.geometry.shapes import Box, Cylinder, Polygon, polygon_obstacles
 from asvtraj.output.exports.mavlink import SPEED_FLOOR, SPEED_STEP
-from asvtraj.output.exports.runs import (
-    ACCEPTANCE_RADIUS,
-    WAYPOINT_TOLERANCE,
-    RunFiles,
-    mission_waypoints,
-    read_trajectory,
-)
+from asvtraj.output.exports.missions import ACCEPTANCE_RADIUS, path_samples
+from asvtraj.output.exports.runs import RunFiles, read_trajectory
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.world.collision import World
@@ -415,21 +410,21 @@ def test_every_export_is_written_and_ends_at_the_goal(geo_run, marina_run) -> No
 
 
 def test_mission_waypoints_keep_to_the_planned_path(geo_run, marina_run) -> None:
-    """Straight legs between the mission's waypoints stay within the stated tolerance of the
+    """Straight legs between the mission's waypoints stay within the run's tolerance of the
     planned centre path (outside the acceptance circles, where the autopilot counts a
-    waypoint reached), no leg is longer than the spacing, and no two waypoints lie within one
-    acceptance radius: an autopilot would skip the second (geo_marina's last three did)."""
-    trajectory = read_trajectory(marina_run / "trajectory.csv",
-                                 load_scenario(geo_run[0]).environment.current)
-    points, speeds = mission_waypoints(trajectory)
-    _, x, _, _ = trajectory.dense(10)
+    waypoint reached, and the sampling's step beyond them), and no two waypoints lie within
+    one acceptance radius: an autopilot would skip the second (geo_marina's last three did)."""
+    run = RunFiles.read(marina_run)
+    points, speeds = run.mission
+    _, x, _, _ = run.trajectory.dense(40)
+    step = path_samples(run.trajectory)[3]
     legs = shapely.LineString(points)
     away = np.min(np.linalg.norm(x[:, None, :2] - points[None], axis=2), axis=1) > \
-        ACCEPTANCE_RADIUS
+        ACCEPTANCE_RADIUS + step
     assert float(shapely.distance(legs, shapely.points(x[away, :2])).max()) <= \
-        WAYPOINT_TOLERANCE + 1e-9
+        run.tolerance + 1e-9
     steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    assert steps.max() <= 10.0 + 1e-9 and steps.min() >= ACCEPTANCE_RADIUS
+    assert steps.min() >= ACCEPTANCE_RADIUS
     assert np.allclose(points[-1], x[-1, :2], atol=1e-9)
     assert np.all(speeds > 0) and speeds.max() <= 1.7
 

@@ -22,6 +22,7 @@ from asvtraj.cli.shell import (
     FiguresOpt,
     HoldOpt,
     IterationsOpt,
+    MissionToleranceOpt,
     ModeOpt,
     ObjectiveOpt,
     OutOpt,
@@ -57,6 +58,7 @@ class _Run:
     hold: float = 0.0
     detail: str = "auto"
     animate: bool = False
+    mission_tolerance: float | None = None
 
 
 @app.command()
@@ -77,6 +79,7 @@ def plan(
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    mission_tolerance: MissionToleranceOpt = None,
     animate: AnimateOpt = False,
     debug: DebugOpt = False,
 ) -> None:
@@ -84,7 +87,7 @@ def plan(
     map.png, states.png; with --export, the mission files; with --animate, animation.gif)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, simulate, iterations,
                                   time_budget, workers, 0, export, dt, hold, figure_detail,
-                                  animate), debug)
+                                  animate, mission_tolerance), debug)
 
 
 @app.command(name="simulate")
@@ -107,6 +110,7 @@ def simulate_command(
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    mission_tolerance: MissionToleranceOpt = None,
     animate: AnimateOpt = False,
     debug: DebugOpt = False,
 ) -> None:
@@ -118,7 +122,7 @@ def simulate_command(
     (exit 1)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
                                   time_budget, workers, trials, export, dt, hold, figure_detail,
-                                  animate), debug)
+                                  animate, mission_tolerance), debug)
 
 
 @app.command(name="export")
@@ -135,6 +139,7 @@ def export_command(
              "origin, ros2 and moos; the skipped ones are named).")] = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    mission_tolerance: MissionToleranceOpt = None,
     departure: Annotated[str | None, typer.Option(
         metavar="TIME", show_default=False,
         help="ISO 8601 UTC time of the start, for the times in route.gpx, "
@@ -161,7 +166,7 @@ def export_command(
             if skipped:
                 err(f"note: {folder}: skipped {', '.join(skipped)}: the scenario has no "
                     "origin (add origin: {lat: .., lon: ..} to export them)")
-            for path in export_run(folder, these, dt, hold, departure):
+            for path in export_run(folder, these, dt, hold, departure, mission_tolerance):
                 typer.echo(f"wrote {path}")
 
 
@@ -196,7 +201,8 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                            executor=executor)
         api.write_run(planned, run.out, figures=run.figures, exports=formats, dt=run.dt,
                       hold_s=run.hold, figure_detail=run.detail, animate=run.animate,
-                      progress=run.animate, executor=executor)
+                      progress=run.animate, executor=executor,
+                      mission_tolerance=run.mission_tolerance)
         results = [r._run for r in (planned.values() if isinstance(planned, dict)
                                     else [planned])]
         typer.echo(headline_table(results, run.out))

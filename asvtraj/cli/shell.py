@@ -165,6 +165,13 @@ ExportOpt = Annotated[str | None, typer.Option(
 DtOpt = Annotated[float | None, typer.Option(
     "--dt", min=0.001, max=60.0, metavar="S",
     help="Also write trajectory_resampled.csv, the trajectory every S seconds.")]
+MissionToleranceOpt = Annotated[float | None, typer.Option(
+    "--mission-tolerance", min=0.001, metavar="M", show_default=False,
+    help="The most (m) the straight legs of the ardupilot, qgc and moos missions (and GPX's "
+         "route) may stray from the planned path, outside the 0.5 m acceptance circles; the "
+         "fewest waypoints that keep it. Default: half what the plan keeps beyond the hull, "
+         "0.5 x min(margin, least hull clearance), at least 2 % of the beam (0.15 m for the "
+         "Kingfisher in open water).")]
 HoldOpt = Annotated[float, typer.Option(
     "--hold", min=0.0, metavar="S", help="Hold S seconds at the goal (ardupilot, qgc).")]
 AnimateOpt = Annotated[bool, typer.Option(

@@ -9,7 +9,8 @@ import lazy_loader
 
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "registry": ["FILES", "GEOGRAPHIC", "export_run", "parse_formats", "require_origin"],
-    "runs": ["ExportError", "RunFiles", "read_trajectory", "mission_waypoints", "resampled_rows"],
+    "runs": ["ExportError", "RunFiles", "read_trajectory", "resampled_rows"],
+    "missions": ["mission_waypoints", "mission_tolerance"],
     "mavlink": ["ardupilot", "qgc"],
     "gis": ["gpx", "geojson"],
     "robotics": ["ros2", "moos"],

@@ -11,13 +11,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from asvtraj.output.exports.runs import (
-    ACCEPTANCE_RADIUS,
-    RunFiles,
-    area_ring,
-    cruise_speed,
-    obstacle_rings,
-)
+from asvtraj.output.exports.missions import ACCEPTANCE_RADIUS, cruise_speed
+from asvtraj.output.exports.runs import RunFiles, area_ring, obstacle_rings
 
 MAV_CMD_NAV_WAYPOINT, MAV_CMD_DO_CHANGE_SPEED = 16, 178
 MAV_FRAME_GLOBAL, MAV_FRAME_MISSION, MAV_FRAME_GLOBAL_RELATIVE_ALT = 0, 2, 3
@@ -26,7 +21,8 @@ SPEED_STEP = 0.2  # a leg whose planned speed differs by more than this share ge
 SPEED_FLOOR = 0.05  # m/s: ... and by more than this; the least speed ever commanded
 
 
-def speed_commands(speeds: NDArray[np.float64]) -> dict[int, float]:
+def speed_commands(speeds: NDArray[np.float64], points: NDArray[np.float64]
+                   ) -> dict[int, float]:
     """The speed to command before each leg where the plan's speed changes: ``{k: m/s}``
     for the leg into waypoint ``k`` (k >= 1; always the first leg), a new command where the
     leg's planned speed differs from the last one commanded by more than
@@ -39,7 +35,7 @@ def speed_commands(speeds: NDArray[np.float64]) -> dict[int, float]:
         if last is None or abs(v - last) > max(SPEED_STEP * last, SPEED_FLOOR):
             out[k] = round(v, 3)
             last = out[k]
-    return out or {1: round(max(cruise_speed(speeds), SPEED_FLOOR), 3)}
+    return out or {1: round(max(cruise_speed(speeds, points), SPEED_FLOOR), 3)}
 
 
 def ardupilot(run: RunFiles, hold_s: float = 0.0) -> str:
@@ -55,7 +51,7 @@ def ardupilot(run: RunFiles, hold_s: float = 0.0) -> str:
 
     lines.append(item(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, (0.0, 0.0, 0.0, 0.0),
                       lat[0], lon[0]))  # home: the start
-    changes = speed_commands(speeds)
+    changes = speed_commands(speeds, points)
     for k in range(1, len(points)):
         if k in changes:
             lines.append(item(len(lines) - 1, 0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED,
@@ -78,7 +74,7 @@ def qgc(run: RunFiles, hold_s: float = 0.0) -> str:
                 "params": params, "type": "SimpleItem"}
 
     items = []
-    changes = speed_commands(speeds)
+    changes = speed_commands(speeds, points)
     for k in range(1, len(points)):
         if k in changes:
             items.append(simple(len(items) + 1, MAV_CMD_DO_CHANGE_SPEED, MAV_FRAME_MISSION,
@@ -107,9 +103,9 @@ def qgc(run: RunFiles, hold_s: float = 0.0) -> str:
             polygons.append({"inclusion": False, "polygon": ring(obstacle_rings(o)[0]),
                              "version": 1})
     plan = {"fileType": "Plan", "groundStation": "asvtraj", "version": 1,
-            "mission": {"cruiseSpeed": round(cruise_speed(speeds), 3), "firmwareType":
+            "mission": {"cruiseSpeed": round(cruise_speed(speeds, points), 3), "firmwareType":
                         MAV_AUTOPILOT_ARDUPILOTMEGA, "globalPlanAltitudeMode": 1,
-                        "hoverSpeed": round(cruise_speed(speeds), 3), "items": items,
+                        "hoverSpeed": round(cruise_speed(speeds, points), 3), "items": items,
                         "plannedHomePosition": [round(float(lat[0]), 9),
                                                 round(float(lon[0]), 9), 0],
                         "vehicleType": MAV_TYPE_SURFACE_BOAT, "version": 2},

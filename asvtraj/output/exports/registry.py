@@ -36,6 +36,7 @@ a function and a row.
 from __future__ import annotations
 
 import json
+import math
 import os
 import uuid
 from collections.abc import Callable, Sequence
@@ -116,13 +117,23 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def check_mission_tolerance(tolerance: float | None) -> None:
+    """Refuse a mission tolerance that is not a positive number of metres."""
+    if tolerance is not None and not (math.isfinite(tolerance) and tolerance > 0.0):
+        raise ExportError(f"--mission-tolerance must be a positive distance in metres, got "
+                          f"{tolerance:g}")
+
+
 def export_run(folder: Path, formats: Sequence[str], dt: float | None = None,
-               hold_s: float = 0.0, departure: str | None = None) -> list[Path]:
+               hold_s: float = 0.0, departure: str | None = None,
+               mission_tolerance: float | None = None) -> list[Path]:
     """Write ``formats`` (and, with ``dt``, ``trajectory_resampled.csv``) into the objective's
     ``folder``; return the files written. Times start at ``departure`` (ISO 8601 UTC; None:
     the scenario's, which ``summary.json`` keeps; without one, GPX counts from 1970 and the
-    others from 0 s)."""
-    run = RunFiles.read(folder)
+    others from 0 s); the mission's legs keep within ``mission_tolerance`` (m; None: the
+    default, :func:`~asvtraj.output.exports.missions.mission_tolerance`) of the path."""
+    check_mission_tolerance(mission_tolerance)
+    run = RunFiles.read(folder, mission_tolerance)
     require_origin(formats, run.frame is not None, str(folder))
     if dt is not None and not 0.0 < dt <= 60.0:
         raise ExportError(f"--dt must be in (0, 60] s, got {dt:g}")

@@ -7,12 +7,8 @@ from __future__ import annotations
 import calendar
 import math
 
-from asvtraj.output.exports.runs import (
-    ACCEPTANCE_RADIUS,
-    RunFiles,
-    cruise_speed,
-    departure_time,
-)
+from asvtraj.output.exports.missions import ACCEPTANCE_RADIUS, cruise_speed
+from asvtraj.output.exports.runs import RunFiles, departure_time
 
 
 def ros2(run: RunFiles, frame_id: str = "map", departure: str | None = None) -> str:
@@ -57,7 +53,7 @@ def moos(run: RunFiles) -> str:
         f"  name           = asvtraj_{run.summary['objective']}",
         "  pwt            = 100", "  condition      = DEPLOY = true",
         "  endflag        = RETURN = false",
-        f"  speed          = {cruise_speed(speeds):.2f}",
+        f"  speed          = {cruise_speed(speeds, points):.2f}",
         f"  capture_radius = {ACCEPTANCE_RADIUS:g}",
         f"  slip_radius    = {4 * ACCEPTANCE_RADIUS:g}",
         f"  points         = {pts}", "  repeat         = 0", "}"]) + "\n"

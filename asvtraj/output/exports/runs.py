@@ -2,10 +2,9 @@
 the local frame) and what several formats share.
 
 **Mission waypoints** come from the trajectory, not from the front-end's few waypoints: the
-planned centre path is simplified (Douglas-Peucker, shapely) so that the straight legs
-between consecutive waypoints stay within :data:`WAYPOINT_TOLERANCE` of it, and a leg
-longer than :data:`WAYPOINT_SPACING` is split evenly. Each carries the planned speed over
-its leg.
+fewest whose straight legs keep within a tolerance of the planned path
+(:mod:`~asvtraj.output.exports.missions`), each with the speed that sails its leg in the
+plan's time.
 
 ``--dt`` also writes ``trajectory_resampled.csv``: the trajectory at a fixed time step, by
 the trapezoidal scheme's own interpolation (quadratic states, linear thrusts).
@@ -23,18 +22,14 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-import shapely
 from numpy.typing import NDArray
 
 from asvtraj.backend.trajectory import SegmentTrajectory, Trajectory
 from asvtraj.errors import UsageError
-from asvtraj.geometry.shapes import arc_lengths
+from asvtraj.output.exports.missions import ALONG_LENGTHS, mission_tolerance, mission_waypoints
 from asvtraj.output.run_files import CSV_HEADER
 from asvtraj.scenario.geo import LocalFrame
 
-WAYPOINT_TOLERANCE = 0.10  # m, largest distance of the planned path from the mission's legs
-WAYPOINT_SPACING = 10.0  # m, longest mission leg
-ACCEPTANCE_RADIUS = 0.5  # m, NAV_WAYPOINT param2 and MOOS capture_radius
 CIRCLE_SIDES = 36  # a cylinder as a polygon where a format has no circle
 DEFAULT_DEPARTURE = "1970-01-01T00:00:00Z"  # GPX times count from here without a departure
 
@@ -51,6 +46,7 @@ class RunFiles:
     summary: dict
     trajectory: Trajectory
     frame: LocalFrame | None
+    mission_tolerance: float | None = None  # m, the mission's legs off the path; None: default
 
     @property
     def name(self) -> str:
@@ -61,8 +57,16 @@ class RunFiles:
         """The scenario's ``departure`` (UTC, ISO 8601: when t = 0 is), None without one."""
         return self.summary.get("departure")
 
+    @property
+    def tolerance(self) -> float:
+        """How far (m) the mission's legs may stray from the planned path: as asked, else
+        :func:`~asvtraj.output.exports.missions.mission_tolerance` of the run."""
+        if self.mission_tolerance is not None:
+            return self.mission_tolerance
+        return mission_tolerance(self.summary)
+
     @staticmethod
-    def read(folder: Path) -> RunFiles:
+    def read(folder: Path, mission_tolerance: float | None = None) -> RunFiles:
         folder = Path(folder)
         summary_path = folder / "summary.json"
         if not summary_path.is_file():
@@ -77,12 +81,14 @@ class RunFiles:
         frame = None if origin is None else LocalFrame(origin["lat"], origin["lon"])
         current = (summary.get("environment") or {}).get("current_vector") or (0.0, 0.0)
         trajectory = read_trajectory(folder / "trajectory.csv", current)
-        return RunFiles(folder, summary, trajectory, frame)
+        return RunFiles(folder, summary, trajectory, frame, mission_tolerance)
 
     @cached_property
     def mission(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """:func:`mission_waypoints` of the trajectory, shared by every format."""
-        return mission_waypoints(self.trajectory)
+        """:func:`~asvtraj.output.exports.missions.mission_waypoints` of the trajectory
+        (within :attr:`tolerance`, timed to one hull length), shared by every format."""
+        return mission_waypoints(self.trajectory, self.tolerance,
+                                 ALONG_LENGTHS * self.summary["vessel"]["length"])
 
     @cached_property
     def knots(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -125,50 +131,6 @@ def read_trajectory(path: Path, current: Sequence[float] = (0.0, 0.0)) -> Trajec
                                 s * x[:, 3] + c * x[:, 4] + current[1], x[:, 5], d[:, 8:11]])
         segments.append(SegmentTrajectory(d[:, 1], x, d[:, 13:15], xdot, d[:, 11:13]))
     return Trajectory(tuple(segments))
-
-
-def mission_waypoints(trajectory: Trajectory, tolerance: float = WAYPOINT_TOLERANCE,
-                      spacing: float = WAYPOINT_SPACING) -> tuple[NDArray[np.float64],
-                                                                   NDArray[np.float64]]:
-    """(K, 2) positions and (K,) planned speeds (m/s, over the leg into each; the first is
-    the first leg's) of the mission: see the module docstring."""
-    t, x, _, _ = trajectory.dense(10)
-    path = shapely.LineString(x[:, :2])
-    kept = np.asarray(path.simplify(tolerance, preserve_topology=False).coords)
-    # Where each kept vertex lies along the path, for the time between them.
-    along = arc_lengths(x[:, :2])
-    s_kept = np.array([path.project(shapely.Point(p)) for p in kept])
-    points, speeds = [kept[0]], []
-    for a, b, sa, sb in zip(kept[:-1], kept[1:], s_kept[:-1], s_kept[1:], strict=True):
-        pieces = max(1, math.ceil(math.dist(a, b) / spacing - 1e-9))
-        ta, tb = np.interp([sa, sb], along, t)
-        speed = (sb - sa) / (tb - ta) if tb > ta else 0.0
-        for k in range(1, pieces + 1):
-            points.append(a + (b - a) * k / pieces)
-            speeds.append(speed)
-    speeds.insert(0, speeds[0] if speeds else 0.0)
-    return _merged(np.array(points), np.array(speeds), ACCEPTANCE_RADIUS)
-
-
-def _merged(points: NDArray[np.float64], speeds: NDArray[np.float64], radius: float
-            ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The waypoints with those nearer than ``radius`` to the one kept before them merged
-    into it (an autopilot would count them reached together), the first and the last (the
-    start, the goal) always kept: each kept point has the speed of the last leg into it."""
-    keep = [0]
-    for k in range(1, len(points)):
-        if k == len(points) - 1:
-            while len(keep) > 1 and math.dist(points[keep[-1]], points[k]) < radius:
-                keep.pop()  # the goal stays, a waypoint just before it goes
-            keep.append(k)
-        elif math.dist(points[keep[-1]], points[k]) >= radius:
-            keep.append(k)
-    out_speeds = [speeds[0]] + [speeds[k] for k in keep[1:]]
-    return points[keep], np.array(out_speeds)
-
-
-def cruise_speed(speeds: NDArray[np.float64]) -> float:
-    return float(np.median(speeds[1:])) if len(speeds) > 1 else float(speeds[0])
 
 
 def obstacle_rings(obstacle: dict) -> list[NDArray[np.float64]]:
