@@ -25,9 +25,12 @@ within ``tolerance`` of the path: the samples around such a point were judged (w
 ``tolerance - sag`` of the leg, and so is the chord between them, distance to a segment being
 convex) and the path keeps within ``sag`` of that chord; the other way, the path's projection
 onto the leg runs continuously from one end to the other, so it passes every point p of the
-leg, from a path point whose nearest leg point is p. The Douglas-Peucker split points do not
-depend on the tolerance, only where it stops does, so a tighter tolerance keeps every
-waypoint a looser one keeps (while the timing splits, which come after, agree).
+leg, from a path point whose nearest leg point is p. Douglas-Peucker's split points do not
+depend on the tolerance, only where it stops does, so on the same samples a tighter
+tolerance keeps every waypoint a looser one keeps; a timing split (tried only where the
+geometry holds) can change where the splitting goes next, so with timing splits a tighter
+tolerance gives at least as many waypoints as a rule rather than a theorem (the tests check
+it).
 
 **The default tolerance** (:func:`mission_tolerance`) is half what the plan keeps beyond the
 hull: 0.5 x min(the margin, the plan's least hull clearance), the margin being the one the
