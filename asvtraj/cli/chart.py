@@ -28,8 +28,9 @@ def chart(ctx: typer.Context, file: ChartArg,
         from asvtraj.output.chart_preview import chart_figure
         from asvtraj.output.style import save
         from asvtraj.scenario.charts import chart_layers, chart_path
+        from asvtraj.scenario.paths import tidy
 
-        file = chart_path(str(file), Path.cwd())
+        file = chart_path(str(file), Path())  # relative to the current folder, if given so
         kind, layers = chart_layers(file)
         typer.echo(f"{file}: {kind} chart, {len(layers)} layers")
         boxes = []
@@ -51,4 +52,4 @@ def chart(ctx: typer.Context, file: ChartArg,
                        f"lon {(west + east) / 2:.5f}")
         out = preview or Path(f"{file.name}.png")
         save(chart_figure(file, layers), out)
-        typer.echo(f"wrote {out}")
+        typer.echo(f"wrote {tidy(out)}")

@@ -154,6 +154,7 @@ def export_command(
     with guard(ctx, debug):
         from asvtraj.output.exports.registry import allowed_formats, export_run, parse_formats
         from asvtraj.output.exports.runs import ExportError
+        from asvtraj.scenario.paths import tidy
 
         chosen = None if formats is None else parse_formats(formats)
         folders = [run_dir] if (run_dir / "summary.json").is_file() else \
@@ -167,7 +168,7 @@ def export_command(
                 err(f"note: {folder}: skipped {', '.join(skipped)}: the scenario has no "
                     "origin (add origin: {lat: .., lon: ..} to export them)")
             for path in export_run(folder, these, dt, hold, departure, mission_tolerance):
-                typer.echo(f"wrote {path}")
+                typer.echo(f"wrote {tidy(path)}")
 
 
 # What the worker processes of `plan --objective both` import before they fork: all they run.

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from asvtraj.errors import Status
 from asvtraj.pipeline import PlanResult
+from asvtraj.scenario.paths import tidy
 from asvtraj.scenario.records import Scenario
 
 OBSTACLES_LISTED = 10  # validate lists this many obstacles, then a count of the rest
@@ -120,7 +121,7 @@ def headline_table(results: Sequence[PlanResult], out: Path | None = None) -> st
              "avg ctrl N", "segments", "solve s", "folder")]
     for r in results:
         v = r.verification
-        folder = "-" if out is None else str(Path(out) / r.scenario.name / r.objective)
+        folder = "-" if out is None else str(tidy(Path(out) / r.scenario.name / r.objective))
         rows.append((r.objective, str(r.status), fmt(v and v.total_time, 2),
                      fmt(v and v.avg_speed, 4), fmt(v and v.min_obstacle_distance),
                      fmt(v and v.min_hull_clearance), fmt(v and v.avg_control_input, 2),

@@ -29,6 +29,7 @@ from shapely.geometry import shape as to_shape
 from asvtraj.errors import Problem, ScenarioError
 from asvtraj.geometry.shapes import Box, Cylinder, Obstacle, polygon_obstacles
 from asvtraj.scenario.geo import LocalFrame
+from asvtraj.scenario.paths import tidy
 
 DEFAULT_LINE_WIDTH = 2.0  # m, a line feature without a `width` property
 DEFAULT_POINT_RADIUS = 1.0  # m, a point feature without a `radius` property
@@ -37,6 +38,7 @@ _TYPES = ("Polygon", "MultiPolygon", "LineString", "MultiLineString", "Point", "
 
 def read_obstacles(path: Path, frame: LocalFrame, area: Box) -> list[Obstacle]:
     """The obstacles of one GeoJSON file, clipped to ``area`` (see the module docstring)."""
+    path = tidy(path)
     file = str(path)
     try:
         text = path.read_text(encoding="utf-8")

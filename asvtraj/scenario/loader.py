@@ -40,6 +40,7 @@ from asvtraj.geometry.shapes import (
 from asvtraj.scenario.charts import ChartSettings, chart_path, read_charts
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.geojson import read_obstacles
+from asvtraj.scenario.paths import tidy
 from asvtraj.scenario.records import (
     Environment,
     Limits,
@@ -311,6 +312,6 @@ def _tuples(value: Any) -> Any:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file. Raises :class:`ScenarioError` naming file, key, line."""
-    path = Path(path)
+    path = tidy(path)
     data, lines = read_yaml(path)
     return parse_scenario(data, str(path), lines)

@@ -21,6 +21,7 @@ from asvtraj.geometry.hull import hull_corners
 from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.ais import departure_time, read, vessels_at
 from asvtraj.scenario.geo import LocalFrame
+from asvtraj.scenario.paths import tidy
 from asvtraj.scenario.records import ColregsSettings, Pose, TrafficVessel
 from asvtraj.scenario.schema import ColregsSpec, TrafficSpec
 from asvtraj.scenario.tracks import footprints
@@ -100,7 +101,7 @@ def read_traffic(specs: tuple[TrafficSpec, ...], files: tuple[str, ...],
             here = Path(scenario_file).parent
             recordings = []
             for k, name in enumerate(files):
-                path = here / name
+                path = tidy(here / name)
                 if not path.is_file():
                     problems.append((f"traffic_from[{k}]", f"{path} does not exist (paths "
                                      "are relative to the scenario file)"))
