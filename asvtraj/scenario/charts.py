@@ -308,6 +308,34 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
                       shapely.union_all(land) if land else None, record)
 
 
+def charted_feature(footprint: shapely.Geometry, land: shapely.Geometry | None,
+                    depths: tuple[tuple[shapely.Geometry, float], ...], need: float,
+                    reach: float) -> str:
+    """What of the charts an obstacle that ``footprint`` (local metres) touches is there:
+    ``land``, ``shallow water (charted depth 1.2 m, needs 1.5 m)`` (the shallowest under
+    it, water level included; drying water where that is below 0), water of unknown depth,
+    or a structure, danger or mark. The obstacles are the charted shapes grown by up to
+    ``reach`` (twice ``charts.simplify``), so the nearest shape within it is the one meant."""
+    near: list[tuple[float, str]] = []
+    if land is not None and not land.is_empty:
+        near.append((float(shapely.distance(footprint, land)), "land"))
+    shallow = [(float(shapely.distance(footprint, g)), d) for g, d in depths
+               if not d >= need]  # NaN (unknown depth) is unsafe too
+    if shallow:
+        gap = min(g for g, _ in shallow)
+        under = [d for g, d in shallow if g <= gap + 1e-9]
+        known = [d for d in under if math.isfinite(d)]
+        depth = None if not known else min(known)
+        said = "water of unknown depth" if depth is None else \
+            f"shallow water (charted depth {depth:g} m, needs {need:g} m)" if depth >= 0.0 \
+            else f"drying water (dries {-depth:g} m at the water level, needs {need:g} m)"
+        near.append((gap, said))
+    near = [(gap, what) for gap, what in near if gap <= reach + 1e-9]
+    if not near:
+        return "a charted structure, danger or mark (or water no chart covers)"
+    return min(near, key=lambda item: item[0])[1]
+
+
 @dataclass(frozen=True)
 class LayerInfo:
     """One layer of a chart, as ``asvtraj chart`` lists it."""

@@ -253,6 +253,8 @@ def _model_at(loc: tuple[str | int, ...]) -> type[BaseModel] | None:
             current = LatLonSpec
             continue
         if isinstance(current, type) and issubclass(current, BaseModel):
+            if part == current.__name__ and part not in current.model_fields:
+                continue  # pydantic's name for the branch of a union (`str | VesselSpec`)
             if isinstance(part, str) and part in _UNION_TAGS and part not in current.model_fields:
                 current = _UNION_TAGS[part]
                 continue
@@ -395,6 +397,10 @@ def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
     # `vessel` is `str | mapping`: report the branch the user chose, not both.
     for err in errors:
         loc = tuple(err["loc"])
+        given = err.get("input")
+        if err["type"] == "too_short" and isinstance(given, (tuple, list)) and \
+                len(given) >= (err.get("ctx") or {}).get("min_length", 0):
+            continue  # pydantic counts only the valid items: an item's error says it already
         if loc and loc[0] == "vessel" and len(loc) > 1:
             branch_is_str = loc[1] == "str"
             if branch_is_str != isinstance(data.get("vessel"), str):
@@ -419,6 +425,8 @@ def _chosen_branch(loc: tuple, data: Any) -> tuple | None:
         if part == "LatLonSpec" or (isinstance(part, str) and part.startswith("tuple[")):
             value: Any = data
             for step in loc[:i]:
+                if step in _UNION_TAGS and isinstance(value, dict) and step not in value:
+                    continue  # pydantic's step into an obstacle type, not the user's key
                 try:
                     value = value[step]
                 except (KeyError, IndexError, TypeError):

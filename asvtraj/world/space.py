@@ -13,7 +13,9 @@ from functools import cached_property
 import shapely
 from numpy.typing import ArrayLike
 
+from asvtraj.geometry.hull import hull_corners
 from asvtraj.geometry.shapes import Box, Cylinder, Obstacle, Polygon
+from asvtraj.scenario.charts import charted_feature
 from asvtraj.scenario.records import Scenario
 from asvtraj.scenario.vessel import Vessel
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE
@@ -76,8 +78,21 @@ def check_endpoints(scenario: Scenario, world: World) -> None:
             index = hits[0] if hits else world.hull_nearest(p, v.length, v.width)[0]
             depth = -world.hull_clearance(p, v.length, v.width)
             raise scenario.error(key, f"the hull touches obstacles[{index}] "
-                                 f"({scenario.obstacles[index].describe()}), overlapping by "
+                                 f"({_obstacle_at(scenario, index, p)}), overlapping by "
                                  f"{max(depth, 0.0):.3g} m; move it clear")
+
+
+def _obstacle_at(scenario: Scenario, index: int, pose: tuple[float, float, float]) -> str:
+    """``obstacles[index]`` described; for one from the charts, what is charted there
+    (land, or shallow water and its depth) first."""
+    obstacle = scenario.obstacles[index]
+    if scenario.charts is None or getattr(obstacle, "label", "") != "chart":
+        return obstacle.describe()
+    c, v = scenario.charts, scenario.vessel
+    hull = shapely.Polygon(hull_corners([pose], v.length, v.width)[0])
+    what = charted_feature(hull, scenario.chart_land, scenario.chart_depths,
+                           c["draught"] + c["under_keel_clearance"], 2.0 * c["simplify"])
+    return f"{what}; {obstacle.describe()}"
 
 
 def _footprint(obstacle: Obstacle) -> shapely.Geometry:
