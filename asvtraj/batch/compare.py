@@ -29,6 +29,8 @@ from asvtraj.pipeline import plan, with_budget
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.scenario.records import OBJECTIVES
 from asvtraj.workers import pool as worker_pool
+from asvtraj.world.collision import build_world
+from asvtraj.world.space import check_endpoints
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 PAPER_SCENARIOS = PACKAGE_ROOT / "scenarios"
@@ -72,6 +74,8 @@ class Job:
     iterations: int | None = None
     time_budget_s: float | None = None
     simulate: bool = False
+    problem: str | None = None  # why the file is bad input, found once before the batch
+    name: str | None = None  # and the scenario's name, if the file loaded
 
 
 def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
@@ -79,6 +83,9 @@ def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
     row: dict[str, object] = {"label": job.label, "scenario": Path(job.path).stem,
                               "objective": job.objective, "mode": job.mode or "",
                               "seed": job.seed, "folder": job.folder}
+    if job.problem is not None:
+        return {**row, "scenario": job.name or row["scenario"], "status": Status.BAD_INPUT,
+                "reason": job.problem}
     try:
         s = with_budget(load_scenario(job.path), job.iterations, job.time_budget_s)
         row["scenario"] = s.name
@@ -129,27 +136,36 @@ def _unique_folders(jobs: list[Job]) -> list[Job]:
     return out
 
 
-def _identity(path: str) -> tuple[str, int]:
-    """A scenario's name and planner seed; a file that does not load gets a safe name made
-    from its file name (its runs end as bad_input rows and write nothing)."""
+def _identity(path: str) -> tuple[str, int, str | None, bool]:
+    """A scenario's name and planner seed, what is wrong with it (None: nothing), checked as
+    ``asvtraj validate`` checks it (the schema, the files it names, the start's and goal's
+    hulls), and whether it loaded; a file that does not load gets a safe name made from its
+    file name. A bad file's runs end as bad_input rows and write nothing."""
     try:
         s = load_scenario(path)
-        return s.name, s.planner.seed
-    except ScenarioError:
-        return re.sub(r"[^a-z0-9_-]+", "-", Path(path).stem.lower()).strip("-") or "scenario", 0
+    except ScenarioError as exc:
+        name = re.sub(r"[^a-z0-9_-]+", "-", Path(path).stem.lower()).strip("-")
+        return name or "scenario", 0, str(exc), False
+    try:
+        check_endpoints(s, build_world(s))
+    except ScenarioError as exc:
+        return s.name, s.planner.seed, str(exc), True
+    return s.name, s.planner.seed, None, True
 
 
 def batch_jobs(paths: Sequence[str | Path], seeds: int, objectives: Sequence[str] = OBJECTIVES,
                mode: str | None = None, **options: object) -> list[Job]:
     """scenarios x objectives x seeds; seed k of a scenario is its planner seed + k.
-    ``options`` (iterations, time_budget_s, simulate) go to every job."""
+    ``options`` (iterations, time_budget_s, simulate) go to every job. Each file is checked
+    once here: a bad one's jobs carry its problem and are rows without a run."""
     jobs = []
     for path in paths:
-        name, base = _identity(str(path))
+        name, base, problem, loaded = _identity(str(path))
         for k in range(seeds):
             for objective in objectives:
                 jobs.append(Job(str(path), objective, base + k, mode, f"{name} seed {base + k}",
-                                f"runs/{name}-seed{base + k}", **options))
+                                f"runs/{name}-seed{base + k}", **options, problem=problem,
+                                name=name if loaded else None))
     return _unique_folders(jobs)
 
 
@@ -269,8 +285,22 @@ def write_table(rows: Sequence[dict[str, object]], out: Path, quoted: Sequence[d
     failures = [r for r in rows if r.get("status") not in (Status.OK, None)]
     if failures:
         lines += ["", "Failed runs:", ""]
-        lines += [f"- {r['label']} ({r['objective']}): {r['status']}: "
-                  + "; ".join(str(r.get("reason", "")).splitlines()) for r in failures]
+        told: set[str] = set()  # a bad file once, for all its runs
+        for r in failures:
+            reason = "; ".join(str(r.get("reason", "")).splitlines())
+            if r.get("status") == Status.BAD_INPUT:
+                if reason in told:
+                    continue
+                told.add(reason)
+                runs = sum(o.get("status") == Status.BAD_INPUT and
+                           "; ".join(str(o.get("reason", "")).splitlines()) == reason
+                           for o in rows)
+                label = re.sub(r" seed \d+$", "", str(r["label"]))
+                lines.append(f"- {label} (all {runs} runs): {r['status']}: {reason}"
+                             if runs > 1 else
+                             f"- {r['label']} ({r['objective']}): {r['status']}: {reason}")
+                continue
+            lines.append(f"- {r['label']} ({r['objective']}): {r['status']}: {reason}")
     (out / "comparison.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     _chart(rows, quoted, out / "comparison.png", title)
 

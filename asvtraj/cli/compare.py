@@ -92,11 +92,11 @@ def compare(
         failed = [r for r in rows if r.get("status") != Status.OK]
         typer.echo(f"{len(rows) - len(failed)} of {len(rows)} runs ok; wrote "
                    f"{out / 'comparison.csv'}, {out / 'comparison.md'}, {out / 'comparison.png'}")
-        bad = sorted({r["scenario"] for r in rows if r.get("status") == Status.BAD_INPUT})
+        bad = list(dict.fromkeys(str(r["reason"]) for r in rows
+                                 if r.get("status") == Status.BAD_INPUT))
         if bad:
-            for r in rows:
-                if r.get("status") == Status.BAD_INPUT and r["objective"] == rows[0]["objective"]:
-                    err(f"error: {r['reason']}")
+            for reason in bad:  # once a file, however many runs it had
+                err(f"error: {reason}")
             raise typer.Exit(EXIT_BAD_INPUT)
         if failed and strict:
             raise typer.Exit(EXIT_PLANNING_FAILED)

@@ -11,14 +11,16 @@ from asvtraj.cli.shell import DebugOpt, ScenarioArg, app, guard, notes
 
 def _describe(path: Path) -> str:
     from asvtraj.api import load
+    from asvtraj.frontend.timing import encounters_before_planning
     from asvtraj.output.console import describe
     from asvtraj.world.collision import build_world
     from asvtraj.world.space import check_endpoints
 
     s = load(path)
     notes(s)
-    check_endpoints(s, build_world(s))
-    return describe(s, path)
+    world = build_world(s)
+    check_endpoints(s, world)
+    return describe(s, path, encounters_before_planning(s, world))
 
 
 @app.command()

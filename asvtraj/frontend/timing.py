@@ -32,7 +32,9 @@ from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Scenario
 from asvtraj.traffic.encounters import Encounter, classify
 from asvtraj.traffic.rules import Zone, zones
-from asvtraj.world.space import DiscSpace
+from asvtraj.world.collision import World
+from asvtraj.world.margins import DEFAULT_MARGIN
+from asvtraj.world.space import DiscSpace, safety_radius
 
 Array = NDArray[np.float64]
 NOMINAL_DT = 0.25  # s between the samples of the nominal passage the encounters are judged on
@@ -71,6 +73,32 @@ def nominal_passage(route: Array, cruise: float, t0: float = 0.0) -> tuple[Array
     s = t * cruise
     xy = np.column_stack([np.interp(s, cum, route[:, 0]), np.interp(s, cum, route[:, 1])])
     return t + t0, xy
+
+
+def encounters_before_planning(scenario: Scenario, world: World
+                               ) -> tuple[str, tuple[Encounter, ...]] | None:
+    """Each vessel's encounter as :func:`plan_traffic` classifies it, where own ship's route
+    is known before planning: the given waypoints (exactly the front-end's), or the straight
+    line to the goal where the hull's circumscribed disc (and the default margin) passes
+    along it clear of every obstacle (what the RRT* then finds, up to a berth or a final
+    approach leg). ``(what the route was, the encounters)``; None where it is not known."""
+    if not scenario.traffic:
+        return None
+    v = scenario.vessel
+    start, goal = np.array(scenario.start.xy), np.array(scenario.goal.xy)
+    if scenario.waypoints is not None:
+        route = np.vstack([start, np.array(scenario.waypoints).reshape(-1, 2), goal])
+        basis = "on the given waypoints"
+    elif world.capsule_free(start, goal, safety_radius(v, DEFAULT_MARGIN)):
+        route, basis = np.vstack([start, goal]), "if sailed straight to the goal"
+    else:
+        return None
+    cruise = max(min(scenario.optimizer.cruise(v), scenario.limits.surge[1]), 1e-3)
+    distance = scenario.colregs.distance(v.length)
+    t, xy = nominal_passage(route, cruise)
+    heading = math.atan2(*(route[1] - route[0])[::-1])
+    return basis, tuple(classify(u, t, xy, heading, distance, v.length)
+                        for u in scenario.traffic)
 
 
 def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,

@@ -12,14 +12,18 @@ from pathlib import Path
 from asvtraj.errors import Status
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.paths import tidy
-from asvtraj.scenario.records import Scenario
+from asvtraj.scenario.records import Scenario, TrafficVessel
+from asvtraj.scenario.tracks import STILL_SPEED, positions
+from asvtraj.traffic.encounters import Encounter
 
 OBSTACLES_LISTED = 10  # validate lists this many obstacles, then a count of the rest
 
 
-def describe(s: Scenario, path: Path | str) -> str:
+def describe(s: Scenario, path: Path | str,
+             encounters: tuple[str, Sequence[Encounter]] | None = None) -> str:
     """The scenario as ``asvtraj validate`` shows it: area, vessel, ends, obstacles, limits,
-    objective and how the front-end will run."""
+    objective and how the front-end will run; with ``encounters`` (what own ship's route
+    was, and each vessel's encounter on it), the encounter each vessel is."""
     v, lim, pl = s.vessel, s.limits, s.planner
     lines = [
         f"scenario {s.name!r} ({path})",
@@ -61,7 +65,7 @@ def describe(s: Scenario, path: Path | str) -> str:
         lines.append(f"  planner   {pl.variant}, seed {pl.seed}, {runs}, {margin}")
     if s.corridors is not None:
         lines.append(f"  corridors given: {len(s.corridors)}")
-    lines += _surroundings(s)
+    lines += _surroundings(s, encounters)
     return "\n".join(lines)
 
 
@@ -71,8 +75,10 @@ def _vector(east: float, north: float, unit: str) -> str:
     return f"{size:g} {unit} towards {towards:g} deg (from +x, anticlockwise)"
 
 
-def _surroundings(s: Scenario) -> list[str]:
-    """Where the plan is and what it sails in: the origin, the current and the wind."""
+def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | None = None
+                  ) -> list[str]:
+    """Where the plan is and what it sails in: the origin, the current, the wind and the
+    other vessels."""
     lines = []
     if s.origin is not None:
         lat, lon = s.origin.lat, s.origin.lon
@@ -85,12 +91,14 @@ def _surroundings(s: Scenario) -> list[str]:
     lines.append("  wind      " + (_vector(*env.wind, "N") + ", planned for"
                                    if any(env.wind) else "none"))
     lines.append(f"  traffic   {len(s.traffic)} vessels" if s.traffic else "  traffic   none")
+    kinds = {} if encounters is None else {e.name: e.kind for e in encounters[1]}
     for v in s.traffic[:OBSTACLES_LISTED]:
-        (t0, x0, y0), (t1, x1, y1) = v.track[0], v.track[1]
-        speed = math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
-        lines.append(f"    {v.name}: {v.length:g} x {v.width:g} m, at ({x0:.1f}, {y0:.1f}) at "
-                     f"t = {t0:g} s, {speed:.2f} m/s, {len(v.track)} track points "
-                     f"({v.source})")
+        lines.append(f"    {v.name}: {v.length:g} x {v.width:g} m, {_motion(v)} ({v.source})")
+        if v.name in kinds:
+            lines.append(f"      encounter {kinds[v.name]} ({encounters[0]}, at t = 0)")
+    if s.traffic and encounters is None:
+        lines.append("    encounters: judged on the planned route (the straight line to the "
+                     "goal is blocked)")
     if len(s.traffic) > OBSTACLES_LISTED:
         lines.append(f"    ... and {len(s.traffic) - OBSTACLES_LISTED} more")
     if s.charts is not None:
@@ -104,6 +112,21 @@ def _surroundings(s: Scenario) -> list[str]:
                      f"distance {c.distance(s.vessel.length):g} m hull to hull"
                      + ("" if c.safety_distance is not None else " (own length + 1 m)"))
     return lines
+
+
+def _motion(v: TrafficVessel) -> str:
+    """How a vessel moves: its speed and course at constant velocity (two knots), else its
+    track's knots and times."""
+    (t0, x0, y0), (t1, x1, y1) = v.track[0], v.track[1]
+    if len(v.track) > 2:
+        return (f"on a track of {len(v.track)} points from ({x0:.1f}, {y0:.1f}) at t = "
+                f"{t0:g} s to t = {v.track[-1][0]:g} s")
+    speed = math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
+    heading = math.atan2(y1 - y0, x1 - x0) if speed >= STILL_SPEED else v.heading
+    x, y = positions(v, [0.0])[0]
+    return (f"at ({x:.1f}, {y:.1f}) at t = 0, {speed:.2f} m/s heading "
+            f"{math.degrees(heading):.0f} deg" + (" (still)" if speed < STILL_SPEED else
+                                                   ", constant velocity"))
 
 
 def _triple(values: tuple[float, float, float]) -> str:
@@ -148,14 +171,14 @@ def sailed_lines(r: PlanResult) -> list[str]:
     if t is not None:
         d = t.as_dict()
         cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
+        clear = "no obstacles" if hull["min"] is None else \
+            f"least hull clearance {fmt(hull['min'])} m"
+        vessels = "" if t.within_safety_distance is None else (
+            f"; {t.within_safety_distance} within the safety distance of a vessel, least "
+            f"{fmt(d['min_traffic_clearance_m']['min'])} m")
         lines.append(f"{r.objective}: {d['runs']} trials (seed {t.seed}): {d['collided']} "
                      f"collided; max cross-track p50 {fmt(cross['p50'])} m, p95 "
-                     f"{fmt(cross['p95'])} m, max {fmt(cross['max'])} m; least hull clearance "
-                     f"{fmt(hull['min'])} m" + ("" if t.within_safety_distance is None else
-                                                f"; {t.within_safety_distance} within the "
-                                                "safety distance of a vessel, least "
-                                                f"{fmt(d['min_traffic_clearance_m']['min'])} "
-                                                "m"))
+                     f"{fmt(cross['p95'])} m, max {fmt(cross['max'])} m; {clear}{vessels}")
     return lines
 
 
