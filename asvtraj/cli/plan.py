@@ -22,6 +22,7 @@ from asvtraj.cli.shell import (
     FiguresOpt,
     HoldOpt,
     IterationsOpt,
+    MissionToleranceOpt,
     ModeOpt,
     ObjectiveOpt,
     OutOpt,
@@ -57,6 +58,7 @@ class _Run:
     hold: float = 0.0
     detail: str = "auto"
     animate: bool = False
+    mission_tolerance: float | None = None
 
 
 @app.command()
@@ -77,6 +79,7 @@ def plan(
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    mission_tolerance: MissionToleranceOpt = None,
     animate: AnimateOpt = False,
     debug: DebugOpt = False,
 ) -> None:
@@ -84,7 +87,7 @@ def plan(
     map.png, states.png; with --export, the mission files; with --animate, animation.gif)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, simulate, iterations,
                                   time_budget, workers, 0, export, dt, hold, figure_detail,
-                                  animate), debug)
+                                  animate, mission_tolerance), debug)
 
 
 @app.command(name="simulate")
@@ -107,6 +110,7 @@ def simulate_command(
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
+    mission_tolerance: MissionToleranceOpt = None,
     animate: AnimateOpt = False,
     debug: DebugOpt = False,
 ) -> None:
@@ -118,7 +122,7 @@ def simulate_command(
     (exit 1)."""
     _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
                                   time_budget, workers, trials, export, dt, hold, figure_detail,
-                                  animate), debug)
+                                  animate, mission_tolerance), debug)
 
 
 @app.command(name="export")
@@ -135,9 +139,13 @@ def export_command(
              "origin, ros2 and moos; the skipped ones are named).")] = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
-    departure: Annotated[str, typer.Option(
-        metavar="TIME", help="ISO 8601 UTC time of the start, for the GPX track's times.")] =
-        "1970-01-01T00:00:00Z",
+    mission_tolerance: MissionToleranceOpt = None,
+    departure: Annotated[str | None, typer.Option(
+        metavar="TIME", show_default=False,
+        help="ISO 8601 UTC time of the start, for the times in route.gpx, "
+             "trajectory.geojson and path.yaml. Default: the scenario's departure (kept in "
+             "summary.json); without one, GPX counts from 1970-01-01T00:00:00Z and the "
+             "others in seconds from the start.")] = None,
     debug: DebugOpt = False,
 ) -> None:
     """Write a planned run's mission files for autopilots, ground stations and ROS (see
@@ -146,6 +154,7 @@ def export_command(
     with guard(ctx, debug):
         from asvtraj.output.exports.registry import allowed_formats, export_run, parse_formats
         from asvtraj.output.exports.runs import ExportError
+        from asvtraj.scenario.paths import tidy
 
         chosen = None if formats is None else parse_formats(formats)
         folders = [run_dir] if (run_dir / "summary.json").is_file() else \
@@ -158,8 +167,8 @@ def export_command(
             if skipped:
                 err(f"note: {folder}: skipped {', '.join(skipped)}: the scenario has no "
                     "origin (add origin: {lat: .., lon: ..} to export them)")
-            for path in export_run(folder, these, dt, hold, departure):
-                typer.echo(f"wrote {path}")
+            for path in export_run(folder, these, dt, hold, departure, mission_tolerance):
+                typer.echo(f"wrote {tidy(path)}")
 
 
 # What the worker processes of `plan --objective both` import before they fork: all they run.
@@ -193,7 +202,8 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                            executor=executor)
         api.write_run(planned, run.out, figures=run.figures, exports=formats, dt=run.dt,
                       hold_s=run.hold, figure_detail=run.detail, animate=run.animate,
-                      progress=run.animate, executor=executor)
+                      progress=run.animate, executor=executor,
+                      mission_tolerance=run.mission_tolerance)
         results = [r._run for r in (planned.values() if isinstance(planned, dict)
                                     else [planned])]
         typer.echo(headline_table(results, run.out))
