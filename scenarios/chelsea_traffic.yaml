@@ -2,7 +2,7 @@
 # 0.2 m/s to the south) with traffic: a 40 m ferry that waits off the New Jersey shore, then
 # crosses the river to the piers just as the boat comes up past them and turns south, and a
 # 25 m tug coming down the river over the boat's way at 1.5 m/s. Timed tracks, t in s from
-# the departure (README, "Traffic and the COLREGs").
+# the departure (docs/algorithms.md, "Traffic and the COLREGs").
 name: chelsea_traffic
 origin: {lat: 40.7425, lon: -74.0140}
 area: {x: [0, 548], y: [0, 777]}

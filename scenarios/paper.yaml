@@ -5,7 +5,7 @@
 # paper's own.
 name: paper
 area: {x: [0, 20], y: [0, 20]}
-vessel: kingfisher_paper  # the paper's own model: linear damping alone (see the README)
+vessel: kingfisher_paper  # the paper's own model: linear damping alone (see docs/scenario.md, "Vessels")
 start: {x: 2, y: 15, heading_deg: 0}
 goal: {x: 18, y: 1, heading_deg: 0}
 obstacles:

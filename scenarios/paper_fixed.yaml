@@ -4,7 +4,7 @@
 # The cylinder is not given by the paper: centre (13, 12), radius 2 (see paper.yaml).
 name: paper_fixed
 area: {x: [0, 20], y: [0, 20]}
-vessel: kingfisher_paper  # the paper's own model: linear damping alone (see the README)
+vessel: kingfisher_paper  # the paper's own model: linear damping alone (see docs/scenario.md, "Vessels")
 start: {x: 2, y: 15, heading_deg: 0}
 goal: {x: 18, y: 1, heading_deg: 0}
 obstacles:
@@ -25,5 +25,5 @@ corridors:
 objective: min_control
 # The paper's own back-end: segment after segment (its Algorithm 2), its objectives with the
 # per-segment time term lambda t_i^3 / 3 (asvtraj's defaults are the joint mode and the
-# asvtraj formulation, see the README).
+# asvtraj formulation, see docs/algorithms.md).
 optimizer: {mode: sequential, formulation: paper}

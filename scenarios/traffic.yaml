@@ -1,4 +1,4 @@
-# Two other vessels on a 60 x 30 m stretch of water (README, "Traffic and the COLREGs"):
+# Two other vessels on a 60 x 30 m stretch of water (docs/algorithms.md, "Traffic and the COLREGs"):
 # a ferry coming head-on down own ship's straight route (pass port to port, having altered to
 # starboard) and a launch crossing from starboard (give way: pass astern of it).
 name: traffic
