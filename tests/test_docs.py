@@ -293,3 +293,21 @@ def test_every_link_between_pages_lands() -> None:
             if anchor:
                 headings = re.findall(r"(?m)^#+ (.*)$", linked.read_text(encoding="utf-8"))
                 assert anchor in {_slug(h) for h in headings}, (page.name, target, anchor)
+
+
+def test_every_whole_scenario_in_the_docs_plans(tmp_path) -> None:
+    """A YAML block with name, area, start and goal is a scenario a reader may copy: it
+    loads, and it plans (the README's quick start is planned above)."""
+    found = 0
+    for page in [README, *DOCS]:
+        for _, body in _blocks(page, "yaml"):
+            data = yaml.safe_load(body)
+            if isinstance(data, dict) and {"name", "area", "start", "goal"} <= set(data):
+                path = tmp_path / f"{page.stem}_{found}.yaml"
+                path.write_text(body, encoding="utf-8")
+                scenario = asvtraj.load(path)  # ScenarioError if a page shows a broken one
+                found += 1
+                if page != README:
+                    result = asvtraj.plan(scenario)
+                    assert result.ok, (page.name, result.reason)
+    assert found >= 2
