@@ -1,4 +1,4 @@
-"""The Python API: what ``asvtraj plan`` does, as three calls (``CONTRACT.md``, round 3).
+"""The Python API: what ``asvtraj plan`` does, as three calls (docs/formats.md has the files).
 
     import asvtraj
     scenario = asvtraj.load("scenarios/paper.yaml")            # or a mapping of YAML keys
@@ -59,7 +59,7 @@ def load(source: str | Path | Mapping[str, Any]) -> Scenario:
 class TrajectoryColumns:
     """A planned trajectory as numpy arrays named as ``trajectory.csv``'s columns: one row per
     collocation knot, in time order (junction knots in both segments, as in the CSV), SI
-    units, the frames of ``CONTRACT.md``; ``lat``, ``lon`` with an origin, else None."""
+    units, the frames of docs/scenario.md; ``lat``, ``lon`` with an origin, else None."""
 
     segment: NDArray[np.int64]
     t: FloatArray

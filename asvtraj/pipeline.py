@@ -156,10 +156,7 @@ def _what_to_change(scenario: Scenario) -> str:
 # Collocation knots per objective from which both objectives are solved on worker processes
 # at once. Workers build their own NLPs (a process that plans again reuses its own), so
 # below it, where a plan takes seconds, a script that plans many times loses by them; above,
-# solving one objective alone takes longer than building both (both objectives, a process of
-# its own for each, against one after the other in one process: Chelsea Piers with traffic,
-# 1450 knots, 38 s against 59 s; Helsinki, 2738 knots, 31 s against 52 s, 35 s with its NLPs
-# already built; the paper map, 113 knots, 2.3 s either way, 1.6 s with them built).
+# solving one objective alone takes longer than building both (results/bench/settings.md).
 PARALLEL_KNOTS = 1000
 
 

@@ -14,8 +14,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 PRELOAD = ["asvtraj.pipeline"]  # what the fork server imports before it forks workers
 # Threads each worker's OpenMP runtime (Ipopt's MUMPS) may use. Workers run one per core, so
-# more only contend: on two cores, Chelsea Piers with traffic planned both objectives in
-# 41-44 s with one thread a worker against 47-48 s with the default (interleaved runs).
+# more only contend (results/bench/settings.md).
 WORKER_THREADS = "1"
 
 

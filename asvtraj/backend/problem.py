@@ -63,7 +63,7 @@ DEFAULT_INTERVALS = 40
 DEFAULT_TIME_WEIGHT = {"min_control": 0.791188, "min_acceleration": 3.35627e-05}
 DEFAULT_CRUISE_SPEED = 1.0  # m/s (asvtraj formulation)
 # Seconds of time that a radian of turning costs (asvtraj formulation), per objective, chosen
-# on 44 maps (the README's "Objectives"): below, plans turn wide arcs where a pivot would do;
+# on 44 maps (docs/algorithms.md, "Objectives"): below, plans turn wide arcs where a pivot would do;
 # above, they stop to turn. Minimum acceleration needs more: its own cost of turning on the
 # spot (r_dot^2) is large against its lambda.
 TURN_COST_S = {"min_control": 4.0, "min_acceleration": 10.0}

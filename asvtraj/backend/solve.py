@@ -33,14 +33,13 @@ IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
     "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 10,
     "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
     # A solve is given up after 60 s of its own CPU time, and 300 s on the clock: on a busy
-    # machine a harbour route's solve that needs 25 s alone had its wall-clock minute run out
-    # after a third of its iterations (Chelsea Piers with traffic, both objectives at once).
+    # machine a wall-clock minute ran out on a harbour solve that needs 25 s alone
+    # (results/bench/settings.md).
     "ipopt.max_cpu_time": 60.0, "ipopt.max_wall_time": 300.0,
     # MUMPS' default column permutation (MC64) makes hard segments pathological: once Ipopt
     # regularises the KKT matrix heavily, the permuted factorisation runs out of workspace and
-    # every later one allocates many times the memory (seconds per solve). Without it the
-    # answers agree to 1e-8, and the slowest of 302 segment solves collected from random maps
-    # fell from 13.4 s to 1.3 s (all 302: 77 s to 33 s); bench/backend.py measures it.
+    # every later one allocates many times the memory (seconds per solve); without it the
+    # answers agree to 1e-8 (results/bench/settings.md, bench/backend.py).
     "ipopt.mumps_permuting_scaling": 0,
 })
 
@@ -55,10 +54,10 @@ WARM_START: Mapping[str, object] = MappingProxyType({
 class IpoptSettings:
     """Ipopt's options, and its iteration limits.
 
-    Of 302 solves collected from random maps, single segments that converged took at most
-    193 iterations (99th percentile 116) and multi-segment ones at most 155; past these limits
-    a solve is cheaper to give up on (the caller falls back on a joint solve, or on a warm
-    start from the other objective, :mod:`asvtraj.backend.strategies`)."""
+    The limits lie above what converged solves on random maps took
+    (results/bench/settings.md); past them a solve is cheaper to give up on (the caller falls
+    back on a joint solve, or on a warm start from the other objective,
+    :mod:`asvtraj.backend.strategies`)."""
 
     options: Mapping[str, object] = field(default_factory=lambda: dict(IPOPT_OPTIONS))
     max_iter_single: int = 200

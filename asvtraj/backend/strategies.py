@@ -210,10 +210,9 @@ REFINE_TO = 0.005  # m: for about this (the trapezoid rule's error goes with h^2
 REFINE_ROUNDS = 2
 # Knots from which a route's straying segments are solved again each on its own, between the
 # answer's states at its ends and in its time, not the whole route again: there a second
-# build and solve of the whole NLP costs seconds (Chelsea Piers with traffic, 1450 knots:
-# 7 s to build, 4.5 s to solve, for 1 segment of 68), a segment's own NLP a fraction of one.
-# Below it (the paper map: 113 knots, 0.3 s a build) the whole route is solved again, its
-# junctions free once more.
+# build and solve of the whole NLP costs seconds, a segment's own NLP a fraction of one.
+# Below it the whole route is solved again, its junctions free once more
+# (results/bench/settings.md).
 LOCAL_REFINE_KNOTS = 1000
 
 

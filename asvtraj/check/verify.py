@@ -13,7 +13,7 @@ Nothing here trusts the optimiser:
   to every obstacle and for the hull footprint's clearance (both FCL), the speed and thrust
   bounds, the corridors and the area, and a berth leg's heading bound and strip, all read
   from the front-end's :class:`~asvtraj.frontend.stages.SegmentPlan` records.
-* **Metrics** (``CONTRACT.md``): path length (arc length of the centre), average speed,
+* **Metrics** (docs/formats.md): path length (arc length of the centre), average speed,
   minimum obstacle distance (centre), minimum hull clearance, average control input (time
   average of sqrt(tau_u^2 + tau_r^2)).
 """

@@ -1,4 +1,4 @@
-"""The files a run writes (``CONTRACT.md``): ``trajectory.csv``, ``summary.json``, ``map.png``,
+"""The files a run writes (docs/formats.md): ``trajectory.csv``, ``summary.json``, ``map.png``,
 ``states.png`` in ``DIR/<scenario>/<objective>/``.
 
 A run is written into a hidden temporary folder beside its final place and renamed into place

@@ -1,4 +1,4 @@
-"""The ``summary.json`` mapping (``CONTRACT.md``): the contract's keys first, in its order, then
+"""The ``summary.json`` mapping (docs/formats.md): the documented keys first, in their order, then
 ours (``docs/formats.md``); numbers to :data:`SIGNIFICANT_DIGITS`, inf and NaN as null.
 """
 
@@ -153,7 +153,7 @@ def summary(result: PlanResult) -> dict[str, object]:
 
 
 def _traffic(result: PlanResult) -> dict[str, object]:
-    """``min_traffic_clearance``, ``traffic`` and ``colregs`` (``CONTRACT.md``, round 3):
+    """``min_traffic_clearance``, ``traffic`` and ``colregs`` (docs/formats.md):
     measured on the plan when there is one; the predicted tracks and encounters otherwise."""
     s, front = result.scenario, result.front
     plan = None if front is None else front.traffic

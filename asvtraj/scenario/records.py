@@ -75,7 +75,7 @@ class PlannerSettings:
 # The plan's thrusts keep this share of each thruster's range (forward and reverse) for the
 # tracking controller; straight running at the default cruise speed takes this share of
 # the forward thrust (the rest for the plan's own turns and speed changes); and the default
-# cruise speed is at most this (m/s). See the README's "Plans the real boat can follow".
+# cruise speed is at most this (m/s). See docs/algorithms.md.
 THRUST_RESERVE = 0.2
 CRUISE_THRUST_SHARE = 0.6
 CRUISE_SPEED_CAP = 1.0
@@ -170,7 +170,7 @@ class TrafficVessel:
     linear between them, at the nearest leg's constant velocity before the first and after the
     last (a vessel at constant velocity has two knots). Its footprint is a ``length`` x
     ``width`` rectangle centred on its position, along its velocity, or along ``heading``
-    (rad) while it is still (``CONTRACT.md``, round 3; :mod:`asvtraj.scenario.tracks`).
+    (rad) while it is still (docs/scenario.md, "Traffic"; :mod:`asvtraj.scenario.tracks`).
     """
 
     name: str
@@ -186,7 +186,7 @@ class TrafficVessel:
 
 # The default safety distance (m, hull to hull): one own-ship length of water to manoeuvre
 # in, plus what the tracking controller may stray (the worst closed-loop cross-track of the
-# Monte-Carlo trials, 1.03 m on the marina; the README's "Traffic").
+# Monte-Carlo trials, 1.03 m on the marina; docs/algorithms.md, "Traffic").
 TRACKING_ALLOWANCE = 1.0
 
 

@@ -1,7 +1,7 @@
 """Other vessels' predicted motion: where each is, which way its hull lies and how fast it
 goes, at any time.
 
-Terms (``CONTRACT.md``, round 3): a vessel's *track* is piecewise linear in time through its
+Terms (docs/scenario.md, "Traffic"): a vessel's *track* is piecewise linear in time through its
 knots (t, x, y), t in seconds from the departure, at constant velocity before the first knot
 and after the last (that of the nearest leg); its *footprint* is a ``length`` x ``width``
 rectangle centred on its position and turned along its velocity, or along its ``heading``

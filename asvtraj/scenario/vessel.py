@@ -100,7 +100,7 @@ def _root(quadratic: float, linear: float, force: float) -> float:
 #   reads -6.1 N at full reverse; we take the text's -12 N and say so here.
 # * quadratic damping X_u|u| = 16.9 N s^2/m^2, N_r|r| = 139.0 N m s^2/rad^2: measured on a
 #   real Kingfisher (bsb808/pub_usv_modeling usv_modeling.tex, towing and turning trials).
-#   Added to the paper's linear damping, as issue 25 states the real boat (1 m/s then takes
+#   Added to the paper's linear damping, as the real boat was measured (1 m/s then takes
 #   36.9 of the 40 N forward; the report itself fits surge drag as 16.9 u^2 alone, "1.5 m/s
 #   at 40 N", so the sum errs towards more drag, never less). Sway: no source measured it, so
 #   Y_v|v| = 0 (the paper's linear 20 N s/m alone); sway speeds in our plans stay below
