@@ -31,7 +31,7 @@ from asvtraj.backend.layout import ConstraintFamily
 from asvtraj.errors import Status
 from asvtraj.output.exports.registry import export_run, parse_formats, require_origin
 from asvtraj.output.maps import DETAILS
-from asvtraj.output.run_files import CSV_HEADER
+from asvtraj.output.run_files import CSV_HEADER, csv_rows
 from asvtraj.output.run_files import write_run as _write_folder
 from asvtraj.output.summary import summary as _summary
 from asvtraj.pipeline import PlanResult, with_budget
@@ -95,7 +95,7 @@ class TrajectoryColumns:
         controller running at a fixed rate reads (``--dt`` writes the same rows)."""
         from asvtraj.output.exports.runs import sampled_rows
 
-        trajectory = self._plan.back.trajectory
+        trajectory = self._plan.trajectory
         rows = np.array(sampled_rows(trajectory, np.atleast_1d(np.asarray(times, float))))
         return _columns(rows, self._plan)
 
@@ -120,7 +120,7 @@ class Result:
     reason: str | None  # why it failed, and what to change (None when ok)
     trajectory: TrajectoryColumns | None
     summary: dict[str, Any]
-    _run: PlanResult = field(repr=False, compare=False)
+    run: PlanResult = field(repr=False, compare=False)  # the pipeline's whole record
 
     @property
     def ok(self) -> bool:
@@ -129,10 +129,8 @@ class Result:
 
 def _result(run: PlanResult) -> Result:
     trajectory = None
-    if run.ok:
-        seg, t, x, F, xdot, tau = run.back.trajectory.knots()  # noqa: N806
-        rows = np.column_stack([seg, t, x, xdot[:, 3:6], tau, F]).astype(float)
-        trajectory = _columns(rows, run)
+    if run.ok and run.trajectory is not None:
+        trajectory = _columns(csv_rows(run.trajectory), run)
     return Result(run.objective, run.status, run.reason, trajectory, _summary(run), run)
 
 
@@ -198,19 +196,20 @@ def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,
     formats = parse_formats(exports) if isinstance(exports, str) else \
         parse_formats(",".join(exports)) if exports else ()
     for r in results:
-        require_origin(formats, r._run.scenario.origin is not None, r._run.scenario.source)
+        require_origin(formats, r.run.scenario.origin is not None, r.run.scenario.source)
     finish = functools.partial(export_run, formats=formats, dt=dt, hold_s=hold_s,
                                mission_tolerance=mission_tolerance)
     if figure_detail not in DETAILS:
         raise ValueError(f"figure_detail {figure_detail!r} is not one of {', '.join(DETAILS)}")
-    jobs = [(r._run, Path(out_dir), None, figures,
-             finish if r.ok and (formats or dt) else None, r.summary, figure_detail, animate,
-             progress)
+    jobs = [functools.partial(_write_folder, r.run, Path(out_dir), figures=figures,
+                              finish=finish if r.ok and (formats or dt) else None,
+                              summary_data=r.summary, detail=figure_detail, animate=animate,
+                              progress=progress)
             for r in results]
     if executor is not None and len(jobs) > 1:
-        folders = [f.result() for f in [executor.submit(_write_folder, *job) for job in jobs]]
+        folders = [f.result() for f in [executor.submit(job) for job in jobs]]
     else:
-        folders = [_write_folder(*job) for job in jobs]
+        folders = [job() for job in jobs]
     if many:
         return {r.objective: folder for r, folder in zip(results, folders, strict=True)}
     return folders[0]

@@ -13,9 +13,13 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 
+import numpy as np
+from numpy.typing import NDArray
+
 from asvtraj.backend.layout import ConstraintFamily
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.strategies import BackEnd, solve_objectives
+from asvtraj.backend.trajectory import Trajectory
 from asvtraj.backend.windows import goal_pose
 from asvtraj.check.quality import Quality, quality
 from asvtraj.check.traffic import TrafficCheck, check_traffic
@@ -32,6 +36,8 @@ from asvtraj.workers import pool as worker_pool
 from asvtraj.world.collision import World, build_world
 from asvtraj.world.margins import Kept
 from asvtraj.world.space import check_endpoints
+
+Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -60,48 +66,25 @@ class PlanResult:
     mode_requested: str | None = None  # the mode asked for (None: the same as ``mode``)
     traffic: TrafficCheck | None = None  # the plan against the other vessels (with traffic)
 
-    def mode_line(self) -> str | None:
-        """One line when the back-end answered otherwise than asked (a fallback), else None."""
-        if self.back is None or not self.back.fallback:
-            return None
-        asked = self.mode_requested or self.mode
-        if asked != self.mode:
-            return f"{asked} mode was asked for, the answer is {self.mode}: {self.back.fallback}"
-        return f"{self.mode} mode, with a fallback: {self.back.fallback}"
+    @property
+    def trajectory(self) -> Trajectory | None:
+        """The planned trajectory (None when the back-end found none)."""
+        return None if self.back is None else self.back.trajectory
 
-    def traffic_line(self) -> str | None:
-        """One line on the other vessels: the least hull-to-hull clearance, to which vessel
-        and when, the COLREGs kept or broken, and the vessels for which the action was not
-        readily apparent (Rule 8) (None: no traffic, or no plan)."""
-        t = self.traffic
-        if t is None or not t.passages:
-            return None
-        near = min(t.passages, key=lambda p: p.clearance)
-        rules = "COLREGs not planned for (colregs.rules: false)" \
-            if not self.scenario.colregs.rules else \
-            ("COLREGs broken: " + "; ".join(t.broken) if t.broken else "COLREGs kept")
-        note = self.front.traffic.note if self.front and self.front.traffic else None
-        small = ", ".join(f"{p.vessel.name} ({p.verdict.course_change_deg:.0f} deg, speed "
-                          f"{p.verdict.speed_change:+.0%})" for p in t.not_apparent)
-        seen = (f"; Rule 8: the action is not readily apparent (30 deg or half speed) to "
-                f"{small}") if small and self.scenario.colregs.rules else ""
-        return (f"traffic: {len(t.passages)} vessels, least clearance {near.clearance:.2f} m "
-                f"(safety distance {t.safety_distance:.2f} m) to {near.vessel.name} at "
-                f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else "")
-                + seen)
+    @property
+    def route(self) -> Array | None:
+        """(K, 2) the front-end's route, start to goal (None when it found none)."""
+        return None if self.front is None else self.front.route
 
-    def margin_line(self) -> str | None:
-        """One line on the margin this plan keeps (None: no margin was wanted)."""
-        m = None if self.front is None else self.front.margins
-        if m is None or not (m.wanted or m.dropped):
-            return None
-        k = self.margin_kept
-        if m.dropped or k is None:
-            return m.describe()
-        if k.where is None:
-            return f"margin {m.wanted:.2f} m kept along the whole trajectory"
-        return (f"margin {m.wanted:.2f} m kept except near ({k.near[0]:.1f}, {k.near[1]:.1f}): "
-                f"{k.least:.2f} m from {k.where}, {k.because}")
+    @property
+    def fallback(self) -> str | None:
+        """Why the back-end answered otherwise than asked (None: as asked, or no answer)."""
+        return None if self.back is None else self.back.fallback
+
+    @property
+    def cost(self) -> float | None:
+        """The objective's value of the trajectory (None without one)."""
+        return None if self.back is None else self.back.cost
 
     @property
     def ok(self) -> bool:

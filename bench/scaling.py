@@ -16,7 +16,8 @@ from _common import header, write
 
 from asvtraj.batch.compare import batch_jobs, run_batch
 from asvtraj.frontend.rrtstar import plan_path
-from asvtraj.geometry.shapes import Box, Cylinder
+from asvtraj.geometry.obstacles import Cylinder
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import PlannerSettings
 from asvtraj.world.collision import World
 from asvtraj.world.generate import random_scenario_data

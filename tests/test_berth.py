@@ -18,7 +18,8 @@ from asvtraj.frontend.segments import HeadingHold
 from asvtraj.frontend.stages import ROUTE_SLACK
 from asvtraj.geometry.distance import footprint_signed_distance
 from asvtraj.geometry.hull import hull_corners, swept_hull
-from asvtraj.geometry.shapes import Box, Cuboid, Strip, box_corners
+from asvtraj.geometry.obstacles import Cuboid
+from asvtraj.geometry.shapes import Box, Strip, box_corners
 from asvtraj.pipeline import plan
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.scenario.records import Pose

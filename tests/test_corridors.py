@@ -8,7 +8,8 @@ import pytest
 from asvtraj.frontend.corridors import check_corridor, corridors_for, grow_corridor
 from asvtraj.geometry.distance import footprint_signed_distance
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
+from asvtraj.geometry.obstacles import Cuboid, Cylinder
+from asvtraj.geometry.shapes import Box
 from asvtraj.world.collision import World
 
 

@@ -14,7 +14,7 @@ import shapely.affinity
 
 import asvtraj
 from asvtraj.backend.layout import Rows
-from asvtraj.geometry.shapes import Obstacle
+from asvtraj.geometry.obstacles import Obstacle
 from asvtraj.traffic.encounters import EncounterKind
 from asvtraj.traffic.rulebook import RULES, bow_zone
 from asvtraj.traffic.rules import Judged, crossed_ahead

@@ -22,7 +22,8 @@ from pymavlink import mavwp
 from pyproj import Geod
 
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Box, Cylinder, Polygon, polygon_obstacles
+from asvtraj.geometry.obstacles import Cylinder, Polygon, polygon_obstacles
+from asvtraj.geometry.shapes import Box
 from asvtraj.output.exports.mavlink import SPEED_FLOOR, SPEED_STEP
 from asvtraj.output.exports.missions import ACCEPTANCE_RADIUS, path_samples
 from asvtraj.output.exports.runs import RunFiles, read_trajectory

@@ -8,7 +8,8 @@ import pytest
 
 from asvtraj.frontend.reference import shortest_path
 from asvtraj.geometry.distance import point_signed_distance
-from asvtraj.geometry.shapes import Box, Cylinder
+from asvtraj.geometry.obstacles import Cylinder
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.loader import load_scenario
 
 from .conftest import PAPER

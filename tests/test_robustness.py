@@ -18,7 +18,7 @@ from asvtraj.cli import app
 from asvtraj.frontend.reference import shortest_path
 from asvtraj.geometry.distance import footprint_signed_distance
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Cuboid, Cylinder
+from asvtraj.geometry.obstacles import Cuboid, Cylinder
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.world.generate import random_scenario_data
 from asvtraj.world.space import safety_radius

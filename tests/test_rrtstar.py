@@ -16,7 +16,8 @@ from asvtraj.frontend.rrtstar import (
 )
 from asvtraj.frontend.sampling import NeighbourIndex, Sampler
 from asvtraj.geometry.distance import point_segment_distance
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
+from asvtraj.geometry.obstacles import Cuboid, Cylinder
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.loader import load_scenario
 from asvtraj.scenario.records import PlannerSettings
 from asvtraj.world.collision import World

@@ -21,7 +21,8 @@ from asvtraj.backend.windows import goal_pose
 from asvtraj.frontend.stages import front_end
 from asvtraj.geometry.distance import footprint_signed_distance
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Cuboid
+from asvtraj.geometry.obstacles import Cuboid
+from asvtraj.output.console import margin_line
 from asvtraj.pipeline import plan
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.scenario.records import Environment
@@ -143,7 +144,7 @@ def test_the_default_margin_is_kept_on_open_water() -> None:
         assert r.front.margins.adaptive and r.front.margins.wanted == DEFAULT_MARGIN
         assert r.verification.min_hull_clearance >= DEFAULT_MARGIN
         assert r.margin_kept.where is None
-        assert r.margin_line() == f"margin {DEFAULT_MARGIN:.2f} m kept along the whole trajectory"
+        assert margin_line(r) == f"margin {DEFAULT_MARGIN:.2f} m kept along the whole trajectory"
 
 
 def _gap_data(gap: float, margin: float | None = None) -> dict:
@@ -212,7 +213,7 @@ def test_a_map_that_plans_only_without_the_margin_drops_it() -> None:
     (r,) = plan(s, ("min_control",))
     assert r.ok, r.reason
     assert r.front.margins.dropped and "obstacles[0]" in r.front.margins.dropped
-    assert "margin dropped" in r.margin_line()
+    assert "margin dropped" in margin_line(r)
 
 
 @settings(max_examples=40, deadline=None)

@@ -8,7 +8,8 @@ import math
 import pytest
 
 from asvtraj.errors import ScenarioError
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder
+from asvtraj.geometry.obstacles import Cuboid, Cylinder
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.scenario.vessel import KINGFISHER, KINGFISHER_PAPER
 

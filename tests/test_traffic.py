@@ -24,6 +24,7 @@ from asvtraj.backend.windows import (
     window_rules,
 )
 from asvtraj.check.traffic import check_traffic
+from asvtraj.output.console import traffic_line
 from asvtraj.pipeline import plan, route_problem
 from asvtraj.scenario.ais import KNOT, read, vessels_at
 from asvtraj.scenario.geo import LocalFrame
@@ -78,14 +79,14 @@ def test_a_head_on_vessel_is_passed_port_to_port_at_the_safety_distance() -> Non
         assert x[:, 1].min() < -1.0 and x[:, 1].max() < 0.5
         # Rule 8: the line names a give-way action too small to be readily apparent, only
         # such a one, and only where own ship had to act (not for a stand-on vessel)
-        assert ("Rule 8" in r.traffic_line()) == (not p.verdict.apparent)
+        assert ("Rule 8" in traffic_line(r)) == (not p.verdict.apparent)
         small = replace(p, verdict=replace(p.verdict, apparent=False, course_change_deg=8.0))
         seen = replace(p, verdict=replace(p.verdict, apparent=True))
         stand_on = EncounterKind.CROSSING_STAND_ON
         standing = replace(small, encounter=replace(p.encounter, kind=stand_on),
                            rule=RULES[stand_on])
         for passages, named in (((small,), True), ((seen,), False), ((standing,), False)):
-            line = replace(r, traffic=replace(r.traffic, passages=passages)).traffic_line()
+            line = traffic_line(replace(r, traffic=replace(r.traffic, passages=passages)))
             assert ("Rule 8" in line and "ferry (8 deg" in line) == named, line
 
 
@@ -237,7 +238,7 @@ def test_rules_false_plans_for_safety_alone() -> None:
     scenario = _scenario([HEAD_ON], colregs={"rules": False})
     (r,) = plan(scenario)
     assert r.ok and r.front.traffic.zones == ()
-    assert "not planned for" in r.traffic_line()
+    assert "not planned for" in traffic_line(r)
 
 
 # --- AIS recordings --------------------------------------------------------------------

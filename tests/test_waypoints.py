@@ -17,7 +17,8 @@ from asvtraj.frontend.route import (
     split_evenly,
     tighten,
 )
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder, polyline_length
+from asvtraj.geometry.obstacles import Cuboid, Cylinder
+from asvtraj.geometry.shapes import Box, polyline_length
 from asvtraj.world.collision import World
 from asvtraj.world.space import DiscSpace
 

@@ -16,7 +16,8 @@ from asvtraj.geometry.distance import (
     point_signed_distance,
 )
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder, rectangle_corners
+from asvtraj.geometry.obstacles import Cuboid, Cylinder
+from asvtraj.geometry.shapes import Box, rectangle_corners
 from asvtraj.world.collision import World
 from asvtraj.world.space import DiscSpace
 

@@ -104,13 +104,14 @@ def run_job(job: Job, out: str, figures: bool = True) -> dict[str, object]:
         "min_hull_clearance": v and v.min_hull_clearance,
         "avg_control_input": v and v.avg_control_input, "total_time": v and v.total_time,
         "path_length": v and v.path_length, "max_drift_m": v and v.max_drift_m,
-        "segment_times": result.back.trajectory.segment_times if result.back else None,
-        "waypoints": None if result.front is None else len(result.front.waypoints),
+        "segment_times": None if result.trajectory is None else
+        result.trajectory.segment_times,
+        "waypoints": None if result.route is None else len(result.route) - 2,
         "solve_s": result.timings.get("solve_s"), "total_s": result.timings.get("total_s"),
-        "fallback": "" if result.back is None or not result.back.fallback else "joint",
+        "fallback": "joint" if result.fallback else "",
     })
     if result.problem is not None:
-        row.update({"objective_value": None if result.back is None else result.back.cost,
+        row.update({"objective_value": result.cost,
                     "time_term": result.problem.time_term,
                     "time_weight": result.problem.weight})
     if result.quality is not None:

@@ -39,7 +39,7 @@ from asvtraj.cli.shell import (
 from asvtraj.errors import EXIT_PLANNING_FAILED
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class _Run:
     """What `plan` and `simulate` were asked, beyond the scenario."""
 
@@ -85,9 +85,11 @@ def plan(
 ) -> None:
     """Plan one scenario and write DIR/<name>/<objective>/ (trajectory.csv, summary.json,
     map.png, states.png; with --export, the mission files; with --animate, animation.gif)."""
-    _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, simulate, iterations,
-                                  time_budget, workers, 0, export, dt, hold, figure_detail,
-                                  animate, mission_tolerance), debug)
+    _run_plan(ctx, scenario, _Run(
+        objective=objective, out=out, seed=seed, mode=mode, figures=figures, simulate=simulate,
+        iterations=iterations, time_budget=time_budget, workers=workers, exports=export, dt=dt,
+        hold=hold, detail=figure_detail, animate=animate, mission_tolerance=mission_tolerance),
+        debug)
 
 
 @app.command(name="simulate")
@@ -120,9 +122,11 @@ def simulate_command(
     block in summary.json to the plan's files; with --trials, trials.csv and trials.png.
     A sailed run that touches an obstacle or leaves the area ends unsafe_in_simulation
     (exit 1)."""
-    _run_plan(ctx, scenario, _Run(objective, out, seed, mode, figures, True, iterations,
-                                  time_budget, workers, trials, export, dt, hold, figure_detail,
-                                  animate, mission_tolerance), debug)
+    _run_plan(ctx, scenario, _Run(
+        objective=objective, out=out, seed=seed, mode=mode, figures=figures, simulate=True,
+        iterations=iterations, time_budget=time_budget, workers=workers, trials=trials,
+        exports=export, dt=dt, hold=hold, detail=figure_detail, animate=animate,
+        mission_tolerance=mission_tolerance), debug)
 
 
 @app.command(name="export")
@@ -189,7 +193,14 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
     with guard(ctx, debug), pool(2, PLAN_PRELOAD) if parallel else \
             contextlib.nullcontext() as executor:
         from asvtraj import api
-        from asvtraj.output.console import failure_line, headline_table, sailed_lines
+        from asvtraj.output.console import (
+            failure_line,
+            headline_table,
+            margin_line,
+            mode_line,
+            sailed_lines,
+            traffic_line,
+        )
         from asvtraj.output.exports.registry import parse_formats, require_origin
 
         formats = () if run.exports is None else parse_formats(run.exports)
@@ -204,11 +215,11 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                       hold_s=run.hold, figure_detail=run.detail, animate=run.animate,
                       progress=run.animate, executor=executor,
                       mission_tolerance=run.mission_tolerance)
-        results = [r._run for r in (planned.values() if isinstance(planned, dict)
+        results = [r.run for r in (planned.values() if isinstance(planned, dict)
                                     else [planned])]
         typer.echo(headline_table(results, run.out))
         for r in results:
-            for line in (r.margin_line() if r.ok else None, r.mode_line(), r.traffic_line()):
+            for line in (margin_line(r) if r.ok else None, mode_line(r), traffic_line(r)):
                 if line:
                     typer.echo(f"{r.objective}: {line}")
         for r in results:

@@ -8,7 +8,7 @@ corners are discs of radius rho on its corners, a grown cylinder is a disc of ra
 so every obstacle becomes a set of circles, and the path is a shortest path in the graph of
 start, goal and the circles' tangent points, whose edges are the free bitangent segments and
 the free arcs between neighbouring tangent points on one circle. Every edge is checked
-against the exact distances of :mod:`asvtraj.geometry.shapes`.
+against the exact distances of :mod:`asvtraj.geometry.obstacles`.
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ from numpy.typing import ArrayLike, NDArray
 from asvtraj.geometry.distance import (
     point_signed_distance,
 )
-from asvtraj.geometry.shapes import Box, Obstacle
+from asvtraj.geometry.obstacles import Obstacle
+from asvtraj.geometry.shapes import Box
 
 _EPS = 1e-9
 _ARC_STEP = 0.02  # m between the points at which an arc's clearance is checked

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from asvtraj.errors import PlanningFailed, ScenarioError, Status
 from asvtraj.frontend.berth import Approach, Berth, find_approach, find_berth
 from asvtraj.frontend.corridors import corridor_chain
+from asvtraj.frontend.no_path import no_path_reason
 from asvtraj.frontend.route import Route, extract_route, min_leg_time
 from asvtraj.frontend.rrtstar import RrtResult, default_step, iteration_cap, plan_path
 from asvtraj.frontend.segments import (
@@ -59,7 +60,7 @@ from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook
 from asvtraj.world.collision import World
 from asvtraj.world.margins import Margins, plan_margins
-from asvtraj.world.space import DiscSpace, edge_radius, enclosure, safety_radius
+from asvtraj.world.space import DiscSpace, edge_radius, safety_radius
 
 # A berth leg is split into more segments when the boat could not sail it from rest within
 # this share of T: the rest is left for arriving in a useful state.
@@ -302,7 +303,7 @@ def _searched(stage: _Stage, ends: _Ends, settings: PlannerSettings
                         cap=iteration_cap(stage.limits, step, len(scenario.obstacles)),
                         step=step, obstacles=len(scenario.obstacles))
         if not rrt.status.ok:
-            raise PlanningFailed(Status.NO_PATH, _no_path_reason(rrt, space, stage.world,
+            raise PlanningFailed(Status.NO_PATH, no_path_reason(rrt, space, stage.world,
                                                                  rrt_start, goal,
                                                                  settings.seed))
         return rrt, extract_route(rrt.path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step))
@@ -378,51 +379,3 @@ def _turn_onto(route: Array, heading: float) -> float:
     if not d.any():
         return 0.0
     return abs((heading - math.atan2(d[1], d[0]) + math.pi) % (2.0 * math.pi) - math.pi)
-
-
-STOPPED = {  # RrtResult.stopped, in words
-    "cap": "stopped at its cap of {cap:,} iterations",
-    "iterations": "ran the {iterations:,} iterations asked for",
-    "time budget": "stopped at its time budget after {iterations:,} iterations",
-    "settled": "stopped when its cost settled, after {iterations:,} iterations",
-}
-
-
-def _no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array,
-                    goal: Array, seed: int) -> str:
-    """What the search measured when it found no path: whether any path exists for the
-    planner's disc (and, if not, which obstacles close the goal off), the search's budget and
-    how it ended, how near its tree came to the goal, and the gaps the disc cannot pass."""
-    nearest = float(np.min(np.linalg.norm(rrt.nodes - goal, axis=1))) if len(rrt.nodes) \
-        else math.inf
-    needed = 2.0 * space.radius
-    walled = enclosure(space, start, goal)
-    how = STOPPED.get(rrt.stopped, "stopped ({stopped})").format(
-        cap=rrt.cap, iterations=rrt.iterations, stopped=rrt.stopped)
-    search = (f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s; its tree of "
-              f"{len(rrt.nodes):,} nodes came within {nearest:.2f} m of the goal. ")
-    gaps = world.gaps(needed, space.radius + space.edge)
-    if walled is not None:
-        inside = [g for g in gaps if g[1] in walled.obstacles and
-                  (g[2] in walled.obstacles or (g[2] < 0 and walled.edge))]
-        narrow = ""
-        if inside:
-            width, i, j, where = inside[-1]
-            other = "the area's edge" if j < 0 else f"obstacles[{j}]"
-            narrow = (f"The widest gap in that wall, {width:.2f} m between obstacles[{i}] and "
-                      f"{other} near ({where[0]:.1f}, {where[1]:.1f}), is narrower than the "
-                      "disc: a hull could pass it only held along it, which the planner does "
-                      "not. ")
-        return (f"{walled.describe()} for the planner's disc ({space.radius:.2f} m from "
-                f"obstacles, {space.edge:.2f} m from the area's edge, so the hull may turn "
-                f"anywhere): no path exists, however long the search. {narrow}{search}Open a "
-                f"gap of at least {needed:.2f} m in that wall, or move the goal.")
-    reason = f"A path exists for the planner's disc, but {search}"
-    if gaps:
-        width, i, j, where = gaps[-1]  # the widest of those the disc cannot pass
-        between = f"obstacles[{i}] and " + ("the area's edge" if j < 0 else f"obstacles[{j}]")
-        reason += (f"{len(gaps)} gap{'s' if len(gaps) > 1 else ''} in the map "
-                   f"{'are' if len(gaps) > 1 else 'is'} too narrow for the planner's disc "
-                   f"({needed:.2f} m between obstacles), the widest {width:.2f} m between "
-                   f"{between} near ({where[0]:.1f}, {where[1]:.1f}). ")
-    return reason + "Raise planner.iterations or planner.time_budget_s."

@@ -8,9 +8,10 @@ inside the package, code imports them from their modules.
 import lazy_loader
 
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
-    "shapes": ["Box", "Cuboid", "Cylinder", "Polygon", "Obstacle", "Strip", "rotation",
-        "rectangle_corners", "box_corners", "segment_box", "polyline_length", "arc_lengths",
-        "wrap_angle", "polygon_problem", "polygon_obstacles"],
+    "shapes": ["Box", "Strip", "rotation", "rectangle_corners", "box_corners", "segment_box",
+        "polyline_length", "arc_lengths", "wrap_angle"],
+    "obstacles": ["Obstacle", "Cuboid", "Cylinder", "Polygon", "polygon_problem",
+        "polygon_obstacles"],
     "hull": ["hull_corners", "hull_area_margin", "swept_hull"],
     "distance": ["point_signed_distance", "point_segment_distance", "convex_signed_distance",
         "footprint_signed_distance", "obstacles_signed_distance"],

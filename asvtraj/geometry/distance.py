@@ -3,7 +3,7 @@
 
 The primitives here are closed forms: a point to a segment or a box, the separating-axis
 theorem for convex polygons. Each obstacle shape answers its own distances
-(:class:`asvtraj.geometry.shapes.Obstacle`: closed forms for cuboids and cylinders, shapely
+(:class:`asvtraj.geometry.obstacles.Obstacle`: closed forms for cuboids and cylinders, shapely
 (GEOS) for polygons, whose penetration depth is a lower bound; the sign is exact); the
 functions at the end ask them. :mod:`asvtraj.world.collision` answers the same questions with
 FCL, and the tests hold the two to 1e-6 of each other.
@@ -18,7 +18,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:
-    from asvtraj.geometry.shapes import Box, Obstacle
+    from asvtraj.geometry.obstacles import Obstacle
+    from asvtraj.geometry.shapes import Box
 
 Array = NDArray[np.float64]
 

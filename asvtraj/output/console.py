@@ -148,7 +148,7 @@ def headline_table(results: Sequence[PlanResult], out: Path | None = None) -> st
         rows.append((r.objective, str(r.status), fmt(v and v.total_time, 2),
                      fmt(v and v.avg_speed, 4), fmt(v and v.min_obstacle_distance),
                      fmt(v and v.min_hull_clearance), fmt(v and v.avg_control_input, 2),
-                     "-" if r.back is None else str(len(r.back.trajectory.segments)),
+                     "-" if r.trajectory is None else str(len(r.trajectory.segments)),
                      fmt(r.timings.get("solve_s")), folder))
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
@@ -187,3 +187,49 @@ def failure_line(r: PlanResult) -> str:
     where = f" (segment {r.failed_segment})" if r.failed_segment else ""
     what = "unsafe" if r.status is Status.UNSAFE_IN_SIMULATION else "planning failed"
     return f"{what} for {r.objective}{where}: {r.status}: {r.reason}"
+
+
+def mode_line(r: PlanResult) -> str | None:
+    """One line when the back-end answered otherwise than asked (a fallback), else None."""
+    if not r.fallback:
+        return None
+    asked = r.mode_requested or r.mode
+    if asked != r.mode:
+        return f"{asked} mode was asked for, the answer is {r.mode}: {r.fallback}"
+    return f"{r.mode} mode, with a fallback: {r.fallback}"
+
+
+def traffic_line(r: PlanResult) -> str | None:
+    """One line on the other vessels: the least hull-to-hull clearance, to which vessel
+    and when, the COLREGs kept or broken, and the vessels for which the action was not
+    readily apparent (Rule 8) (None: no traffic, or no plan)."""
+    t = r.traffic
+    if t is None or not t.passages:
+        return None
+    near = min(t.passages, key=lambda p: p.clearance)
+    rules = "COLREGs not planned for (colregs.rules: false)" \
+        if not r.scenario.colregs.rules else \
+        ("COLREGs broken: " + "; ".join(t.broken) if t.broken else "COLREGs kept")
+    note = r.front.traffic.note if r.front and r.front.traffic else None
+    small = ", ".join(f"{p.vessel.name} ({p.verdict.course_change_deg:.0f} deg, speed "
+                      f"{p.verdict.speed_change:+.0%})" for p in t.not_apparent)
+    seen = (f"; Rule 8: the action is not readily apparent (30 deg or half speed) to "
+            f"{small}") if small and r.scenario.colregs.rules else ""
+    return (f"traffic: {len(t.passages)} vessels, least clearance {near.clearance:.2f} m "
+            f"(safety distance {t.safety_distance:.2f} m) to {near.vessel.name} at "
+            f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else "")
+            + seen)
+
+
+def margin_line(r: PlanResult) -> str | None:
+    """One line on the margin this plan keeps (None: no margin was wanted)."""
+    m = None if r.front is None else r.front.margins
+    if m is None or not (m.wanted or m.dropped):
+        return None
+    k = r.margin_kept
+    if m.dropped or k is None:
+        return m.describe()
+    if k.where is None:
+        return f"margin {m.wanted:.2f} m kept along the whole trajectory"
+    return (f"margin {m.wanted:.2f} m kept except near ({k.near[0]:.1f}, {k.near[1]:.1f}): "
+            f"{k.least:.2f} m from {k.where}, {k.because}")

@@ -16,8 +16,8 @@ from matplotlib.patches import Circle, FancyBboxPatch, PathPatch, Polygon, Recta
 
 from asvtraj.backend.trajectory import Trajectory
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Cuboid
-from asvtraj.geometry.shapes import Polygon as ObstaclePolygon
+from asvtraj.geometry.obstacles import Cuboid
+from asvtraj.geometry.obstacles import Polygon as ObstaclePolygon
 from asvtraj.output.chart_preview import draw_chart_obstacles, draw_depths
 from asvtraj.output.style import PLANNED, SAILED, SEGMENT_COLOURS, plt, polygon_path
 from asvtraj.output.traffic_plots import draw_traffic

@@ -21,7 +21,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
+from asvtraj.backend.trajectory import Trajectory
 from asvtraj.output.animation import progress_bar, write_animation
 from asvtraj.output.maps import map_figure, trials_figure
 from asvtraj.output.plots import states_figure, tracking_figure
@@ -59,11 +61,18 @@ def _number(value: float, digits: int = 10) -> str:
     return "0" if abs(value) < PRINTED_ZERO else f"{value:.{digits}g}"
 
 
+def csv_rows(trajectory: Trajectory) -> NDArray[np.float64]:
+    """(n, 15) the columns of :data:`CSV_HEADER`, one row per collocation knot, in time
+    order (junction knots in both segments): what trajectory.csv and the API's
+    ``result.trajectory`` hold."""
+    seg, t, x, F, xdot, tau = trajectory.knots()  # noqa: N806
+    return np.column_stack([seg, t, x, xdot[:, 3:6], tau, F]).astype(float)
+
+
 def write_csv(result: PlanResult, path: Path) -> None:
     """One row per collocation point, in time order; junction knots appear in both segments."""
-    seg, t, x, F, xdot, tau = result.back.trajectory.knots()  # noqa: N806
-    rows = [[seg[i], t[i], *x[i], *xdot[i, 3:6], *tau[i], *F[i]] for i in range(len(t))]
-    write_rows(rows, path, result.scenario.origin)
+    assert result.trajectory is not None
+    write_rows(csv_rows(result.trajectory).tolist(), path, result.scenario.origin)
 
 
 EXPERIMENT_HEADER = ("t", "x", "y", "psi", "u", "v", "r", "F1_cmd", "F2_cmd", "F1", "F2",

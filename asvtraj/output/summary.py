@@ -14,6 +14,7 @@ import numpy as np
 
 from asvtraj import __version__
 from asvtraj.check.traffic import summary_records, vessel_record
+from asvtraj.output.console import margin_line
 from asvtraj.pipeline import PlanResult
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE, PRINTED_ZERO
 
@@ -113,7 +114,7 @@ def summary(result: PlanResult) -> dict[str, object]:
             out["frontend"]["margins"] = {
                 **front.margins.as_dict(),
                 "kept_along_trajectory": None if kept is None else kept.as_dict(),
-                "summary": result.margin_line()}
+                "summary": margin_line(result)}
         out["segments"] = [seg.as_dict() for seg in front.segments]
     if result.problem is not None:
         p = result.problem

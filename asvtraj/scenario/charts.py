@@ -37,7 +37,8 @@ import numpy as np
 import shapely
 
 from asvtraj.errors import ScenarioError
-from asvtraj.geometry.shapes import Box, Obstacle, polygon_obstacles
+from asvtraj.geometry.obstacles import Obstacle, polygon_obstacles
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.gdal_layers import layer_info, layer_names, read_layer
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.osm_water import is_osm, read_osm

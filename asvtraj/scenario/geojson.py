@@ -27,7 +27,8 @@ import shapely
 from shapely.geometry import shape as to_shape
 
 from asvtraj.errors import Problem, ScenarioError
-from asvtraj.geometry.shapes import Box, Cylinder, Obstacle, polygon_obstacles
+from asvtraj.geometry.obstacles import Cylinder, Obstacle, polygon_obstacles
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.paths import tidy
 

@@ -29,14 +29,14 @@ import shapely
 from pydantic import ValidationError
 
 from asvtraj.errors import Problem, ScenarioError
-from asvtraj.geometry.shapes import (
-    Box,
+from asvtraj.geometry.obstacles import (
     Cuboid,
     Cylinder,
     Obstacle,
     polygon_obstacles,
     polygon_problem,
 )
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.charts import ChartSettings, chart_path, read_charts
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.geojson import read_obstacles
@@ -58,9 +58,8 @@ from asvtraj.scenario.schema import (
     LatLonSpec,
     PoseSpec,
     ScenarioSpec,
-    schema_errors,
-    value_kind,
 )
+from asvtraj.scenario.schema_errors import schema_errors, value_kind
 from asvtraj.scenario.traffic_reader import colregs_settings, read_traffic
 from asvtraj.scenario.vessel import OVERRIDABLE, PRESETS, Vessel, vessel_from
 

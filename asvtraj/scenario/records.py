@@ -19,7 +19,8 @@ from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 
 from asvtraj.errors import ScenarioError
-from asvtraj.geometry.shapes import Box, Obstacle
+from asvtraj.geometry.obstacles import Obstacle
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.vessel import Vessel
 

@@ -8,7 +8,7 @@ obstacle's footprint goes into **one** FCL BVH model, so a query is one call int
 of obstacles. Because the footprint is a filled region, a query shape lying wholly inside an
 obstacle touches it too.
 
-Each obstacle gives its outline in the mesh (:meth:`asvtraj.geometry.shapes.Obstacle.outline`):
+Each obstacle gives its outline in the mesh (:meth:`asvtraj.geometry.obstacles.Obstacle.outline`):
 cuboids and polygons exactly (trimesh's prism of a polygon, whose base is the triangulated
 footprint, holes and all), a cylinder as its circumscribed regular polygon, slightly larger
 than the disc. So the mesh answers only the broad question (which obstacles may matter),
@@ -51,7 +51,8 @@ from asvtraj.geometry.distance import (
     point_signed_distance,
 )
 from asvtraj.geometry.hull import hull_area_margin, hull_corners
-from asvtraj.geometry.shapes import Box, Obstacle, box_corners
+from asvtraj.geometry.obstacles import Obstacle
+from asvtraj.geometry.shapes import Box, box_corners
 from asvtraj.scenario.records import Scenario
 
 _EPS = 1e-7  # m; broad-phase queries are grown by this, so FCL's tolerance hides no contact

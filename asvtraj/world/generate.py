@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from asvtraj.geometry.shapes import Box, Cuboid, Cylinder, Obstacle
+from asvtraj.geometry.obstacles import Cuboid, Cylinder, Obstacle
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.vessel import KINGFISHER
 from asvtraj.world.collision import World
 from asvtraj.world.space import edge_radius, safety_radius

@@ -37,7 +37,8 @@ import numpy as np
 
 from asvtraj.geometry.distance import obstacles_signed_distance, point_signed_distance
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Box, Obstacle
+from asvtraj.geometry.obstacles import Obstacle
+from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import Pose, Scenario
 from asvtraj.world.collision import World
 from asvtraj.world.space import edge_radius

@@ -1,0 +1,65 @@
+"""Why the RRT* found no path, in words a user can act on: whether any path exists for the
+planner's disc (and, if not, which obstacles close the goal off), the search's budget and how
+it ended, how near its tree came to the goal, and the gaps the disc cannot pass.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from asvtraj.frontend.rrtstar import RrtResult
+from asvtraj.world.collision import World
+from asvtraj.world.space import DiscSpace, enclosure
+
+Array = NDArray[np.float64]
+
+
+STOPPED = {  # RrtResult.stopped, in words
+    "cap": "stopped at its cap of {cap:,} iterations",
+    "iterations": "ran the {iterations:,} iterations asked for",
+    "time budget": "stopped at its time budget after {iterations:,} iterations",
+    "settled": "stopped when its cost settled, after {iterations:,} iterations",
+}
+
+
+def no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array,
+                    goal: Array, seed: int) -> str:
+    """What the search measured when it found no path: whether any path exists for the
+    planner's disc (and, if not, which obstacles close the goal off), the search's budget and
+    how it ended, how near its tree came to the goal, and the gaps the disc cannot pass."""
+    nearest = float(np.min(np.linalg.norm(rrt.nodes - goal, axis=1))) if len(rrt.nodes) \
+        else math.inf
+    needed = 2.0 * space.radius
+    walled = enclosure(space, start, goal)
+    how = STOPPED.get(rrt.stopped, "stopped ({stopped})").format(
+        cap=rrt.cap, iterations=rrt.iterations, stopped=rrt.stopped)
+    search = (f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s; its tree of "
+              f"{len(rrt.nodes):,} nodes came within {nearest:.2f} m of the goal. ")
+    gaps = world.gaps(needed, space.radius + space.edge)
+    if walled is not None:
+        inside = [g for g in gaps if g[1] in walled.obstacles and
+                  (g[2] in walled.obstacles or (g[2] < 0 and walled.edge))]
+        narrow = ""
+        if inside:
+            width, i, j, where = inside[-1]
+            other = "the area's edge" if j < 0 else f"obstacles[{j}]"
+            narrow = (f"The widest gap in that wall, {width:.2f} m between obstacles[{i}] and "
+                      f"{other} near ({where[0]:.1f}, {where[1]:.1f}), is narrower than the "
+                      "disc: a hull could pass it only held along it, which the planner does "
+                      "not. ")
+        return (f"{walled.describe()} for the planner's disc ({space.radius:.2f} m from "
+                f"obstacles, {space.edge:.2f} m from the area's edge, so the hull may turn "
+                f"anywhere): no path exists, however long the search. {narrow}{search}Open a "
+                f"gap of at least {needed:.2f} m in that wall, or move the goal.")
+    reason = f"A path exists for the planner's disc, but {search}"
+    if gaps:
+        width, i, j, where = gaps[-1]  # the widest of those the disc cannot pass
+        between = f"obstacles[{i}] and " + ("the area's edge" if j < 0 else f"obstacles[{j}]")
+        reason += (f"{len(gaps)} gap{'s' if len(gaps) > 1 else ''} in the map "
+                   f"{'are' if len(gaps) > 1 else 'is'} too narrow for the planner's disc "
+                   f"({needed:.2f} m between obstacles), the widest {width:.2f} m between "
+                   f"{between} near ({where[0]:.1f}, {where[1]:.1f}). ")
+    return reason + "Raise planner.iterations or planner.time_budget_s."
