@@ -29,6 +29,7 @@ from asvtraj.frontend.stages import FrontEnd, front_end
 from asvtraj.scenario.records import OBJECTIVES, Scenario
 from asvtraj.simulate.experiment import Experiment, run_experiment, unsafe
 from asvtraj.simulate.trials import run_trials
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook
 from asvtraj.workers import cores
@@ -121,8 +122,11 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str,
                         route=front.route, environment=known if any(known) else None,
                         traffic=scenario.traffic,
                         safety_distance=scenario.colregs.distance(scenario.vessel.length),
+                        domains=() if front.traffic is None else front.traffic.domains,
                         schedule=None if front.traffic is None else front.traffic.schedule,
                         zones=() if front.traffic is None else front.traffic.zones,
+                        actions=() if front.traffic is None or not scenario.colregs.rules
+                        else front.traffic.actions,
                         extra_constraints=tuple(constraints), **extra)
 
 
@@ -177,13 +181,15 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
     if scenario.traffic and front.traffic is not None:
         plan_ = front.traffic
         traffic = check_traffic(back.trajectory, scenario.vessel, scenario.traffic,
-                                plan_.encounters, plan_.safety_distance, plan_.nominal_route,
-                                problem.cruise_speed, rules=rules)
+                                plan_.encounters, plan_.domains, plan_.nominal_route,
+                                problem.cruise_speed, rules=rules, planned=plan_.actions,
+                                no_action=plan_.no_action)
     verify_s = time.perf_counter() - t1
     experiment, simulate_s = None, None
     if simulate and check.passed:
         t2 = time.perf_counter()
-        experiment = run_experiment(back.trajectory, scenario, world)
+        experiment = run_experiment(back.trajectory, scenario, world,
+                                    domains=_domains(front))
         simulate_s = time.perf_counter() - t2
     astern = [i for i, seg in enumerate(front.segments) if seg.astern]
     grade = quality(back.trajectory, front.route, scenario.start.heading,
@@ -194,6 +200,11 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
         kept = front.margins.kept_along(dense[:, :3], world, scenario.vessel.length,
                                         scenario.vessel.width)
     return _Checked(check, experiment, grade, verify_s, simulate_s, kept, traffic)
+
+
+def _domains(front: FrontEnd | None) -> tuple[ShipDomain, ...]:
+    """Each vessel's domain, as the front-end sized it (none without traffic)."""
+    return () if front is None or front.traffic is None else front.traffic.domains
 
 
 def _sailed_safely(experiment: Experiment) -> tuple[Status, str | None]:
@@ -223,7 +234,8 @@ def _with_trials(results: list[PlanResult], world: World, count: int,
                 out.append(r)
                 continue
             started = time.perf_counter()
-            trials = run_trials(r.back.trajectory, r.scenario, world, count, r.seed, executor)
+            trials = run_trials(r.back.trajectory, r.scenario, world, count, r.seed, executor,
+                                _domains(r.front))
             timings = {**r.timings, "trials_s": time.perf_counter() - started}
             timings["total_s"] += timings["trials_s"]
             status, reason = r.status, r.reason

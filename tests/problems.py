@@ -53,3 +53,14 @@ PROBLEMS["port_crossing"] = {
     "traffic": [{"name": "launch", "x": 30, "y": 40, "heading_deg": -90, "speed": 0.7,
                  "length": 4, "width": 1.6}],
 }
+
+
+PROBLEMS["fast_ferry"] = {
+    # A 15 x 5 m ferry at 6 m/s crossing own ship's run from starboard, on a collision
+    # course: own ship gives way and must keep out of its (large) domain.
+    "name": "fast_ferry", "area": {"x": [0, 160], "y": [-70, 70]},
+    "start": {"x": 10, "y": 0, "heading_deg": 0},
+    "goal": {"x": 150, "y": 0, "heading_deg": 0},
+    "traffic": [{"name": "ferry", "x": 80, "y": -560, "heading_deg": 90, "speed": 6.0,
+                 "length": 15, "width": 5}],
+}

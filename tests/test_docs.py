@@ -197,10 +197,11 @@ def test_what_null_means_is_what_the_code_does() -> None:
     assert (sim.hydro.d11_quad, sim.hydro.d22_quad, sim.hydro.d33_quad) == \
         kingfisher.vessel.quadratic_damping != (0.0, 0.0, 0.0)
     assert "null: the vessel's own" in desc["SimulationSpec.quadratic_damping"]
-    # colregs.safety_distance: null is own length + 1 m
+    # colregs.safety_distance: auto keeps at least own length + 1 m
+    assert kingfisher.colregs.auto
     assert kingfisher.colregs.distance(kingfisher.vessel.length) == pytest.approx(2.35)
     assert _documented(README.read_text(encoding="utf-8"),
-                       r"keeps (\d+\.\d+) m hull to hull") == pytest.approx(2.35)
+                       r"keeps at least (\d+\.\d+) m hull to hull") == pytest.approx(2.35)
 
 
 # --- the copied benchmark tables ---------------------------------------------------------

@@ -125,7 +125,7 @@ def test_a_rule_of_ones_own_is_planned_and_judged_by() -> None:
     record for the same encounter, which keeps clear of the launch's bow as a give-way vessel
     would, makes the plan pass astern of it; the same record without its zone and rows only
     judges, and names the crossing ahead as broken, in its own words."""
-    scenario = asvtraj.load(scenario_mapping("port_crossing"))
+    scenario = asvtraj.load(scenario_mapping("port_crossing", colregs={"safety_distance": 2.35}))
     kind = EncounterKind.CROSSING_STAND_ON
     cautious = replace(RULES[kind], title="Rule 17, cautious (pass astern)", own_ship_acts=True,
                        zone=bow_zone, broken=_ahead, sides=clear_of_the_bow)

@@ -77,14 +77,19 @@ def test_a_head_on_vessel_is_passed_port_to_port_at_the_safety_distance() -> Non
         # it went round to starboard (south, heading east), not to port
         _, x, _, _ = r.back.trajectory.dense(4)
         assert x[:, 1].min() < -1.0 and x[:, 1].max() < 0.5
-        # Rule 8: the line names a give-way action too small to be readily apparent, only
-        # such a one, and only where own ship had to act (not for a stand-on vessel)
-        assert ("Rule 8" in traffic_line(r)) == (not p.verdict.apparent)
-        small = replace(p, verdict=replace(p.verdict, apparent=False, course_change_deg=8.0))
+        # Rule 8: the alteration is readily apparent (the front-end's sidestep, held by the
+        # back-end), early, and recorded as the vessel's action
+        assert p.action is not None and p.action.apparent and p.action.early
+        assert p.action.course_change_deg == p.verdict.course_change_deg >= 30.0
+        assert "Rule 8" not in traffic_line(r)
+        # the line names a give-way action too small to be readily apparent, only such a
+        # one, and only where own ship had to act (not for a stand-on vessel)
+        small = replace(p, verdict=replace(p.verdict, apparent=False, course_change_deg=8.0),
+                        action=replace(p.action, apparent=False))
         seen = replace(p, verdict=replace(p.verdict, apparent=True))
         stand_on = EncounterKind.CROSSING_STAND_ON
         standing = replace(small, encounter=replace(p.encounter, kind=stand_on),
-                           rule=RULES[stand_on])
+                           rule=RULES[stand_on], action=None)
         for passages, named in (((small,), True), ((seen,), False), ((standing,), False)):
             line = traffic_line(replace(r, traffic=replace(r.traffic, passages=passages)))
             assert ("Rule 8" in line and "ferry (8 deg" in line) == named, line
@@ -104,7 +109,7 @@ def test_a_give_way_crossing_passes_astern_and_the_verdict_catches_crossing_ahea
     (blind,) = plan(replace(scenario, traffic=()))
     plan_ = r.front.traffic
     check = check_traffic(blind.back.trajectory, scenario.vessel, scenario.traffic,
-                          plan_.encounters, plan_.safety_distance, plan_.nominal_route,
+                          plan_.encounters, plan_.domains, plan_.nominal_route,
                           r.problem.cruise_speed)
     assert not check.passed and "tug" in check.problems[0]
     assert check.passages[0].verdict.broken.startswith("Rule 15")
@@ -170,7 +175,7 @@ def test_the_back_end_holds_the_distance_where_the_front_end_does_not_search() -
     assert _dense_clearance(r, scenario.traffic[0]) >= d - 1e-3
     world = build_world(scenario)
     problem = route_problem(scenario, r.front, "min_control")
-    blind = solve_joint(replace(problem, traffic=()))
+    blind = solve_joint(replace(problem, traffic=(), domains=()))
     t, x, _, _ = blind.trajectory.dense(20)
     gap = hull_to_hull(x[:, :3], t, scenario.vessel.length, scenario.vessel.width,
                        scenario.traffic[0])
@@ -457,8 +462,9 @@ def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
     step = np.append(h, h[-1])  # each knot's longer neighbouring interval
     for k in first[1:-1]:
         step[k] = max(h[k - 1], h[k])
-    rel = X[knots, :2] - positions(vessel, t[knots])
     (c, s) = term.directions[0]
+    ox, oy = term.offset  # the domain's stadium: ahead of and to port of the vessel
+    rel = X[knots, :2] - positions(vessel, t[knots]) - [ox * c - oy * s, ox * s + oy * c]
     along = np.clip(rel @ [c, s], -term.half_length, term.half_length)
     expected = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach - \
         0.5 * step[knots] * (problem.own_speed_max + term.speed)

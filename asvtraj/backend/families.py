@@ -17,7 +17,9 @@ named rows (:class:`~asvtraj.backend.layout.Rows`), registered in one list,
 * *segment clock* and *traffic clearance* (among other vessels): each segment's start time, and
   own ship's distance from every vessel at every knot near it;
 * *COLREGs side*: the side of each vessel the front-end's timing kept
-  (:mod:`asvtraj.backend.colregs`).
+  (:mod:`asvtraj.backend.colregs`);
+* *apparent action*: the heading held at a readily apparent alteration the front-end's timing
+  makes (Rule 8, :mod:`asvtraj.traffic.actions`).
 
 Bounds on the variables themselves (speeds, thrusts, the corridor on the centre at every
 knot, a berth leg's heading, the fixed start, segment ends and goal) are Ipopt's variable
@@ -256,6 +258,9 @@ def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
             cx = ca.if_else(after, term.directions[j][0], cx)
             cy = ca.if_else(after, term.directions[j][1], cy)
         allowance = 0.5 * hk * (shape.own_speed + term.speed)
+        if term.offset != (0.0, 0.0):  # the domain's stadium, ahead of and to port of it
+            ox, oy = term.offset
+            px, py = px + ox * cx - oy * cy, py + ox * cy + oy * cx
         cx, cy = (c[near] if isinstance(c, ca.SX) else c for c in (cx, cy))
         rx, ry = X[0, near] - px[near], X[1, near] - py[near]
         along = ca.fmin(ca.fmax(rx * cx + ry * cy, -term.half_length), term.half_length)
@@ -285,6 +290,20 @@ def _colregs_side(nlp: Transcript) -> Sequence[Rows]:
                  tuple(rule.knot for rule in rules)),)
 
 
+def _apparent_action(nlp: Transcript) -> Sequence[Rows]:
+    """The heading (or the surge) at the knots of a readily apparent alteration (Rule 8):
+    held far enough round (or slow enough) that the optimiser cannot smooth the alteration
+    away."""
+    held = nlp.shape.held
+    if not held:
+        return ()
+    rows = ca.horzcat(*[nlp.X[state, knot] for state, knot, _, _ in held])
+    return (Rows("apparent action", rows, 1,
+                 lambda e, lim, area: (np.array([lo for _, _, lo, _ in held]),
+                                       np.array([hi for _, _, _, hi in held])),
+                 tuple(knot for _, knot, _, _ in held)),)
+
+
 def hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:
     """(8, n): the hull's four corners (x, y in turn) at each column of states ``x``."""
     length, width = hull
@@ -307,4 +326,5 @@ CONSTRAINT_FAMILIES: tuple[Family, ...] = (
     Family("segment clock", _segment_clock, _start_time),
     Family("traffic clearance", _traffic),
     Family("COLREGs side", _colregs_side),
+    Family("apparent action", _apparent_action),
 )

@@ -33,18 +33,20 @@ STATE_BOUND_NAMES = ("corridor (x)", "corridor (y)", "heading", "surge bound", "
 @dataclass(frozen=True)
 class TrafficTerm:
     """One other vessel as the NLP holds it (``RouteProblem.traffic_terms``): its track's
-    knots (t, x, y) and the footprint's direction (cos, sin) on each leg; the footprint
-    covered by a stadium, the points within ``reach`` less own ship's circumscribed radius
-    and the safety distance of a segment ``half_length`` m either side of its centre along
-    its direction; ``reach``, the least distance (m) own ship's centre keeps from that
-    segment (own circumscribed radius + the stadium's radius + the safety distance);
-    ``speed``, its fastest (m/s), for the allowance between knots."""
+    knots (t, x, y) and the footprint's direction (cos, sin) on each leg; its domain covered
+    by a stadium, the points within ``reach`` less own ship's circumscribed radius of a
+    segment ``half_length`` m either side of its centre along the vessel's direction, that
+    centre ``offset`` (ahead, to port; m) from the vessel's; ``reach``, the least distance (m)
+    own ship's centre keeps from that segment (own circumscribed radius + the stadium's
+    radius + the domain's least distance); ``speed``, its fastest (m/s), for the allowance
+    between knots."""
 
     knots: tuple[tuple[float, float, float], ...]
     directions: tuple[tuple[float, float], ...]  # one per leg (len(knots) - 1)
     half_length: float
     reach: float
     speed: float
+    offset: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -74,6 +76,9 @@ class Shape:
     # Per traffic term, the knots that get its clearance rows: those whose corridor comes
     # within reach of the vessel's path (asvtraj.backend.colregs.near_knots); None: all.
     traffic_knots: tuple[tuple[int, ...], ...] | None = None
+    # (state, knot, least, most): a state (2: the heading, rad, unwrapped; 3: the surge, m/s)
+    # held at a given knot: a readily apparent alteration (Rule 8, asvtraj.traffic.actions).
+    held: tuple[tuple[int, int, float, float], ...] = ()
     # Constraint families beyond the built-in ones (asvtraj.backend.families), transcribed
     # after them: how a user adds a constraint without editing the package.
     extra_constraints: tuple[ConstraintFamily, ...] = ()

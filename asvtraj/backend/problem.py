@@ -54,6 +54,8 @@ from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import Limits, Pose, TrafficVessel
 from asvtraj.scenario.tracks import STILL_SPEED, velocities
 from asvtraj.scenario.vessel import Vessel
+from asvtraj.traffic.actions import PlannedAction
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.traffic.rules import Zone
 
 DEFAULT_INTERVALS = 40
@@ -104,15 +106,19 @@ class RouteProblem:
     # A current (m/s) and a wind (N), east and north, the planner knows of; None: calm water.
     # u and v are then through the water (asvtraj.backend.dynamics.state_derivative).
     environment: tuple[float, float, float, float] | None = None
-    # Other vessels: own hull keeps ``safety_distance`` (m, hull to hull) from each at every
-    # knot's time, with an allowance for between knots (asvtraj.backend.transcription);
-    # ``schedule`` is the front-end's timing of the route, for the initial guess.
+    # Other vessels: own hull keeps out of each one's domain (``domains``, one a vessel; none:
+    # ``safety_distance`` m all round, hull to hull) at every knot's time, with an allowance
+    # for between knots (asvtraj.backend.families); ``schedule`` is the front-end's timing of
+    # the route, for the initial guess.
     traffic: tuple[TrafficVessel, ...] = ()
     safety_distance: float = 0.0
+    domains: tuple[ShipDomain, ...] = ()
     schedule: Schedule | None = None
     # The COLREGs zones the schedule kept out of: the NLP holds the side it kept
-    # (asvtraj.backend.colregs).
+    # (asvtraj.backend.colregs); and its readily apparent alterations (Rule 8), whose heading
+    # the NLP holds (asvtraj.traffic.actions).
     zones: tuple[Zone, ...] = ()
+    actions: tuple[PlannedAction, ...] = ()
     # Constraint families beyond the built-in ones (asvtraj.backend.families), e.g. a user's
     # own: each adds its rows to every NLP of this problem.
     extra_constraints: tuple[ConstraintFamily, ...] = ()
@@ -217,25 +223,34 @@ class RouteProblem:
 
     @property
     def traffic_terms(self) -> tuple[TrafficTerm, ...]:
-        """Each vessel as the NLP holds it: its L x W footprint covered by the stadium
-        around its centre line's middle L - W / 2 (radius hypot(W / 4, W / 2) = 0.56 W: 0.06 W
-        beyond the sides, 0.31 W beyond bow and stern; one smooth row per knot), own hull by
-        its circumscribed circle."""
+        """Each vessel as the NLP holds it: its domain's inner rectangle
+        (:meth:`~asvtraj.traffic.domains.ShipDomain.inner`; a round domain's is the L x W
+        footprint) covered by the stadium around its centre line's middle A - B / 2, A and B
+        its half length and half width (radius hypot(B / 2, B) = 1.12 B: 0.12 B beyond the
+        sides, 0.62 B beyond the ends; one smooth row per knot), own hull by its
+        circumscribed circle, the reach the domain's least distance beyond."""
         own = self.vessel.circumscribed_radius
+        domains = self.domains or tuple(ShipDomain.round(self.safety_distance)
+                                        for _ in self.traffic)
+        if len(domains) != len(self.traffic):
+            raise ValueError(f"RouteProblem has {len(domains)} domains for "
+                             f"{len(self.traffic)} vessels: replace both together")
         out = []
-        for v in self.traffic:
-            half = max(0.5 * v.length - 0.25 * v.width, 0.0)
-            radius = math.hypot(0.5 * v.length - half, 0.5 * v.width)
+        for v, dom in zip(self.traffic, domains, strict=True):
+            x0, x1, y0, y1 = dom.inner(v.length, v.width)
+            a, b = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
+            half = max(a - 0.5 * b, 0.0)
+            radius = math.hypot(a - half, b)
             times = [k[0] for k in v.track]
             directions = []
             for i in range(len(times) - 1):
                 w = velocities(v, [0.5 * (times[i] + times[i + 1])])[0]
-                a = math.atan2(w[1], w[0]) if math.hypot(*w) >= STILL_SPEED else v.heading
-                directions.append((math.cos(a), math.sin(a)))
+                angle = math.atan2(w[1], w[0]) if math.hypot(*w) >= STILL_SPEED else v.heading
+                directions.append((math.cos(angle), math.sin(angle)))
             fastest = max(math.hypot(*w) for w in velocities(v, times))
             out.append(TrafficTerm(tuple(tuple(map(float, k)) for k in v.track),
-                                   tuple(directions), half,
-                                   own + radius + self.safety_distance, float(fastest)))
+                                   tuple(directions), half, own + radius + dom.least,
+                                   float(fastest), (0.5 * (x0 + x1), 0.5 * (y0 + y1))))
         return tuple(out)
 
     @property

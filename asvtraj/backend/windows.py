@@ -32,6 +32,8 @@ from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Limits, Pose
 from asvtraj.scenario.tracks import positions
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
+from asvtraj.traffic.actions import HELD_DEG
+from asvtraj.traffic.rules import nearest_leg
 from asvtraj.traffic.sides import rule_rows
 
 Array = NDArray[np.float64]
@@ -61,6 +63,7 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   slowing=slowing if any(slowing) else None, traffic=problem.traffic_terms,
                   own_speed=problem.own_speed_max if problem.traffic_terms else 0.0,
                   rules=window_rules(problem, first, take),
+                  held=window_actions(problem, first, take),
                   traffic_knots=near_knots(problem, first, take),
                   extra_constraints=problem.extra_constraints)
     xs, fs, ts = scales(problem.vessel, problem.area)
@@ -108,6 +111,54 @@ def window_rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow,
         return ()
     times, points = window_knots(problem, first, take, clock, _arc_lengths(problem))
     return rule_rows(problem.zones, times, points, problem.safety_distance)
+
+
+def window_actions(problem: RouteProblem, first: int, take: int
+                   ) -> tuple[tuple[int, int, float, float], ...]:
+    """The states the window holds for the problem's apparent actions
+    (:mod:`asvtraj.traffic.actions`), at the knot whose guess lies nearest the middle of the
+    alteration's leg: the heading at least :data:`~asvtraj.traffic.actions.HELD_DEG` round
+    from the nominal course to the alteration's side (the course unwrapped as the guess's
+    heading there is), or the surge at most the slowing's speed. None without actions or a
+    schedule; a knot held twice keeps the stricter bounds."""
+    clock = _clock(problem) if problem.actions else None
+    if clock is None:
+        return ()
+    times, points = window_knots(problem, first, take, clock, _arc_lengths(problem))
+    headings = _path_headings(problem)
+    path = problem.path
+    held: dict[tuple[int, int], tuple[float, float]] = {}
+    for action in problem.actions:
+        k = int(np.argmin(np.hypot(*(points - np.asarray(action.middle)).T)))
+        if float(np.hypot(*(points[k] - np.asarray(action.middle)))) > \
+                0.5 * float(np.hypot(*np.subtract(action.end, action.start))):
+            continue  # the knot is not on the alteration: the window does not hold it
+        if action.speed is not None:
+            key, bounds = (3, k), (-math.inf, action.speed)
+        else:
+            leg, _, _, _ = nearest_leg(points[k:k + 1], path)
+            course = unwrap_near(action.course, headings[int(leg[0])])
+            turn = math.radians(HELD_DEG)
+            key = (2, k)
+            bounds = (course + turn, math.inf) if action.side > 0 else \
+                (-math.inf, course - turn)
+        if key in held:
+            bounds = (max(bounds[0], held[key][0]), min(bounds[1], held[key][1]))
+        held[key] = bounds
+    return tuple((state, k, lo, hi) for (state, k), (lo, hi) in sorted(held.items(),
+                                                                       key=lambda i: i[0][1]))
+
+
+def _path_headings(problem: RouteProblem) -> list[float]:
+    """The unwrapped direction of each leg of the problem's path, followed from the start's
+    heading (as the route guess turns)."""
+    heading, out = float(problem.start.heading), []
+    path = problem.path
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        if np.linalg.norm(b - a) > 1e-9:
+            heading = unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), heading)
+        out.append(heading)
+    return out
 
 
 def nlp_bounds(problem: RouteProblem, window: Window) -> Bounds:

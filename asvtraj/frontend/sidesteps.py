@@ -1,8 +1,10 @@
 """Simple passages tried before the search in space and time: the static route sailed at the
 cruise speed or faster (one of the search's speeds), straight or with one sidestep round
-the stretch where it meets the other vessels, to either side. Slowing down is left to the
-search, which slows where it must: a whole harbour route sailed at half speed to let one
-ferry by was the cheapest "simple" passage on Chelsea Piers, and a poor guess.
+the stretch where it meets the other vessels, to either side; or at the cruise speed but
+slowed to half of it or a third over that stretch (a readily apparent slowing, Rule 8),
+from a little before it. A whole route sailed slowly is left to the search, which slows
+where it must: a whole harbour route sailed at half speed to let one ferry by was the
+cheapest "simple" passage on Chelsea Piers, and a poor guess.
 
 After the finite set of course offsets and speed factors of scenario-based MPC (Johansen,
 Perez & Cristofaro 2016), but each candidate is a whole passage to the goal, not a reactive
@@ -33,6 +35,11 @@ from asvtraj.world.space import DiscSpace
 
 Array = NDArray[np.float64]
 OFFSET_SHARES = (1.0, 1.5, 2.0, 3.0)  # of the clearance: how far aside a sidestep goes
+# A slowing: the route sailed at these shares of the cruise speed (half or less: readily
+# apparent, Rule 8) over the stretch it meets the vessels, from this many clearances before
+# it, at the cruise speed elsewhere.
+SLOW_SHARES = (0.5, 0.33)
+SLOW_LEADS = (0.0, 1.0, 2.0, 4.0)
 RAMP_SLOPE = 1.5  # m along the route per metre aside, on the way out and back
 LONGER = (0.0, 1.0, 2.0)  # ramps' lengths the sidestep also covers either side of the stretch
 SAMPLE_S = 0.25  # s between the samples that find the stretch a route meets the vessels
@@ -84,12 +91,53 @@ def sidestepped(route: Array, stretch: tuple[float, float], offset: float,
     return base + shift[:, None] * np.column_stack([-d[:, 1], d[:, 0]])
 
 
+def slowed(route: Array, stretch: tuple[float, float], lead: float, share: float,
+           cruise: float, t0: float) -> Schedule:
+    """``route`` at the cruise speed but at ``share`` of it from ``lead`` m before
+    ``stretch`` (arc lengths) to its end: a readily apparent slowing (Rule 8)."""
+    cum = arc_lengths(route)
+    a, b = max(0.0, stretch[0] - lead), min(float(cum[-1]), max(stretch[1], stretch[0]))
+    arcs = np.union1d(cum, [a, b])
+    points = np.column_stack([np.interp(arcs, cum, route[:, 0]),
+                              np.interp(arcs, cum, route[:, 1])])
+    slow = (arcs[1:] > a + 1e-9) & (arcs[:-1] < b - 1e-9)
+    speeds = np.where(slow, share * cruise, cruise)
+    return Schedule(points, t0 + np.concatenate([[0.0], np.cumsum(np.diff(arcs) / speeds)]))
+
+
+def slowed_free(route: Array, t0: float, cruise: float, space: DiscSpace,
+                traffic: TrafficSpace, drag: Callable[[float], float] | None = None
+                ) -> Schedule | None:
+    """The cheapest readily apparent slowing of ``route`` (:func:`slowed`, the shares and
+    leads of :data:`SLOW_SHARES` and :data:`SLOW_LEADS`) that the static ``space`` and the
+    ``traffic`` allow; None when none is free (or the route meets no vessel at cruise)."""
+    options = []
+    stretch = met_stretch(route, cruise, t0, traffic)
+    if stretch is None:
+        return None
+    for share in SLOW_SHARES:
+        for lead in SLOW_LEADS:
+            schedule = slowed(route, stretch, lead * traffic.clearance, share, cruise, t0)
+            options.append((_cost(schedule, cruise, drag), len(options), schedule))
+    for _, _, schedule in sorted(options, key=lambda o: o[:2]):
+        if traffic.schedule_free(schedule, space):
+            return schedule
+    return None
+
+
+def _cost(schedule: Schedule, cruise: float, drag: Callable[[float], float] | None) -> float:
+    """The search's steady cost of sailing ``schedule``, leg by leg at its own speeds."""
+    legs = np.diff(arc_lengths(schedule.points))
+    return sum(edge_cost(float(d), float(d / dt), cruise, drag)
+               for d, dt in zip(legs, np.diff(schedule.times), strict=True) if d > 0.0)
+
+
 def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float,
                space: DiscSpace, traffic: TrafficSpace,
                drag: Callable[[float], float] | None = None) -> tuple[Schedule | None, int]:
     """The cheapest candidate passage (see the module docstring) that the static ``space``
     and the ``traffic`` both allow, and how many were checked; None when none is free."""
-    options: list[tuple[float, int, Array, float]] = []
+    options: list[tuple[float, int, Schedule]] = []
     for speed in (s for s in speeds if s >= cruise * (1.0 - 1e-9)):
         stretch = met_stretch(route, speed, t0, traffic)
         shapes = [route] if stretch is None else \
@@ -99,11 +147,16 @@ def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float
         for path in shapes:
             if path is not None:
                 length = float(arc_lengths(path)[-1])
-                options.append((edge_cost(length, speed, cruise, drag), len(options), path,
-                                speed))
-    for checked, (_, _, path, speed) in enumerate(sorted(options, key=lambda o: o[:2]),
-                                                  start=1):
-        schedule = Schedule(path, t0 + arc_lengths(path) / speed)
+                options.append((edge_cost(length, speed, cruise, drag), len(options),
+                                Schedule(path, t0 + arc_lengths(path) / speed)))
+    stretch = met_stretch(route, cruise, t0, traffic)
+    if stretch is not None:  # slowing down, readily apparent, over the stretch
+        for share in SLOW_SHARES:
+            for lead in SLOW_LEADS:
+                schedule = slowed(route, stretch, lead * traffic.clearance, share, cruise, t0)
+                options.append((_cost(schedule, cruise, drag), len(options), schedule))
+    for checked, (_, _, schedule) in enumerate(sorted(options, key=lambda o: o[:2]),
+                                               start=1):
         if traffic.schedule_free(schedule, space):
             return schedule, checked
     return None, len(options)

@@ -34,7 +34,8 @@ from asvtraj.frontend.sampling import NeighbourIndex, Sampler
 from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import speed
-from asvtraj.traffic.clearance import footprint_distance, in_vessel_frame
+from asvtraj.traffic.clearance import in_vessel_frame
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.traffic.rules import Zone
 from asvtraj.world.space import DiscSpace
 
@@ -48,14 +49,27 @@ NEAR = 6  # candidates for a new state's parent, nearest first
 
 @dataclass(frozen=True)
 class TrafficSpace:
-    """What the other vessels let own ship's centre do: keep ``clearance`` from each one's
-    footprint (the disc's radius and the safety distance), that footprint stretched by
-    :data:`TIMING_SLACK_S` of its way at bow and stern (so a plan a little early or late
-    still keeps clear), and stay out of every rule's zone."""
+    """What the other vessels let own ship's centre do: keep the planner's disc (``radius``)
+    out of each one's domain (:class:`~asvtraj.traffic.domains.ShipDomain`, one a vessel;
+    none: its bare footprint), that domain stretched by :data:`TIMING_SLACK_S` of the
+    vessel's way at bow and stern (so a plan a little early or late still keeps clear), and
+    stay out of every rule's zone."""
 
     vessels: tuple[TrafficVessel, ...]
-    clearance: float
+    radius: float
     zones: tuple[Zone, ...] = ()
+    domains: tuple[ShipDomain, ...] = ()
+
+    @cached_property
+    def _domains(self) -> tuple[ShipDomain, ...]:
+        return self.domains or tuple(ShipDomain.round(0.0) for _ in self.vessels)
+
+    @property
+    def clearance(self) -> float:
+        """m from a vessel's footprint abeam that the disc's centre keeps, at the most: how
+        far aside a passage steps (:mod:`asvtraj.frontend.sidesteps`)."""
+        return self.radius + max((max(d.port, d.starboard) for d in self._domains),
+                                 default=0.0)
 
     @cached_property
     def _speeds(self) -> tuple[float, ...]:
@@ -80,9 +94,10 @@ class TrafficSpace:
         the stretched footprint, or inside the zone. Each vessel's frame is computed once, for
         its footprint and its rules alike."""
         frames: dict[int, Array] = {}
-        for v, u in zip(self.vessels, self._speeds, strict=True):
+        for v, u, dom in zip(self.vessels, self._speeds, self._domains, strict=True):
             frames[id(v)] = local = in_vessel_frame(pts, ts, v)
-            yield v.name, footprint_distance(local, v, u * TIMING_SLACK_S) < self.clearance
+            yield v.name, dom.distance(local, v.length, v.width, u * TIMING_SLACK_S) < \
+                self.radius + dom.least
         for z, name in zip(self.zones, self._zone_names, strict=True):
             yield name, z.inside(pts, ts, frames.get(id(z.vessel)))
 

@@ -15,13 +15,13 @@ safe, the run ends ``traffic_conflict``, naming the vessel and the time.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.errors import PlanningFailed, Status
-from asvtraj.frontend.sidesteps import first_free
+from asvtraj.frontend.sidesteps import first_free, sidestepped, slowed_free
 from asvtraj.frontend.spacetime import (
     Schedule,
     TrafficSpace,
@@ -29,7 +29,9 @@ from asvtraj.frontend.spacetime import (
     speed_choices,
 )
 from asvtraj.geometry.shapes import arc_lengths
-from asvtraj.scenario.records import Scenario
+from asvtraj.scenario.records import Scenario, TrafficVessel
+from asvtraj.traffic.actions import PlannedAction, planned_actions
+from asvtraj.traffic.domains import ShipDomain, nominal_domain
 from asvtraj.traffic.encounters import Encounter, classify
 from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook, Zone, zones
@@ -55,14 +57,53 @@ class TrafficPlan:
     searched: bool = False
     iterations: int = 0
     note: str | None = None
-    safety_distance: float = 0.0
-    clearance: float = 0.0  # what the search kept from a footprint: the disc + the distance
+    domains: tuple[ShipDomain, ...] = ()  # each vessel's (asvtraj.traffic.domains)
+    clearance: float = 0.0  # what the search kept from a footprint abeam: the disc + domain
     nominal_route: Array | None = None  # the static route (what own ship sails with no traffic)
+    # The schedule's readily apparent alterations (Rule 8), and, for a vessel own ship gives
+    # way to that has none, why (asvtraj.traffic.actions).
+    actions: tuple[PlannedAction, ...] = ()
+    no_action: tuple[tuple[str, str], ...] = ()
+
+    def with_actions(self, vessels: tuple[TrafficVessel, ...], space: DiscSpace,
+                     rules: Rulebook, cruise: float) -> TrafficPlan:
+        """This plan with its schedule's apparent actions found (see :attr:`actions`)."""
+        if self.schedule is None or self.nominal_route is None:
+            return self
+        found = planned_actions(self.schedule.points, self.schedule.times,
+                                self.nominal_route, vessels, self.encounters, rules, cruise)
+        named = {a.vessel for a in found}
+        why = _why_no_action(self.nominal_route, space, self.clearance) or (
+            "no readily apparent alteration (30 deg, or half speed) was free of the other "
+            "vessels here" if self.searched else "the vessel passes clear without one")
+        missing = tuple((v.name, why) for v, e in zip(vessels, self.encounters, strict=True)
+                        if rules[e.kind].own_ship_acts and v.name not in named)
+        return replace(self, actions=found, no_action=missing)
+
+    @property
+    def safety_distance(self) -> float:
+        """The least hull-to-hull distance kept from any vessel (m)."""
+        return min((d.least for d in self.domains), default=0.0)
 
     def as_dict(self) -> dict[str, object]:
         return {"searched": self.searched, "iterations": self.iterations, "note": self.note,
                 "clearance_kept_by_search_m": self.clearance,
                 "schedule": None if self.schedule is None else self.schedule.as_dict()}
+
+
+def _why_no_action(route: Array, space: DiscSpace, clearance: float) -> str | None:
+    """Why a passage holds no readily apparent alteration: the water leaves no room for one
+    (a sidestep of the search's clearance with 34 deg ramps, either side, meets the static
+    world all along the route: a channel), or None (the vessel needed none larger)."""
+    length = float(arc_lengths(route)[-1])
+    for share in np.linspace(0.2, 0.8, 4):
+        stretch = (share * length, share * length)
+        for sign in (1.0, -1.0):
+            path = sidestepped(route, stretch, sign * clearance)
+            if path is not None and all(space.segment_free(a, b)
+                                        for a, b in zip(path[:-1], path[1:], strict=True)):
+                return None
+    return "the water leaves no room for an alteration of 30 deg (a channel)"
 
 
 def nominal_passage(route: Array, cruise: float, t0: float = 0.0) -> tuple[Array, Array]:
@@ -95,11 +136,11 @@ def encounters_before_planning(scenario: Scenario, world: World
     else:
         return None
     cruise = max(min(scenario.optimizer.cruise(v), scenario.limits.surge[1]), 1e-3)
-    distance = scenario.colregs.distance(v.length)
     t, xy = nominal_passage(route, cruise)
     heading = math.atan2(*(route[1] - route[0])[::-1])
-    return basis, tuple(classify(u, t, xy, heading, distance, v.length)
-                        for u in scenario.traffic)
+    return basis, tuple(
+        classify(u, t, xy, heading, nominal_domain(scenario.colregs, v, u, t, xy).least,
+                 v.length) for u in scenario.traffic)
 
 
 def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
@@ -114,37 +155,45 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     if not vessels:
         return TrafficPlan(None)
     own = scenario.vessel
-    distance = scenario.colregs.distance(own.length)
     t, xy = nominal_passage(route, cruise, t0)
     heading = math.atan2(*(route[1] - route[0])[::-1])
-    encounters = tuple(classify(v, t, xy, heading, distance, own.length) for v in vessels)
-    ruled = tuple(z for e, v in zip(encounters, vessels, strict=True)
-                  for z in zones(rules[e.kind], e, v, distance, route, until=e.tcpa_s)) \
+    domains = tuple(nominal_domain(scenario.colregs, own, v, t, xy) for v in vessels)
+    encounters = tuple(classify(v, t, xy, heading, d.least, own.length)
+                       for v, d in zip(vessels, domains, strict=True))
+    ruled = tuple(z for e, v, d in zip(encounters, vessels, domains, strict=True)
+                  for z in zones(rules[e.kind], e, v, d, route, until=e.tcpa_s)) \
         if scenario.colregs.rules else ()
-    clearance = space.radius + distance
     top = min(own.steady_surge(2.0 * own.thrust_max * 0.8), scenario.limits.surge[1])
     speeds = speed_choices(cruise, top)
     nominal = Schedule(route, t0 + arc_lengths(route) / cruise)
     attempts = [(ruled, None)] + ([((), "no plan keeps the COLREGs here")] if ruled else [])
     conflict: tuple[str, float] | None = None
     for kept, note in attempts:
-        traffic = TrafficSpace(vessels, clearance, kept)
+        traffic = TrafficSpace(vessels, space.radius, kept, domains)
+        clearance = traffic.clearance
         if rng is None or traffic.schedule_conflict(nominal) is None:
-            return TrafficPlan(nominal, encounters, kept, False, 0, note, distance, clearance,
-                               route)
+            return TrafficPlan(nominal, encounters, kept, False, 0, note, domains, clearance,
+                               route).with_actions(vessels, space, rules, cruise)
         simple, checked = first_free(route, t0, speeds, cruise, space, traffic,
                                      own.surge_drag)
         if simple is not None:
-            return TrafficPlan(simple, encounters, kept, True, checked, note, distance,
-                               clearance, route)
+            return TrafficPlan(simple, encounters, kept, True, checked, note, domains,
+                               clearance, route).with_actions(vessels, space, rules, cruise)
         found = plan_timed(space, traffic, route[0], route[-1], speeds, cruise, rng, step,
                            iterations=ITERATIONS, t0=t0, drag=own.surge_drag)
         if found.status.ok:
-            return TrafficPlan(found.schedule, encounters, kept, True, found.iterations, note,
-                               distance, clearance, route)
+            # The search's route, slowed readily apparently where that is free (Rule 8)
+            # rather than at the search's own gentler pace.
+            schedule = slowed_free(found.schedule.points, t0, cruise, space, traffic,
+                                   own.surge_drag) or found.schedule
+            plan = TrafficPlan(schedule, encounters, kept, True, found.iterations, note,
+                               domains, clearance, route)
+            return plan.with_actions(vessels, space, rules, cruise)
         conflict = found.conflict or conflict
     who, when = conflict if conflict is not None else ("a vessel", math.nan)
+    kept_m = (f"{domains[0].least:.2f} m (hull to hull)" if not scenario.colregs.auto else
+              "its domain (colregs.safety_distance: auto)")
     raise PlanningFailed(Status.TRAFFIC_CONFLICT, (
-        f"no route and timing keeps {distance:.2f} m (hull to hull) from every vessel: the "
+        f"no route and timing keeps {kept_m} from every vessel: the "
         f"search in space and time was most often blocked by {who} at t = {when:.1f} s. "
         "Lower colregs.safety_distance, move the start or the goal, or change the departure."))

@@ -108,9 +108,10 @@ def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | Non
                      f"{c['rule']}")
     if s.traffic:
         c = s.colregs
-        lines.append(f"  colregs   {'rules kept' if c.rules else 'safety alone'}, safety "
-                     f"distance {c.distance(s.vessel.length):g} m hull to hull"
-                     + ("" if c.safety_distance is not None else " (own length + 1 m)"))
+        kept = f"safety distance {c.distance(s.vessel.length):g} m hull to hull" \
+            if not c.auto else (f"each vessel's domain (colregs.safety_distance: auto), at "
+                                f"least {c.distance(s.vessel.length):g} m hull to hull")
+        lines.append(f"  colregs   {'rules kept' if c.rules else 'safety alone'}, {kept}")
     return lines
 
 
@@ -212,11 +213,13 @@ def traffic_line(r: PlanResult) -> str | None:
         ("COLREGs broken: " + "; ".join(t.broken) if t.broken else "COLREGs kept")
     note = r.front.traffic.note if r.front and r.front.traffic else None
     small = ", ".join(f"{p.vessel.name} ({p.verdict.course_change_deg:.0f} deg, speed "
-                      f"{p.verdict.speed_change:+.0%})" for p in t.not_apparent)
+                      f"{p.verdict.speed_change:+.0%}"
+                      + (f": {p.action.note}" if p.action and p.action.note else "") + ")"
+                      for p in t.not_apparent)
     seen = (f"; Rule 8: the action is not readily apparent (30 deg or half speed) to "
             f"{small}") if small and r.scenario.colregs.rules else ""
     return (f"traffic: {len(t.passages)} vessels, least clearance {near.clearance:.2f} m "
-            f"(safety distance {t.safety_distance:.2f} m) to {near.vessel.name} at "
+            f"(safety distance {near.safety_distance:.2f} m) to {near.vessel.name} at "
             f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else "")
             + seen)
 

@@ -163,14 +163,19 @@ def _traffic(result: PlanResult) -> dict[str, object]:
         records = summary_records(result.traffic, t_end)
     else:
         kinds = {} if plan is None else {e.name: e for e in plan.encounters}
+        domains = {} if plan is None else dict(zip((v.name for v in s.traffic), plan.domains,
+                                                   strict=False))
         records = {"min_traffic_clearance": None, "colregs_broken": [], "traffic": [
-            vessel_record(v, t_end, kinds[v.name].kind if v.name in kinds else None)
-            for v in s.traffic]}
+            vessel_record(v, t_end, kinds[v.name].kind if v.name in kinds else None,
+                          domains.get(v.name)) for v in s.traffic]}
     broken = records.pop("colregs_broken")
     return {**records, "colregs": {
         "rules": s.colregs.rules,
-        "safety_distance": s.colregs.distance(s.vessel.length),
+        # the least kept from any vessel (each vessel's own: traffic[i].safety_distance)
+        "safety_distance": s.colregs.distance(s.vessel.length) if plan is None or
+        not plan.domains else plan.safety_distance,
         "safety_distance_given": s.colregs.safety_distance is not None,
+        "domains": "auto" if s.colregs.auto else "round",
         "broken": broken, "note": None if plan is None else plan.note,
         "frontend": None if plan is None else plan.as_dict()},
         "departure": s.departure, "traffic_from": list(s.traffic_sources)}

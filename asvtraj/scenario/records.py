@@ -193,14 +193,21 @@ TRACKING_ALLOWANCE = 1.0
 
 @dataclass(frozen=True)
 class ColregsSettings:
-    """``colregs:``: whether the planner keeps the COLREGs (Rules 8, 13-17) as well as the
-    ``safety_distance`` (m, hull to hull, at every instant) from every vessel."""
+    """``colregs:``: whether the planner keeps the COLREGs (Rules 8, 13-17) as well as each
+    vessel's domain (hull to hull, at every instant): ``safety_distance`` m all round, or
+    (None: ``auto``) a ship domain that grows with the vessel
+    (:mod:`asvtraj.traffic.domains`)."""
 
     rules: bool = True
-    safety_distance: float | None = None  # None: own length + TRACKING_ALLOWANCE
+    safety_distance: float | None = None  # None: auto, a ship domain per vessel
+
+    @property
+    def auto(self) -> bool:
+        return self.safety_distance is None
 
     def distance(self, own_length: float) -> float:
-        """The safety distance kept (m) by a boat ``own_length`` m long."""
+        """The round safety distance (m) of a boat ``own_length`` m long: the given one, or
+        own length + TRACKING_ALLOWANCE, the least an auto domain keeps."""
         return own_length + TRACKING_ALLOWANCE if self.safety_distance is None \
             else self.safety_distance
 

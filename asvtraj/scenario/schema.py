@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from asvtraj.scenario.records import (
     CRUISE_SPEED_CAP,
@@ -244,7 +244,13 @@ class TrafficSpec(_Spec):
 class ColregsSpec(_Spec):
     rules: bool = _key(True, "true: keep Rules 13-17 and the distance; false: the distance alone.")
     safety_distance: Annotated[float, Field(ge=0.0, le=1.0e4)] | None = _key(
-        None, f"Hull-to-hull distance kept, m; null: own length + {TRACKING_ALLOWANCE:g} m.")
+        "auto", "Hull-to-hull distance kept, m all round; auto (or null): a ship domain per "
+        f"vessel, from its length and speed, at least own length + {TRACKING_ALLOWANCE:g} m.")
+
+    @field_validator("safety_distance", mode="before")
+    @classmethod
+    def _auto(cls, value: object) -> object:
+        return None if value == "auto" else value
 
 
 class ChartsSpec(_Spec):

@@ -227,11 +227,12 @@ def keys_table() -> str:
 
 def presets_table() -> str:
     """The vessel presets' numbers, and what the ``null`` defaults that depend on the vessel
-    (``optimizer.cruise_speed``, ``colregs.safety_distance``) come to for each."""
+    (``optimizer.cruise_speed``) come to for each, and the least an auto ship domain keeps
+    (``colregs.safety_distance``)."""
     optimizer, colregs = OptimizerSettings(), ColregsSettings()
     head = ("| preset | mass kg | Iz kg m^2 | damping Xu, Yv, Nr | quadratic X_u\\|u\\|, "
             "Y_v\\|v\\|, N_r\\|r\\| | b m | hull m | thrust per thruster N | draught m | "
-            "full thrust holds | cruise_speed: null | safety_distance: null |\n"
+            "full thrust holds | cruise_speed: null | safety_distance: auto, at least |\n"
             "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     rows = []
     for name, v in PRESETS.items():

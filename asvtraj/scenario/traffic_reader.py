@@ -131,4 +131,6 @@ def read_traffic(specs: tuple[TrafficSpec, ...], files: tuple[str, ...],
 
 
 def colregs_settings(spec: ColregsSpec) -> ColregsSettings:
-    return ColregsSettings(rules=spec.rules, safety_distance=spec.safety_distance)
+    given = spec.safety_distance
+    return ColregsSettings(rules=spec.rules,
+                           safety_distance=None if given in (None, "auto") else float(given))

@@ -44,6 +44,7 @@ from asvtraj.simulate.boat import SimBoat
 from asvtraj.simulate.sailing import LATE_SHARE, Run, sail, unsafe
 from asvtraj.simulate.tracker import DEFAULT_MPC, MpcSettings
 from asvtraj.simulate.trials import Trials
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.world.collision import World
 
 __all__ = ["LATE_SHARE", "Experiment", "Run", "run_experiment", "sail", "unsafe"]
@@ -70,10 +71,12 @@ class Experiment:
 
 
 def run_experiment(plan: Trajectory, scenario: Scenario, world: World,
-                   settings_mpc: MpcSettings = DEFAULT_MPC) -> Experiment:
+                   settings_mpc: MpcSettings = DEFAULT_MPC,
+                   domains: tuple[ShipDomain, ...] = ()) -> Experiment:
     """Closed-loop tracking and open-loop replay of ``plan`` on the scenario's boat."""
     boat = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
-    return Experiment(boat, sail(plan, scenario, world, boat, True, settings_mpc),
-                      sail(plan, scenario, world, boat, False, settings_mpc))
+    return Experiment(boat, sail(plan, scenario, world, boat, True, settings_mpc,
+                                 domains=domains),
+                      sail(plan, scenario, world, boat, False, settings_mpc, domains=domains))
 
 

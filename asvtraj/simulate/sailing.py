@@ -21,7 +21,8 @@ from asvtraj.geometry.shapes import wrap_angle
 from asvtraj.scenario.records import Scenario
 from asvtraj.simulate.boat import SimBoat, boat_derivative
 from asvtraj.simulate.tracker import DEFAULT_MPC, MpcSettings, Tracker
-from asvtraj.traffic.clearance import hull_to_hull
+from asvtraj.traffic.clearance import hull_to_domain, hull_to_hull
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.world.collision import World
 
 Array = NDArray[np.float64]
@@ -123,10 +124,12 @@ def _path_distance(points: Array, path: Array, tree: cKDTree) -> Array:
 
 def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
          closed_loop: bool = True, settings_mpc: MpcSettings = DEFAULT_MPC,
-         start_error: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Run:
+         start_error: tuple[float, float, float] = (0.0, 0.0, 0.0),
+         domains: tuple[ShipDomain, ...] = ()) -> Run:
     """Sail ``plan`` on ``boat``, closed loop or replaying the planned thrusts, from the
     plan's first pose displaced by ``start_error`` (x, y m, heading rad), at rest over
-    ground."""
+    ground; among traffic, each vessel's domain in ``domains`` (none: the scenario's round
+    safety distance) is what the run is judged to keep."""
     v, settings = scenario.vessel, scenario.simulation
     dt = settings.dt
     steps = int(math.ceil((plan.duration + settings.settle_s) / dt))
@@ -176,7 +179,7 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
                                                                tracker.max_slip_s)
     n = k + 1
     return _measure_run("closed_loop" if closed_loop else "open_loop", t_all[:n], states[:n],
-                        commands[:n], thrusts[:n], plan, scenario, world, controller)
+                        commands[:n], thrusts[:n], plan, scenario, world, controller, domains)
 
 
 def _path_arc(points: Array, path: Array) -> Array:
@@ -209,7 +212,8 @@ def _first(mask: Array, t: Array, states: Array, depth: Array) -> dict[str, floa
 
 def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: Array,
                  plan: Trajectory, scenario: Scenario, world: World,
-                 controller: ControllerStats | None) -> Run:
+                 controller: ControllerStats | None,
+                 domains: tuple[ShipDomain, ...] = ()) -> Run:
     _, dense, _, _ = plan.dense(20)
     path = dense[:, :2]
     ref, _, _ = plan.sample(np.clip(t, plan.t_start, plan.t_end))
@@ -233,7 +237,7 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
         contact["obstacle"] = world.hull_nearest(states[int(np.searchsorted(
             t, contact["t"])), :3], v.length, v.width)[0]
     # the other vessels sail their predicted tracks meanwhile
-    traffic = _traffic_metrics(t, states, scenario) if scenario.traffic else None
+    traffic = _traffic_metrics(t, states, scenario, domains) if scenario.traffic else None
     metrics = RunMetrics(
         max_cross_track=float(cross.max()),
         mean_cross_track=float(cross.mean()),
@@ -257,19 +261,26 @@ def _measure_run(mode: str, t: Array, states: Array, commands: Array, thrusts: A
                area, metrics)
 
 
-def _traffic_metrics(t: Array, states: Array, scenario: Scenario) -> TrafficStats:
-    """The sailed run against the other vessels, each on its predicted track: the least
-    hull-to-hull distance, whether it came within the safety distance, and the first touch."""
+def _traffic_metrics(t: Array, states: Array, scenario: Scenario,
+                     domains: tuple[ShipDomain, ...]) -> TrafficStats:
+    """The sailed run against the other vessels, each on its track: the least hull-to-hull
+    distance, whether it came inside a vessel's domain (the safety distance), and the first
+    touch."""
     v, distance = scenario.vessel, scenario.colregs.distance(scenario.vessel.length)
-    least, contact, closest = math.inf, None, None
-    for other in scenario.traffic:
+    least, contact, closest, inside = math.inf, None, None, False
+    for i, other in enumerate(scenario.traffic):
         d = hull_to_hull(states[:, :3], t, v.length, v.width, other)
         if d.min() < least:
             least, closest = float(d.min()), other.name
         touch = _first(d < 0.0, t, states, -d)
         if touch is not None and (contact is None or touch["t"] < contact["t"]):
             contact = {**touch, "vessel": other.name}
-    return TrafficStats(least, closest, bool(least < distance), contact)
+        if i < len(domains) and domains[i].model != "round":
+            inside |= bool(hull_to_domain(states[:, :3], t, v.length, v.width, other,
+                                          domains[i]).min() < 0.0)
+        else:
+            inside |= bool(d.min() < (domains[i].least if i < len(domains) else distance))
+    return TrafficStats(least, closest, inside, contact)
 
 
 def unsafe(run: Run) -> str | None:

@@ -29,6 +29,7 @@ from asvtraj.simulate.deviations import (
     draw_deviation,
 )
 from asvtraj.simulate.sailing import sail, unsafe
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.world.collision import World
 
 Array = NDArray[np.float64]
@@ -115,7 +116,8 @@ class TrialRun:
     cross_track: Array  # (n,) m, the distance from the planned path there
 
 
-def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial) -> TrialRun:
+def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial,
+               domains: tuple[ShipDomain, ...] = ()) -> TrialRun:
     """Sail ``plan`` closed loop on the scenario's boat as ``trial`` perturbs it (a worker's
     task: every argument pickles)."""
     base = SimBoat.of(scenario.vessel, scenario.simulation, scenario.environment)
@@ -123,7 +125,8 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
         scenario = replace(scenario, traffic=tuple(
             deviated(v, d, plan.t_end) for v, d in zip(scenario.traffic, trial.vessels,
                                                        strict=True)))
-    run = sail(plan, scenario, world, trial.boat(base), True, start_error=trial.start_error)
+    run = sail(plan, scenario, world, trial.boat(base), True, start_error=trial.start_error,
+               domains=domains)
     m = run.metrics
     row = {**trial.row(), "max_cross_track": m.max_cross_track,
            "max_along_track_error": m.max_along_track_error,
@@ -198,13 +201,15 @@ class Trials:
 
 
 def run_trials(plan: Trajectory, scenario: Scenario, world: World, count: int, seed: int,
-               executor: Executor | None = None) -> Trials:
+               executor: Executor | None = None,
+               domains: tuple[ShipDomain, ...] = ()) -> Trials:
     """``count`` Monte-Carlo trials of ``plan`` (:func:`draw_trials` from ``seed``), on the
-    processes of ``executor`` when given: the trials are independent."""
+    processes of ``executor`` when given: the trials are independent. ``domains``: each
+    vessel's, which a trial is judged to keep."""
     draws = draw_trials(count, seed, plan.duration, len(scenario.traffic))
     if executor is None:
-        runs = [sail_trial(plan, scenario, world, t) for t in draws]
+        runs = [sail_trial(plan, scenario, world, t, domains) for t in draws]
     else:
         runs = list(executor.map(sail_trial, repeat(plan), repeat(scenario), repeat(world),
-                                 draws))
+                                 draws, repeat(domains)))
     return Trials(seed, tuple(runs))

@@ -17,6 +17,7 @@ from asvtraj.geometry.distance import convex_signed_distance
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import axes, footprints
+from asvtraj.traffic.domains import ShipDomain
 
 Array = NDArray[np.float64]
 
@@ -32,6 +33,29 @@ def hull_to_hull(own: ArrayLike, t: ArrayLike, length: float, width: float,
     for i in touching:  # rare: the penetration depth, exactly
         d[i] = convex_signed_distance(mine[i], theirs[i])
     return np.asarray(d, dtype=float)
+
+
+def hull_to_domain(own: ArrayLike, t: ArrayLike, length: float, width: float,
+                   vessel: TrafficVessel, domain: ShipDomain) -> Array:
+    """(N,) m: how far own hull at poses ``own`` ((N, 3)) keeps outside ``vessel``'s
+    domain at the same times ``t``: its distance to the domain's inner rectangle
+    (:meth:`~asvtraj.traffic.domains.ShipDomain.inner`) less the domain's least distance;
+    negative inside the domain. A round domain's is :func:`hull_to_hull` less its distance."""
+    if domain.inner(vessel.length, vessel.width) == (-0.5 * vessel.length,
+                                                      0.5 * vessel.length,
+                                                      -0.5 * vessel.width, 0.5 * vessel.width):
+        return hull_to_hull(own, t, length, width, vessel) - domain.least
+    centre, c, s = axes(vessel, t)
+    local = domain.corners(vessel.length, vessel.width)  # (4, 2)
+    c, s = np.broadcast_to(c, (len(centre),)), np.broadcast_to(s, (len(centre),))
+    x = centre[:, None, 0] + c[:, None] * local[None, :, 0] - s[:, None] * local[None, :, 1]
+    y = centre[:, None, 1] + s[:, None] * local[None, :, 0] + c[:, None] * local[None, :, 1]
+    inner = np.stack([x, y], axis=2)
+    mine = hull_corners(own, length, width)
+    d = shapely.distance(shapely.polygons(mine), shapely.polygons(inner))
+    for i in np.nonzero(d <= 0.0)[0]:  # rare: the penetration depth, exactly
+        d[i] = convex_signed_distance(mine[i], inner[i])
+    return np.asarray(d, dtype=float) - domain.least
 
 
 def point_to_footprint(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel,

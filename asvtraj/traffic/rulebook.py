@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import speed
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.traffic.encounters import Encounter, EncounterKind
 from asvtraj.traffic.rules import (
     BOW_TIME_S,
@@ -30,32 +31,35 @@ from asvtraj.traffic.sides import clear_of_the_bow, not_to_port, port_side
 Array = NDArray[np.float64]
 
 
-def head_on_zone(rule: Rule, encounter: Encounter, vessel: TrafficVessel, distance: float,
+def head_on_zone(rule: Rule, encounter: Encounter, vessel: TrafficVessel, domain: ShipDomain,
                  route: Array, until: float) -> tuple[Zone, ...]:
-    """The vessel's starboard side, from a safety distance abaft its stern to one ahead of
+    """The vessel's starboard side, from its domain abaft its stern to its domain ahead of
     its bow, out to any distance."""
     half_l = 0.5 * vessel.length
-    return (Zone(vessel.name, rule, vessel, (-half_l - distance, half_l + distance, -FAR, 0.0)),)
+    return (Zone(vessel.name, rule, vessel,
+                 (-half_l - domain.astern, half_l + domain.ahead, -FAR, 0.0), domain=domain),)
 
 
-def bow_zone(rule: Rule, encounter: Encounter, vessel: TrafficVessel, distance: float,
+def bow_zone(rule: Rule, encounter: Encounter, vessel: TrafficVessel, domain: ShipDomain,
              route: Array, until: float) -> tuple[Zone, ...]:
     """The water ahead of the vessel's bow, its way until the closest approach and
-    BOW_TIME_S beyond (or three safety distances), a safety distance either side of its
-    beam."""
+    BOW_TIME_S beyond (or three times its domain ahead), as wide as its beam and its domain
+    either side."""
     half_l, half_w = 0.5 * vessel.length, 0.5 * vessel.width
-    bow = max(3.0 * distance, (max(encounter.tcpa_s, 0.0) + BOW_TIME_S) * speed(vessel))
+    bow = max(3.0 * domain.ahead, (max(encounter.tcpa_s, 0.0) + BOW_TIME_S) * speed(vessel))
     return (Zone(vessel.name, rule, vessel,
-                 (half_l, half_l + bow, -half_w - distance, half_w + distance)),)
+                 (half_l, half_l + bow, -half_w - domain.starboard, half_w + domain.port),
+                 domain=domain),)
 
 
 def port_of_route_zone(rule: Rule, encounter: Encounter, vessel: TrafficVessel,
-                       distance: float, route: Array, until: float) -> tuple[Zone, ...]:
+                       domain: ShipDomain, route: Array, until: float) -> tuple[Zone, ...]:
     """More than PORT_TOLERANCE to port of own ship's nominal route, until the vessel is
-    past it."""
+    past it (its stern and its domain astern beyond the route)."""
     r = np.asarray(route, float)
     return (Zone(vessel.name, rule, vessel, None, r,
-                 max(until, time_past(vessel, r, 0.5 * vessel.length + distance, until))),)
+                 max(until, time_past(vessel, r, 0.5 * vessel.length + domain.astern, until)),
+                 domain=domain),)
 
 
 def _head_on_broken(p: Judged) -> str | None:

@@ -38,6 +38,7 @@ from asvtraj.geometry.shapes import wrap_angle
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import positions
 from asvtraj.traffic.clearance import in_vessel_frame
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.traffic.encounters import Encounter, EncounterKind
 
 if TYPE_CHECKING:
@@ -102,7 +103,7 @@ class Rule:
     kind: EncounterKind
     title: str
     own_ship_acts: bool
-    zone: Callable[[Rule, Encounter, TrafficVessel, float, Array, float],
+    zone: Callable[[Rule, Encounter, TrafficVessel, ShipDomain, Array, float],
                    tuple[Zone, ...]] | None = None
     broken: Callable[[Judged], str | None] | None = None
     sides: Callable[[Zone, Array, Array, float], list[RuleRow]] | None = None
@@ -145,6 +146,7 @@ class Zone:
     box: tuple[float, float, float, float] | None = None
     route: Array | None = None
     until: float = math.inf
+    domain: ShipDomain | None = None  # the vessel's, which sized the zone
 
     @property
     def kind(self) -> EncounterKind:
@@ -167,13 +169,14 @@ class Zone:
         return f"{self.rule.title} for {self.name}"
 
 
-def zones(rule: Rule, encounter: Encounter, vessel: TrafficVessel, safety_distance: float,
+def zones(rule: Rule, encounter: Encounter, vessel: TrafficVessel, domain: ShipDomain,
           route: Array, until: float) -> tuple[Zone, ...]:
-    """The water one encounter's ``rule`` keeps own ship out of (none for a rule that only
-    asks for the safety distance: overtaking, overtaken, none)."""
+    """The water one encounter's ``rule`` keeps own ship out of, sized by the vessel's
+    ``domain`` (none for a rule that only asks for the domain: overtaking, overtaken,
+    none)."""
     if rule.zone is None:
         return ()
-    return rule.zone(rule, encounter, vessel, safety_distance, route, until)
+    return rule.zone(rule, encounter, vessel, domain, route, until)
 
 
 PAST_HORIZON_S = 600.0  # s after the closest approach within which a crossing vessel is sought
@@ -200,10 +203,14 @@ class Verdict:
     speed_change: float  # the average speed to the CPA as a share of cruise, less one (< 0 slower)
     action_lead_s: float | None  # how long before the closest approach the action began
     apparent: bool  # Rule 8: the action is readily apparent (course or speed, see above)
+    # the deepest slowing before the closest approach: the least speed over ground as a share
+    # of the fastest made before it, once under way (to half or less is readily apparent)
+    slowest_share: float = 1.0
 
     def as_dict(self) -> dict[str, object]:
         return {"passed": self.passed, "compliant": self.compliant, "broken": self.broken,
                 "course_change_deg": self.course_change_deg, "speed_change": self.speed_change,
+                "slowest_speed_share": self.slowest_share,
                 "action_lead_s": self.action_lead_s, "apparent": self.apparent}
 
 
@@ -229,12 +236,53 @@ def judge(rule: Rule, vessel: TrafficVessel, t: Array, states: Array, cpa_time: 
     sailed = float(np.hypot(*np.diff(xy[before], axis=0).T).sum()) if before.sum() > 1 else 0.0
     slow = sailed / (cruise * (cpa_time - t[0])) - 1.0 if cruise > 0 and cpa_time > t[0] \
         else 0.0
+    slowest = _slowest_share(t[before], xy[before], cruise)
     acting = np.nonzero(change > 5.0)[0]
     lead = float(cpa_time - t[before][acting[0]]) if acting.size else None
-    apparent = turn >= APPARENT_COURSE_DEG or slow <= -APPARENT_SPEED
+    if slowest <= APPARENT_SPEED:  # a slowing: it began where the speed fell under cruise
+        under = _under_way_slowing(t[before], xy[before], cruise)
+        if under is not None and (lead is None or cpa_time - under > lead):
+            lead = float(cpa_time - under)
+    apparent = turn >= APPARENT_COURSE_DEG or slow <= -APPARENT_SPEED or \
+        slowest <= APPARENT_SPEED
     broken = None if rule.broken is None else \
         rule.broken(Judged(t, xy, before, passed, vessel, route))
-    return Verdict(passed, broken is None, broken, turn, slow, lead, apparent)
+    return Verdict(passed, broken is None, broken, turn, slow, lead, apparent, slowest)
+
+
+UNDER_WAY = 0.3  # of the cruise speed: once own ship has made this, a slowing counts
+
+
+def _speeds(t: Array, xy: Array) -> tuple[Array, Array]:
+    """The speed over ground (m/s) between consecutive samples and when each interval ends
+    (a repeated sample, a junction knot that two segments share, is skipped)."""
+    dt = np.diff(t)
+    keep = dt > 1e-9
+    return np.hypot(*np.diff(xy, axis=0)[keep].T) / dt[keep], t[1:][keep]
+
+
+def _slowest_share(t: Array, xy: Array, cruise: float) -> float:
+    """The deepest slowing: the least speed over ground as a share of the fastest made
+    before it, once own ship is under way (past :data:`UNDER_WAY` of ``cruise``); 1 when it
+    never slows."""
+    if len(t) < 2 or cruise <= 0.0:
+        return 1.0
+    v, _ = _speeds(t, xy)
+    fastest = np.maximum.accumulate(v) if v.size else v
+    going = fastest >= UNDER_WAY * cruise
+    return float((v[going] / fastest[going]).min()) if going.any() else 1.0
+
+
+def _under_way_slowing(t: Array, xy: Array, cruise: float) -> float | None:
+    """When (s) own ship, once under way, first fell below :data:`APPARENT_SPEED`'s
+    complement of the fastest it had made (its slowing began)."""
+    if len(t) < 2:
+        return None
+    v, ends = _speeds(t, xy)
+    fastest = np.maximum.accumulate(v) if v.size else v
+    slowing = (fastest >= UNDER_WAY * cruise) & (v < (1.0 - 0.5 * APPARENT_SPEED) * fastest)
+    hit = np.nonzero(slowing)[0]
+    return float(ends[hit[0]]) if hit.size else None
 
 
 def _route_courses(points: Array, route: Array) -> Array:

@@ -57,11 +57,13 @@ class RuleRow:
 def rule_rows(zones: tuple[Zone, ...], knot_times: Array, knot_points: Array,
               safety_distance: float) -> tuple[RuleRow, ...]:
     """The rows of every zone for one NLP window, from its knots' guessed times ((K,) s)
-    and positions ((K, 2)), each by its rule's own ``sides``."""
+    and positions ((K, 2)), each by its rule's own ``sides``, within the zone's vessel's
+    least domain distance (``safety_distance`` for a zone without a domain)."""
     rows: list[RuleRow] = []
     for zone in zones:
         if zone.rule.sides is not None:
-            rows += zone.rule.sides(zone, knot_times, knot_points, safety_distance)
+            distance = safety_distance if zone.domain is None else zone.domain.least
+            rows += zone.rule.sides(zone, knot_times, knot_points, distance)
     return tuple(rows)
 
 
