@@ -127,7 +127,9 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str,
                         zones=() if front.traffic is None else front.traffic.zones,
                         actions=() if front.traffic is None or not scenario.colregs.rules
                         else front.traffic.actions,
-                        extra_constraints=tuple(constraints), **extra)
+                        extra_constraints=tuple(constraints),
+                        start_velocity=scenario.start_velocity, start_time=scenario.start_time,
+                        **extra)
 
 
 def _what_to_change(scenario: Scenario) -> str:

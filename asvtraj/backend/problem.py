@@ -83,7 +83,8 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class RouteProblem:
-    """Sail from ``start`` (at rest) through ``segments`` in order to ``goal`` (at rest)."""
+    """Sail from ``start`` (at rest, or at ``start_velocity``) through ``segments`` in order to
+    ``goal`` (at rest)."""
 
     start: Pose
     goal: Pose
@@ -122,6 +123,11 @@ class RouteProblem:
     # Constraint families beyond the built-in ones (asvtraj.backend.families), e.g. a user's
     # own: each adds its rows to every NLP of this problem.
     extra_constraints: tuple[ConstraintFamily, ...] = ()
+    # A moving start: the velocity through the water (u, v, r) and (None: those that hold it
+    # steady) the thrusts at the first knot; and its time, s from the departure (a re-plan).
+    start_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    start_thrust: tuple[float, float] | None = None
+    start_time: float = 0.0
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
@@ -134,6 +140,11 @@ class RouteProblem:
                             goal=Pose(float(p[-1, 0]), float(p[-1, 1]), goal_heading),
                             segments=given_segments(p, tuple(corridors)), area=area,
                             limits=limits, vessel=vessel, **options)
+
+    @property
+    def moving(self) -> bool:
+        """Whether the start is under way."""
+        return any(abs(v) > 1e-9 for v in self.start_velocity)
 
     @property
     def count(self) -> int:

@@ -52,7 +52,7 @@ from asvtraj.backend.windows import (
     nlp_bounds,
     nlp_for,
     route_guesses,
-    start_state,
+    start_of,
     straight_guesses,
     window_for,
 )
@@ -150,7 +150,7 @@ def solve_sequential(problem: RouteProblem,
     check_reachable(problem)
     plan = _steps(problem)
     done: list[Step] = []
-    start = (start_state(problem), np.zeros(2), 0.0)
+    start = start_of(problem)
     first, k, merged, build_s = 0, 0, False, 0.0
     while k < len(plan):
         nlp, built = nlp_for(problem, first, plan[k], settings)
@@ -193,14 +193,15 @@ def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
         F = np.vstack([segs[0].F] + [s.F[1:] for s in segs[1:]])  # noqa: N806
         goal = float(X[-1, 2])
         z_warm = nlp.pack(X, F, np.array(warm.segment_times))
-    window = window_for(problem, 0, problem.count, (start_state(problem), np.zeros(2), 0.0),
+    window = window_for(problem, 0, problem.count, start_of(problem),
                      goal, free_junctions=True)
     guesses = [z_warm] if z_warm is not None else route_guesses(nlp, problem, window)
     guesses += straight_guesses(nlp, problem, window, 0)
     z, info = solve(nlp, nlp_bounds(problem, window), guesses, 0, settings)
     back = BackEnd("joint", problem.objective, problem.model, problem.weight,
                    problem.intervals,
-                   Trajectory(tuple(segment_trajectories(nlp, z, 0.0, problem.environment))),
+                   Trajectory(tuple(segment_trajectories(nlp, z, problem.start_time,
+                                                         problem.environment))),
                    info.cost, (info,), build_s, info.solve_s)
     return refine(problem, back, settings) if refined else back
 

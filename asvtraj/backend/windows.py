@@ -14,7 +14,13 @@ import shapely
 from numpy.typing import NDArray
 
 from asvtraj.backend.colregs import window_knots
-from asvtraj.backend.dynamics import Hydro, earth_to_body, station_keeping
+from asvtraj.backend.dynamics import (
+    Hydro,
+    dynamics_function,
+    earth_to_body,
+    station_keeping,
+    tau_to_thrust,
+)
 from asvtraj.backend.guesses import route_guess, straight_guess, unwrap_near
 from asvtraj.backend.layout import Nlp, RuleRow, Shape, Window, scales
 from asvtraj.backend.problem import RouteProblem
@@ -260,11 +266,37 @@ def check_reachable(problem: RouteProblem) -> None:
 
 
 def start_state(problem: RouteProblem) -> Array:
-    """At rest over ground: in a current the water flows past at -R(psi)^T V_c."""
+    """The first knot's state: the problem's start velocity through the water, or (at rest)
+    at rest over ground: in a current the water flows past at -R(psi)^T V_c."""
     s = problem.start
+    if problem.moving:
+        return np.array([s.x, s.y, s.heading, *problem.start_velocity])
     u, v = (0.0, 0.0) if problem.environment is None else \
         earth_to_body(s.heading, -problem.environment[0], -problem.environment[1])
     return np.array([s.x, s.y, s.heading, u, v, 0.0])
+
+
+def start_thrust(problem: RouteProblem) -> Array:
+    """The first knot's thrusts: the problem's own (a re-plan: what the boat is doing), or
+    those that hold the start's velocity steady (the accelerations nil: continuous with a
+    boat under way; zero at rest in calm water), within the thrust bounds."""
+    if problem.start_thrust is not None:
+        return np.asarray(problem.start_thrust, dtype=float)
+    if not problem.moving:
+        return np.zeros(2)
+    h = Hydro.of(problem.vessel)
+    env = problem.environment or (0.0, 0.0, 0.0, 0.0)
+    f = dynamics_function(h, problem.model, True)
+    _, drift, _ = f(start_state(problem), np.zeros(2), np.asarray(env, dtype=float))
+    drift = np.asarray(drift, dtype=float).ravel()
+    tau_u, tau_r = -h.m11 * drift[0], -h.m33 * drift[2]
+    low, high = problem.thrust_bounds
+    return np.clip(np.asarray(tau_to_thrust(tau_u, tau_r, h.b), dtype=float), low, high)
+
+
+def start_of(problem: RouteProblem) -> tuple[Array, Array, float]:
+    """(state, thrusts, time) of the first knot."""
+    return start_state(problem), start_thrust(problem), problem.start_time
 
 
 def _at_the_goal(problem: RouteProblem) -> tuple[float | None, tuple[float, float, float],

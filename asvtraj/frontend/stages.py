@@ -207,6 +207,7 @@ class _Ends:
 
     departure: Berth | None = None
     arrival: Berth | Approach | None = None
+    lead: Array | None = None  # a moving start's first point: straight ahead, to turn from
 
     @property
     def approach(self) -> Approach | None:
@@ -222,17 +223,22 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
                            scenario.goal.xy])
         segments = _given(scenario, route, stage.world, stage.radius, stage.limits,
                           stage.ahead, stage.cruise_max, stage.cap)
-        traffic = plan_traffic(scenario, stage.space, route, 0.0, stage.cruise, 0.0, None,
-                               rules)
+        traffic = plan_traffic(scenario, stage.space, route, scenario.start_time, stage.cruise,
+                               0.0, None, rules)
         return stage.front(route, segments, started, rrt=None, route_info=None,
                            traffic=traffic)
     ends = _ends(stage)
+    if ends.departure is None:
+        ends = replace(ends, lead=_lead(stage))
     settings = scenario.planner if seed is None else replace(scenario.planner, seed=seed)
     rrt, info, ends = _searched(stage, ends, settings)
     # With traffic, a timing clear of every vessel, and the route that timing needs.
     rrt_start = _rrt_start(scenario, ends)
-    t0 = _leg_time(scenario, ends.departure.astern)(float(np.hypot(
-        *(rrt_start - np.array(scenario.start.xy))))) if ends.departure else 0.0
+    lead = float(np.hypot(*(rrt_start - np.array(scenario.start.xy))))
+    t0 = scenario.start_time + (_leg_time(scenario, ends.departure.astern)(lead)
+                                if ends.departure else
+                                lead / max(abs(scenario.start_velocity[0]), 1e-3)
+                                if ends.lead is not None else 0.0)
     traffic = plan_traffic(scenario, stage.space, info.points, t0, stage.cruise,
                            _step(stage, settings), np.random.default_rng(settings.seed), rules)
     if traffic.searched:
@@ -280,7 +286,30 @@ def _ends(stage: _Stage) -> _Ends:
 
 
 def _rrt_start(scenario: Scenario, ends: _Ends) -> Array:
-    return ends.departure.point if ends.departure else np.array(scenario.start.xy)
+    if ends.departure:
+        return ends.departure.point
+    return ends.lead if ends.lead is not None else np.array(scenario.start.xy)
+
+
+def _lead(stage: _Stage) -> Array | None:
+    """A moving start's first move: straight ahead along its heading for the distance it
+    sails while turning a radian at the yaw rate it can make (at least its hull length), so
+    the route's first turn is one the boat can sail at that speed; None at rest, or where
+    the water ahead is not free for the planner's disc (the lead is then halved, twice)."""
+    scenario = stage.scenario
+    if not scenario.moving:
+        return None
+    u = abs(scenario.start_velocity[0])
+    v = scenario.vessel
+    rate = min(scenario.limits.yaw_rate[1], v.steady_yaw_rate_max)
+    distance = max(u / max(rate, 1e-3), v.length)
+    p0 = np.array(scenario.start.xy)
+    ahead = np.array([math.cos(scenario.start.heading), math.sin(scenario.start.heading)])
+    for share in (1.0, 0.5, 0.25):
+        point = p0 + share * distance * ahead
+        if stage.space.is_free(point) and stage.space.segment_free(p0, point):
+            return point
+    return None
 
 
 def _step(stage: _Stage, settings: PlannerSettings) -> float:
@@ -324,6 +353,8 @@ def _route_segments(stage: _Stage, ends: _Ends, points: Array
     """The whole route (start to goal, the end legs included) and its segments: corridor
     chains over the searched route, a berth leg's or approach's segments at its ends."""
     scenario, radius, cap = stage.scenario, stage.radius, stage.cap
+    if ends.lead is not None:  # the moving start's straight first move
+        points = np.vstack([scenario.start.xy, points])
     links = corridor_chain(points, stage.world, radius, stage.limits)
     if links is None:
         raise PlanningFailed(Status.NO_CORRIDOR, "no chain of sailing corridors can hold the "

@@ -158,7 +158,7 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     t, xy = nominal_passage(route, cruise, t0)
     heading = math.atan2(*(route[1] - route[0])[::-1])
     domains = tuple(nominal_domain(scenario.colregs, own, v, t, xy) for v in vessels)
-    encounters = tuple(classify(v, t, xy, heading, d.least, own.length)
+    encounters = tuple(classify(v, t, xy, heading, d.least, own.length, scenario.start_time)
                        for v, d in zip(vessels, domains, strict=True))
     ruled = tuple(z for e, v, d in zip(encounters, vessels, domains, strict=True)
                   for z in zones(rules[e.kind], e, v, d, route, until=e.tcpa_s)) \

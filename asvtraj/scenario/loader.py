@@ -145,6 +145,19 @@ class _Places:
         return Pose(x, y, math.radians(p.heading_deg))
 
 
+def _start_velocity(spec: ScenarioSpec, limits_spec: Any, problems: Problems
+                    ) -> tuple[float, float, float]:
+    """The start's velocity through the water (u, v m/s, r rad/s), within the limits."""
+    s = spec.start
+    for name, value, (lo, hi) in (("surge", s.surge, limits_spec.surge),
+                                  ("sway", s.sway, limits_spec.sway),
+                                  ("yaw_rate_deg", s.yaw_rate_deg, limits_spec.yaw_rate_deg)):
+        if not lo <= value <= hi:
+            problems.append((f"start.{name}", f"{value:g} is outside limits.{name} "
+                             f"[{lo:g}, {hi:g}]; a start must be within the limits"))
+    return (float(s.surge), float(s.sway), math.radians(s.yaw_rate_deg))
+
+
 def _obstacles(spec: ScenarioSpec, places: _Places) -> list[Obstacle]:
     """The obstacles written in the scenario, in order."""
     obstacles: list[Obstacle] = []
@@ -251,6 +264,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     frame = None if spec.origin is None else LocalFrame(spec.origin.lat, spec.origin.lon)
     places = _Places(area, frame, problems)
     start, goal = places.pose(spec.start, "start"), places.pose(spec.goal, "goal")
+    start_velocity = _start_velocity(spec, limits_spec=spec.limits, problems=problems)
     if math.hypot(start.x - goal.x, start.y - goal.y) < 1e-6:  # False for NaN
         problems.append(("goal", "is the same point as the start; a plan needs somewhere to go"))
 
@@ -283,7 +297,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in problems])
     assert vessel is not None
     return Scenario(name=spec.name, area=area, vessel=vessel, start=start, goal=goal,
-                    obstacles=tuple(obstacles), limits=limits,
+                    obstacles=tuple(obstacles), limits=limits, start_velocity=start_velocity,
                     planner=_settings(PlannerSettings, spec.planner),
                     optimizer=_settings(OptimizerSettings, spec.optimizer),
                     objective=spec.objective, waypoints=waypoints,

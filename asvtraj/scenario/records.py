@@ -222,6 +222,10 @@ class Scenario:
     start: Pose
     goal: Pose
     obstacles: tuple[Obstacle, ...] = ()
+    # The start's velocity through the water (u, v m/s, r rad/s): a moving start; and its
+    # time, s from the departure (a re-plan's): the traffic's tracks are read from then.
+    start_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    start_time: float = 0.0
     limits: Limits = Limits()
     planner: PlannerSettings = PlannerSettings()
     optimizer: OptimizerSettings = OptimizerSettings()
@@ -243,6 +247,11 @@ class Scenario:
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
     notes: tuple[str, ...] = field(default=(), compare=False)  # warnings for the user
+
+    @property
+    def moving(self) -> bool:
+        """Whether the start is under way (not at rest)."""
+        return any(abs(v) > 1e-9 for v in self.start_velocity)
 
     def line_of(self, key: str) -> int | None:
         """Line of ``key`` (``obstacles[2].radius``) in the source file, or of its parent."""

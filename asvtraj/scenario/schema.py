@@ -94,6 +94,14 @@ class PoseSpec(_Spec):
         0.0, "Heading, degrees anticlockwise from east (a compass course is 90 - heading_deg).")
 
 
+class StartSpec(PoseSpec):
+    """The start: a pose, and (a moving start) the velocity through the water it starts at."""
+
+    surge: Number = _key(0.0, "u, m/s through the water at the start (0: at rest).")
+    sway: Number = _key(0.0, "v, m/s to port through the water at the start.")
+    yaw_rate_deg: AngleDeg = _key(0.0, "r, deg/s anticlockwise at the start.")
+
+
 Position = Pair | LatLonSpec
 
 
@@ -271,7 +279,7 @@ class ScenarioSpec(_Spec):
         None, "The local frame's origin (east-north-up); positions may then be {lat, lon}.")
     area: AreaSpec = _key(text="The navigable rectangle; its edge is a wall.")
     vessel: str | VesselSpec = _key("kingfisher", "A preset, or a preset with numbers replaced.")
-    start: PoseSpec = _key(text="Where the plan starts, at rest.")
+    start: StartSpec = _key(text="Where the plan starts: at rest, or at a given velocity.")
     goal: PoseSpec = _key(text="Where it ends, at rest over ground (holding station in a current).")
     obstacles: tuple[ObstacleSpec, ...] = _key((), "Cuboids, cylinders, polygons.")
     obstacles_from: tuple[Annotated[str, Field(min_length=1)], ...] = _key(

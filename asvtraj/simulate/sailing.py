@@ -136,10 +136,16 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
     # A boat that fell behind the schedule (see Tracker) sails on until it has caught up
     # with the plan's end, for at most half as long again.
     most = steps + (int(math.ceil(LATE_SHARE * plan.duration / dt)) if closed_loop else 0)
-    start = plan.segments[0].x[0]
-    s = np.concatenate([start[:3] + np.asarray(start_error), [0.0, 0.0, 0.0], [0.0, 0.0]])
-    # Relative velocity: the boat starts at rest over ground, so it moves against the water.
-    s[3], s[4] = earth_to_body(s[2], -boat.current[0], -boat.current[1])
+    start, thrust = plan.segments[0].x[0], plan.segments[0].F[0]
+    if np.any(np.abs(start[3:6]) > 1e-9) and np.any(np.abs(thrust) > 1e-9):
+        # A moving start (a plan made under way): the plan's velocity through the water and
+        # its thrusts.
+        s = np.concatenate([start[:3] + np.asarray(start_error), start[3:6], thrust])
+    else:
+        s = np.concatenate([start[:3] + np.asarray(start_error), [0.0, 0.0, 0.0], [0.0, 0.0]])
+        # Relative velocity: the boat starts at rest over ground, so it moves against the
+        # water.
+        s[3], s[4] = earth_to_body(s[2], -boat.current[0], -boat.current[1])
     known = scenario.environment
     tracker = Tracker(plan, v, settings_mpc, current=known.current, wind=known.wind) \
         if closed_loop else None

@@ -82,13 +82,13 @@ def encounter_range(safety_distance: float, own_length: float, vessel: TrafficVe
 
 
 def classify(vessel: TrafficVessel, nominal_t: Array, nominal_xy: Array, course: float,
-             safety_distance: float, own_length: float) -> Encounter:
+             safety_distance: float, own_length: float, at: float = 0.0) -> Encounter:
     """The encounter of ``vessel`` with own ship sailing ``nominal_xy`` ((N, 2)) at times
-    ``nominal_t`` ((N,), from 0: its route with no traffic at its cruise speed), whose
-    course at t = 0 is ``course`` (rad)."""
+    ``nominal_t`` ((N,): its route with no traffic at its cruise speed), whose course at
+    time ``at`` (s from the departure: the plan's start) is ``course`` (rad)."""
     here = nominal_xy[0]
-    there = positions(vessel, [0.0])[0]
-    w = velocities(vessel, [0.0])[0]
+    there = positions(vessel, [at])[0]
+    w = velocities(vessel, [at])[0]
     speed = float(np.hypot(*w))
     gap = np.hypot(*(positions(vessel, nominal_t) - nominal_xy).T)
     k = int(np.argmin(gap))
