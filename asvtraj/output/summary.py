@@ -75,6 +75,8 @@ def summary(result: PlanResult) -> dict[str, object]:
         "version": __version__,
         "versions": _versions(),
         "source": s.source,
+        # The credits the data's licences ask for (charts, GeoJSON); only when data was read.
+        **({"attribution": list(s.attribution)} if s.attribution else {}),
         "number_precision": f"{SIGNIFICANT_DIGITS} significant digits",
         "origin": None if s.origin is None else s.origin.as_dict(),
         "area": s.area.as_dict(),

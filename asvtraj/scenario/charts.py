@@ -38,7 +38,8 @@ import shapely
 
 from asvtraj.errors import ScenarioError
 from asvtraj.geometry.shapes import Box, Obstacle, polygon_obstacles
-from asvtraj.scenario.gdal_layers import layer_info, layer_names, read_layer
+from asvtraj.scenario.attribution import chart_credit, unique_credits
+from asvtraj.scenario.gdal_layers import layer_info, layer_names, read_fields, read_layer
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.osm_water import is_osm, read_osm
 
@@ -67,13 +68,15 @@ class ChartSettings:
 @dataclass(frozen=True)
 class ChartWorld:
     """What the charts gave: the obstacles, the depth areas for the picture ((polygon in
-    local metres, least depth), water-level corrected), land for the picture, and the
-    ``summary.json`` ``charts`` record."""
+    local metres, least depth), water-level corrected), land for the picture, the
+    ``summary.json`` ``charts`` record, and the credit each file's licence asks for
+    (:mod:`asvtraj.scenario.attribution`)."""
 
     obstacles: tuple[Obstacle, ...]
     depths: tuple[tuple[shapely.Geometry, float], ...]
     land: shapely.Geometry | None
     record: dict[str, object]
+    attribution: tuple[str, ...] = ()
 
 
 def chart_path(name: str, here: Path) -> Path:
@@ -187,6 +190,19 @@ def check_updates(path: Path) -> list[Path]:
     return [path.with_suffix(f".{n:03d}") for n in numbers]
 
 
+def chart_attribution(path: Path, layers: list[str]) -> str | None:
+    """The credit for the chart at ``path`` (its ``layers``): by its kind, and for an S-57
+    cell by the agency that produced it (its ``DSID`` record)."""
+    kind = _chart_kind(layers)
+    agency = comment = None
+    if kind == "S-57" and "DSID" in layers:
+        with contextlib.suppress(Exception):  # a cell without a readable DSID: by kind
+            agen, comt = read_fields(path, "DSID", ["DSID_AGEN", "DSID_COMT"])
+            agency = int(agen[0]) if len(agen) else None
+            comment = str(comt[0]) if len(comt) else None
+    return chart_credit(kind, agency, comment)
+
+
 def _chart_kind(layers: list[str]) -> str:
     if "DSID" in layers or any(name in layers for name in S57_AREAS + S57_LAND):
         return "S-57"
@@ -207,6 +223,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
     depths: list[tuple[shapely.Geometry, float]] = []
     covered: list[shapely.Geometry] = []  # S-57 M_COVR CATCOV=1: where the cells hold data
     files = []
+    credits = []
     for path in paths:
         file = str(path)
         if not path.exists():
@@ -215,6 +232,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
         updates = check_updates(path)
         layers = layer_names(path)
         kind = _chart_kind(layers)
+        credits.append(chart_attribution(path, layers))
         read: dict[str, dict[str, int]] = {}
         overlap = False
         if kind == "OpenStreetMap":
@@ -304,7 +322,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
               "obstacle_polygons": len(obstacles)} | \
         ({"uncharted_m2": round(uncharted, 1)} if covered else {})
     return ChartWorld(obstacles, tuple(depths),
-                      shapely.union_all(land) if land else None, record)
+                      shapely.union_all(land) if land else None, record, unique_credits(credits))
 
 
 @dataclass(frozen=True)

@@ -44,3 +44,14 @@ def read_layer(path: Path, layer: str, columns: Sequence[str] = (),
     geoms = shapely.from_wkb(wkb, on_invalid="ignore")
     keep = ~shapely.is_missing(geoms) & ~shapely.is_empty(geoms)
     return geoms[keep], [np.asarray(v)[keep] for v in values]
+
+
+def read_fields(path: Path, layer: str, columns: Sequence[str]) -> list[np.ndarray]:
+    """The ``columns``' values of every feature of ``layer``, geometry or not (an S-57
+    cell's ``DSID`` record has none)."""
+    import pyogrio
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        _, _, _, values = pyogrio.raw.read(path, layer=layer, read_geometry=False,
+                                           columns=list(columns))
+    return [np.asarray(v) for v in values]

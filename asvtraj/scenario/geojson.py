@@ -12,13 +12,16 @@ Every feature (or bare geometry) becomes obstacles in the scenario's local frame
 
 Features wholly outside the area are dropped; polygons crossing its edge are clipped to it
 (a cylinder is kept whole: the part outside the area cannot be reached anyway). A bad file is
-refused like a bad scenario: the file, the feature's index and what is wrong.
+refused like a bad scenario: the file, the feature's index and what is wrong. The credit the
+file asks for (its ``attribution`` member) comes with the obstacles
+(:func:`asvtraj.scenario.attribution.geojson_credit`).
 """
 
 from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +31,7 @@ from shapely.geometry import shape as to_shape
 
 from asvtraj.errors import Problem, ScenarioError
 from asvtraj.geometry.shapes import Box, Cylinder, Obstacle, polygon_obstacles
+from asvtraj.scenario.attribution import geojson_credit
 from asvtraj.scenario.geo import LocalFrame
 
 DEFAULT_LINE_WIDTH = 2.0  # m, a line feature without a `width` property
@@ -35,8 +39,21 @@ DEFAULT_POINT_RADIUS = 1.0  # m, a point feature without a `radius` property
 _TYPES = ("Polygon", "MultiPolygon", "LineString", "MultiLineString", "Point", "MultiPoint")
 
 
+@dataclass(frozen=True)
+class GeoJsonObstacles:
+    """What one GeoJSON file gave: its obstacles and the credit it asks for (None: none)."""
+
+    obstacles: list[Obstacle]
+    attribution: str | None
+
+
 def read_obstacles(path: Path, frame: LocalFrame, area: Box) -> list[Obstacle]:
     """The obstacles of one GeoJSON file, clipped to ``area`` (see the module docstring)."""
+    return read_geojson(path, frame, area).obstacles
+
+
+def read_geojson(path: Path, frame: LocalFrame, area: Box) -> GeoJsonObstacles:
+    """The obstacles of one GeoJSON file, clipped to ``area``, and its credit."""
     file = str(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -63,7 +80,7 @@ def read_obstacles(path: Path, frame: LocalFrame, area: Box) -> list[Obstacle]:
             problems.append(Problem(key, str(exc)))
     if problems:
         raise ScenarioError(file, problems)
-    return out
+    return GeoJsonObstacles(out, geojson_credit(data))
 
 
 def _features(data: Any, file: str) -> list[dict]:

@@ -37,9 +37,10 @@ from asvtraj.geometry.shapes import (
     polygon_obstacles,
     polygon_problem,
 )
+from asvtraj.scenario.attribution import unique_credits
 from asvtraj.scenario.charts import ChartSettings, chart_path, read_charts
 from asvtraj.scenario.geo import LocalFrame
-from asvtraj.scenario.geojson import read_obstacles
+from asvtraj.scenario.geojson import read_geojson
 from asvtraj.scenario.records import (
     Environment,
     Limits,
@@ -147,13 +148,16 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                 problems.append((key, problem))
                 continue
             obstacles.append(polygon_obstacles(shapely.Polygon(points))[0])
+    credits: list[str | None] = []  # what the data's licences ask to credit
     if spec.obstacles_from and frame is None:
         problems.append(("obstacles_from", "GeoJSON is in lat/lon: add origin: {lat: .., "
                          "lon: ..} at the top level to place it"))
     elif spec.obstacles_from and not problems:
         here = Path(file).parent
         for name in spec.obstacles_from:
-            obstacles.extend(read_obstacles(here / name, frame, area))
+            geojson = read_geojson(here / name, frame, area)
+            obstacles.extend(geojson.obstacles)
+            credits.append(geojson.attribution)
     chart = None
     if spec.charts_from and frame is None:
         problems.append(("charts_from", "charts are placed in lat/lon: add origin: {lat: .., "
@@ -164,6 +168,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
         chart = read_charts([chart_path(name, here) for name in spec.charts_from], frame, area,
                             vessel.draught, ChartSettings(**c.model_dump()))
         obstacles.extend(chart.obstacles)
+        credits.extend(chart.attribution)
 
     ls = spec.limits
     _range(ls.surge, "limits.surge", problems, must_hold_zero=True)
@@ -255,6 +260,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                     charts=None if chart is None else chart.record,
                     chart_depths=() if chart is None else chart.depths,
                     chart_land=None if chart is None else chart.land,
+                    attribution=unique_credits(credits),
                     notes=traffic_notes, source=file, lines=types.MappingProxyType(lines))
 
 

@@ -232,6 +232,9 @@ class Scenario:
     charts: Mapping[str, object] | None = field(default=None, compare=False)
     chart_depths: tuple = field(default=(), compare=False, repr=False)
     chart_land: object | None = field(default=None, compare=False, repr=False)  # shapely
+    # The credits the data read (charts_from, obstacles_from) asks for, once each
+    # (asvtraj.scenario.attribution); summary.json's attribution and every map's credit line.
+    attribution: tuple[str, ...] = field(default=(), compare=False)
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
     notes: tuple[str, ...] = field(default=(), compare=False)  # warnings for the user
