@@ -98,15 +98,19 @@ class PlanningFailed(Exception):
     """A valid scenario for which no feasible trajectory was found (exit status 1).
 
     ``status`` is a short word (``no_path``, ``infeasible``, ``time_limit``, ...) that is
-    written to ``summary.json``; ``reason`` says what happened and what to change.
+    written to ``summary.json``; ``reason`` says what happened and what to change;
+    ``blocked`` (a ``traffic_conflict``) the vessel that blocked the search and when (s), for
+    the map.
     """
 
     exit_code = EXIT_PLANNING_FAILED
 
-    def __init__(self, status: Status, reason: str, segment: int | None = None):
+    def __init__(self, status: Status, reason: str, segment: int | None = None,
+                 blocked: tuple[str, float] | None = None):
         self.status = Status(status)
         self.reason = reason
         self.segment = segment
+        self.blocked = blocked
         super().__init__(self.__str__())
 
     def __str__(self) -> str:
@@ -114,4 +118,4 @@ class PlanningFailed(Exception):
         return f"{self.status}: {where}{self.reason}"
 
     def __reduce__(self):  # to cross to and from worker processes
-        return PlanningFailed, (self.status, self.reason, self.segment)
+        return PlanningFailed, (self.status, self.reason, self.segment, self.blocked)

@@ -56,6 +56,7 @@ class PlanResult:
     margin_kept: Kept | None = None
     mode_requested: str | None = None  # the mode asked for (None: the same as ``mode``)
     traffic: TrafficCheck | None = None  # the plan against the other vessels (with traffic)
+    blocked: tuple[str, float] | None = None  # traffic_conflict: who blocked the search, when (s)
 
     def mode_line(self) -> str | None:
         """One line when the back-end answered otherwise than asked (a fallback), else None."""
@@ -284,7 +285,8 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                timings: dict[str, float]) -> PlanResult:
         return PlanResult(scenario, objective, mode, scenario.optimizer.model, seed, exc.status,
                           exc.reason, exc.segment, front, None, None, timings,
-                          problem=problems.get(objective), mode_requested=mode)
+                          problem=problems.get(objective), mode_requested=mode,
+                          blocked=getattr(exc, "blocked", None))
 
     problems: dict[str, RouteProblem] = {}
     try:

@@ -118,4 +118,5 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     raise PlanningFailed(Status.TRAFFIC_CONFLICT, (
         f"no route and timing keeps {distance:.2f} m (hull to hull) from every vessel: the "
         f"search in space and time was most often blocked by {who} at t = {when:.1f} s. "
-        "Lower colregs.safety_distance, move the start or the goal, or change the departure."))
+        "Lower colregs.safety_distance, move the start or the goal, or change the departure."),
+        blocked=conflict)
