@@ -1,12 +1,16 @@
 """The figures say what the plan does: no axis offset that turns noise into wiggles, boats
-visible on a large map, an RRT* tree thinned where it would drown the map."""
+visible on a large map, an RRT* tree thinned where it would drown the map, corridors as one
+outline, a yaw-rate axis whose zero is the speeds' zero, segment boundaries that never merge
+into bands. (tests/test_figure_checks.py checks legends, canvas and overlaps on every
+figure.)"""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 from matplotlib.collections import LineCollection
-from matplotlib.patches import Rectangle
+from matplotlib.patches import PathPatch
 
 from asvtraj.output import maps, plots
 from asvtraj.pipeline import plan
@@ -37,9 +41,13 @@ def test_heading_axis_has_no_offset_and_a_sensible_span(lake) -> None:
     plt.close(fig)
 
 
+def _legend(fig) -> list[str]:
+    return [t.get_text() for t in fig.legends[0].get_texts()]
+
+
 def test_boats_are_drawn_large_enough_to_see_on_a_large_map(lake) -> None:
     fig = maps.map_figure(lake)
-    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    labels = _legend(fig)
     assert any("boats drawn" in t and "x size" in t for t in labels), labels
     plt.close(fig)
 
@@ -65,18 +73,24 @@ def marina():
     return result
 
 
-def _legend(fig) -> list[str]:
-    return [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-
-
-def test_corridors_are_outlines_and_every_drawn_thing_is_in_the_legend(lake) -> None:
+def test_corridors_are_one_outline_and_every_drawn_thing_is_in_the_legend(lake) -> None:
+    """The corridor boxes are drawn as the water they cover together: one outline in the
+    legend's colour (boxes drawn one by one blended into colours no entry has)."""
     fig = maps.map_figure(lake)
     ax = fig.axes[0]
-    boxes = [p for p in ax.patches if isinstance(p, Rectangle)]  # the corridors and the area
-    assert len(boxes) > 1 and not any(p.get_fill() for p in boxes)  # no fills to blend
     labels = _legend(fig)
+    name = next(t for t in labels if t.startswith("sailing corridors"))
+    n = len(lake.front.corridors)
+    assert name == f"sailing corridors ({n} box{'es' if n > 1 else ''}, together)"
+    [outline] = [p for p in ax.patches if p.get_label() == name]
+    assert isinstance(outline, PathPatch) and not outline.get_fill()
+    legend_colour = fig.legends[0].legend_handles[labels.index(name)].get_edgecolor()
+    assert legend_colour == outline.get_edgecolor()
+    covered = maps.corridor_union(lake.front.corridors)
+    _, x, _, _ = lake.back.trajectory.dense(4)
+    inside = outline.get_path().contains_points(x[:, :2], radius=1e-6)
+    assert inside.mean() > 0.99 and covered.area > 0  # the trajectory keeps to them
     assert "kept out of by the centre: margin + hull's disc" in labels
-    assert "sailing corridors (outlines)" in labels
     plt.close(fig)
 
 
@@ -84,8 +98,8 @@ def test_the_current_is_an_arrow_and_a_geographic_map_has_lat_lon(marina) -> Non
     fig = maps.map_figure(marina)
     labels = _legend(fig)
     assert any(t.startswith("current 0.1 m/s") for t in labels), labels
-    arrows = [a for a in fig.axes[0].texts if getattr(a, "arrow_patch", None) is not None]
-    assert len(arrows) == 1
+    arrows = [p for p in fig.axes[0].patches if p.get_label().startswith("current")]
+    assert len(arrows) == 1 and type(arrows[0]).__name__ == "FancyArrowPatch"
     secondary = [c for c in fig.axes[0].child_axes]
     names = {c.get_xlabel() or c.get_ylabel() for c in secondary}
     assert names == {"longitude, deg E", "latitude, deg N"}
@@ -110,7 +124,7 @@ def test_figure_detail_leaves_out_the_search_and_the_corridors(lake) -> None:
                                     ("clean", False, False)):
         labels = _legend(maps.map_figure(lake, detail))
         assert any("RRT* tree" in t for t in labels) is tree, detail
-        assert ("sailing corridors (outlines)" in labels) is corridors, detail
+        assert any(t.startswith("sailing corridors") for t in labels) is corridors, detail
         plt.close("all")
     with pytest.raises(ValueError, match="clean"):
         maps.map_figure(lake, "busy")
@@ -123,8 +137,30 @@ def test_states_tell_sway_from_yaw_rate_and_label_their_limits(marina) -> None:
     assert colours["v (sway)"] != colours["r (yaw rate)"]
     assert colours["u (surge, through the water)"] not in (colours["v (sway)"],
                                                            colours["r (yaw rate)"])
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    labels = [t.get_text() for t in twin.get_legend().get_texts()]
     for name in ("surge limits", "sway limits", "yaw-rate limits",
                  "u over ground, along the heading"):
         assert name in labels, labels
+    plt.close(fig)
+
+
+def test_the_yaw_rate_axis_shares_the_speeds_zero(marina) -> None:
+    fig = plots.states_figure(marina)
+    ax, twin = fig.axes[1], fig.axes[-1]
+    shares = [-low / (high - low) for low, high in (ax.get_ylim(), twin.get_ylim())]
+    assert shares[0] == pytest.approx(shares[1], abs=1e-9) and 0.0 < shares[0] < 1.0
+    plt.close(fig)
+
+
+def test_many_segment_boundaries_are_ticked_not_drawn_across(lake, monkeypatch) -> None:
+    """Past plots.SEGMENT_LINES_UP_TO boundaries, each is a short tick at the axis' foot."""
+    def heights(fig) -> set[float]:
+        marks = fig.axes[0].collections[-1]
+        return {round(float(np.ptp(seg[:, 1])), 3) for seg in marks.get_segments()}
+    fig = plots.states_figure(lake)
+    assert heights(fig) == {1.0}
+    plt.close(fig)
+    monkeypatch.setattr(plots, "SEGMENT_LINES_UP_TO", 1)
+    fig = plots.states_figure(lake)
+    assert max(heights(fig)) < 0.05 and "ticked" in fig.get_suptitle()
     plt.close(fig)

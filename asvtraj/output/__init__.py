@@ -10,7 +10,8 @@ import lazy_loader
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "run_files": ["write_run", "CSV_HEADER"],
     "summary": ["summary"],
-    "maps": ["map_figure", "trials_figure"],
+    "maps": ["map_figure", "MapView", "MAP_LAYERS"],
+    "trials_plots": ["trials_figure"],
     "plots": ["states_figure", "tracking_figure", "bar_chart"],
     "style": ["save"],
     "exports": ["export_run", "parse_formats", "require_origin", "ExportError", "FILES"],

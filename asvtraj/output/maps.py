@@ -1,32 +1,100 @@
-"""The figures in plan view, in the spirit of the paper's Figs. 3, 6 and 8: ``map.png`` (the
-obstacles, the front-end's search and corridors, the trajectory, the sailed runs) and
-``trials.png`` (the Monte-Carlo envelope). They only read results.
+"""``map.png``, in the spirit of the paper's Figs. 3, 6 and 8: the obstacles and charts, the
+front-end's search and corridors, the trajectory, the sailed runs, the other vessels. It only
+reads results.
+
+A map is a list of **layers** (:data:`MAP_LAYERS`): functions ``layer(ax, view)`` that each
+draw one kind of thing from the run (:class:`MapView`), give the artist that stands for it a
+label, and ask for any text they want on the map through ``view.labels`` (placed at the end
+so that none overlaps another, :mod:`asvtraj.output.labels`). The legend is built from what
+was drawn (:func:`asvtraj.output.style.drawn_entries`): a layer that draws nothing adds no
+entry. Adding something to the map is one function and its place in the list; the
+charts' layers are :mod:`asvtraj.output.chart_preview`'s, the other vessels'
+:mod:`asvtraj.output.traffic_plots`', and ``trials.png`` and the animation
+(:mod:`asvtraj.output.trials_plots`, :mod:`asvtraj.output.animation`) draw their own lists of
+the same layers.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import matplotlib.transforms
 import numpy as np
 import shapely
-from matplotlib.collections import LineCollection
-from matplotlib.patches import Circle, FancyBboxPatch, PathPatch, Polygon, Rectangle
+from matplotlib.collections import LineCollection, PolyCollection
+from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch, PathPatch, Polygon
 
-from asvtraj.backend.trajectory import Trajectory
-from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Cuboid
+from asvtraj.geometry.shapes import Box, Cuboid
 from asvtraj.geometry.shapes import Polygon as ObstaclePolygon
-from asvtraj.output.chart_preview import draw_chart_obstacles, draw_depths
-from asvtraj.output.style import PLANNED, SAILED, SEGMENT_COLOURS, plt, polygon_path
-from asvtraj.output.traffic_plots import draw_traffic
-from asvtraj.pipeline import FrontEnd, PlanResult
-from asvtraj.scenario.geo import LocalFrame
-from asvtraj.scenario.records import Scenario
+from asvtraj.output import traffic_plots as tp
+from asvtraj.output.chart_preview import (
+    chart_features,
+    depth_areas,
+    depth_bar,
+    uncharted_water,
+)
+from asvtraj.output.labels import LabelBoard
+from asvtraj.output.style import (
+    CORRIDOR,
+    GOAL,
+    OBSTACLE,
+    OBSTACLE_EDGE,
+    OPEN_LOOP,
+    PLANNED,
+    SAILED,
+    START,
+    box_size,
+    casing,
+    credit,
+    drawn_entries,
+    fit_to_aspect,
+    frame_area,
+    freeze_layout,
+    legend_below,
+    plt,
+    polygon_path,
+    styled,
+)
+from asvtraj.pipeline import PlanResult
 from asvtraj.world.margins import grow
 
 BOAT_SHARE = 0.012  # boat outlines are drawn at least this share of the map's size long
+TREE_EDGES_DRAWN = 3000  # a larger tree is thinned to about this many edges
+DETAILED_UP_TO = 40  # segments: a plan with more is drawn without its search (detail "auto")
+DETAILS = ("auto", "full", "plan", "clean")  # what map.png shows, see map_figure
+MAP_LONG_SIDE_IN = 6.6  # the map's longer side, inches
+
+
+@dataclass(frozen=True)
+class MapView:
+    """What every layer reads: the run, what to show (``detail``: full, plan or clean), how
+    many times their size own ship's outlines are drawn, and the labels asked for."""
+
+    result: PlanResult
+    detail: str = "full"
+    enlarge: float = 1.0
+    labels: LabelBoard = field(default_factory=LabelBoard)
+
+    @property
+    def scenario(self):  # noqa: ANN201 (asvtraj.scenario.records.Scenario)
+        return self.result.scenario
+
+    @property
+    def boat(self) -> tuple[float, float]:
+        """Own ship's outline as drawn: (length, width), m."""
+        v = self.scenario.vessel
+        return v.length * self.enlarge, v.width * self.enlarge
+
+    @property
+    def end_s(self) -> float:
+        """The plan's end, s (a minute without a plan)."""
+        ver = self.result.verification
+        return ver.total_time if ver is not None else 60.0
+
+
+Layer = Callable[[plt.Axes, MapView], None]
 
 
 def boat_outline(x: float, y: float, psi: float, length: float, width: float) -> np.ndarray:
@@ -37,163 +105,189 @@ def boat_outline(x: float, y: float, psi: float, length: float, width: float) ->
     return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
 
 
-def _draw_obstacles(ax: plt.Axes, scenario: Scenario, front: FrontEnd | None) -> None:
-    """The obstacles, and (with ``front``) dotted, the region the planner keeps its centre
-    out of: each obstacle grown by its margin (asvtraj.world.margins), then by the safety radius."""
-    margins = front.margins if front is not None and front.margins is not None else None
-    label = None if front is None else "kept out of by the centre: margin + hull's disc"
-    for i, o in enumerate(scenario.obstacles):
-        grown_label, label = label, None  # the first outline carries the legend entry
-        grown = None if front is None else front.safety_radius
-        if margins is not None and grown is not None:
-            extra = margins.obstacles[i] if margins.adaptive else 0.0
-            outline = grow(o, extra)
-        else:
-            outline = o
+def enlargement(scenario) -> float:  # noqa: ANN001
+    """How many times its size own ship is drawn: on a large map a true-size hull is a dot."""
+    area = scenario.area
+    return max(1.0, round(BOAT_SHARE * max(area.width, area.height) / scenario.vessel.length))
+
+
+# --- the layers -----------------------------------------------------------------------------
+
+def obstacles(ax: plt.Axes, view: MapView) -> None:
+    """The obstacles, and (with a front-end) dotted, the region the planner keeps its centre
+    out of: each obstacle grown by its margin (asvtraj.world.margins), then by the safety
+    radius. Charted ones are drawn as a chart does (:func:`chart_features`)."""
+    s, front = view.scenario, view.result.front
+    margins = front.margins if front is not None else None
+    grown = None if front is None else front.safety_radius
+    label = "kept out of by the centre: margin + hull's disc"
+    grey = {"facecolor": OBSTACLE, "edgecolor": OBSTACLE_EDGE, "zorder": 3, "linewidth": 0.6}
+    dotted = {"fill": False, "edgecolor": "#707070", "linestyle": ":", "linewidth": 0.8,
+              "zorder": 2}
+    for i, o in enumerate(s.obstacles):
+        extra = margins.obstacles[i] if margins is not None and margins.adaptive else 0.0
+        outline = grow(o, extra) if margins is not None else o
+        charted = isinstance(o, ObstaclePolygon) and o.label == "chart"
+        halo = None
         if isinstance(o, Cuboid):
-            ax.add_patch(Polygon(o.corners, closed=True, facecolor="#8c8c8c",
-                                 edgecolor="#404040", zorder=3))
-            if grown:
-                # The grown rectangle: a rounded box, drawn in the obstacle's own frame.
+            ax.add_patch(Polygon(o.corners, closed=True, **grey))
+            if grown:  # the grown rectangle: a rounded box, in the obstacle's own frame
                 sx, sy = outline.size
-                patch = FancyBboxPatch((-sx / 2, -sy / 2), sx, sy,
-                                       boxstyle=f"round,pad={grown}", fill=False,
-                                       edgecolor="#808080", linestyle=":", linewidth=0.8,
-                                       zorder=2, label=grown_label)
-                t = matplotlib.transforms.Affine2D().rotate(o.yaw).translate(*o.center)
-                patch.set_transform(t + ax.transData)
-                ax.add_patch(patch)
+                halo = FancyBboxPatch((-sx / 2, -sy / 2), sx, sy, boxstyle=f"round,pad={grown}",
+                                      **dotted)
+                halo.set_transform(matplotlib.transforms.Affine2D().rotate(o.yaw)
+                                   .translate(*o.center) + ax.transData)
         elif isinstance(o, ObstaclePolygon):
-            ax.add_patch(PathPatch(polygon_path(o.shape), facecolor="#8c8c8c",
-                                   edgecolor="#404040", zorder=3))
+            if not charted:
+                ax.add_patch(PathPatch(polygon_path(o.shape), **grey))
             if grown:
-                ax.add_patch(PathPatch(polygon_path(outline.shape.buffer(grown)), fill=False,
-                                       edgecolor="#808080", linestyle=":", linewidth=0.8,
-                                       zorder=2, label=grown_label))
+                halo = PathPatch(polygon_path(outline.shape.buffer(grown)), **dotted)
         else:
-            ax.add_patch(Circle(o.center, o.radius, facecolor="#8c8c8c", edgecolor="#404040",
-                                zorder=3))
+            ax.add_patch(Circle(o.center, o.radius, **grey))
             if grown:
-                ax.add_patch(Circle(o.center, outline.radius + grown, fill=False,
-                                    edgecolor="#808080", linestyle=":", linewidth=0.8,
-                                    zorder=2, label=grown_label))
+                halo = Circle(o.center, outline.radius + grown, **dotted)
+        if halo is not None:
+            halo.set_label(label)
+            label = "_"  # the first outline carries the legend entry
+            ax.add_patch(halo)
 
 
-TREE_EDGES_DRAWN = 3000  # a larger tree is thinned to about this many edges
-DETAILED_UP_TO = 40  # segments: a plan with more is drawn without its search (detail "auto")
-DETAILS = ("auto", "full", "plan", "clean")  # what map.png shows, see map_figure
-
-
-def _draw_front(ax: plt.Axes, front: FrontEnd, search: bool = True,
-                corridors: bool = True) -> None:
-    """The front-end's answer: with ``search``, the RRT* tree and path; with ``corridors``,
-    each corridor's outline (outlines only: overlapping fills blend into colours that no
-    legend entry has), one colour per segment, fainter where there are many; berth strips
-    and waypoints."""
-    if search and front.rrt is not None and len(front.rrt.nodes) > 1:
-        edges = front.rrt.edges
+def search(ax: plt.Axes, view: MapView) -> None:
+    """With ``detail`` full: the RRT* tree (thinned past :data:`TREE_EDGES_DRAWN` edges) and
+    its path; a tree that is only its path is not drawn twice."""
+    front = view.result.front
+    if view.detail != "full" or front is None or front.rrt is None or \
+            len(front.rrt.nodes) < 2:
+        return
+    edges, path = front.rrt.edges, front.rrt.path
+    if len(edges) >= len(path):
         step = max(1, math.ceil(len(edges) / TREE_EDGES_DRAWN))
         label = "RRT* tree" if step == 1 else f"RRT* tree (every {step}th edge)"
-        ax.add_collection(LineCollection(edges[::step], colors="#b0b0b0", linewidths=0.3,
+        ax.add_collection(LineCollection(edges[::step], colors="#a0a0a0", linewidths=0.3,
                                          alpha=0.6 if step == 1 else 0.35, zorder=1,
                                          label=label))
-        ax.plot(*front.rrt.path.T, color="#7f3b08", linewidth=1.0, linestyle="--", zorder=4,
-                label="RRT* path")
-    many = len(front.corridors) > DETAILED_UP_TO
-    for i, box in enumerate(front.corridors if corridors else ()):
-        colour = SEGMENT_COLOURS[i % len(SEGMENT_COLOURS)]
-        ax.add_patch(Rectangle((box.x_min, box.y_min), box.width, box.height, fill=False,
-                               edgecolor=colour, alpha=0.35 if many else 0.8,
-                               linewidth=0.4 if many else 0.8, zorder=1,
-                               label="sailing corridors (outlines)" if i == 0 else None))
+    ax.plot(*path.T, color="#8c510a", linewidth=0.9, linestyle="--", zorder=4,
+            label="RRT* path")
+
+
+def corridors(ax: plt.Axes, view: MapView) -> None:
+    """Unless ``detail`` is clean: the sailing corridors as the water they cover together
+    (one outline, one colour, the legend's: a chain of boxes drawn one by one was a
+    rainbow, and hundreds of them a solid mass), faintly filled where no chart is under."""
+    front = view.result.front
+    if view.detail == "clean" or front is None or not front.corridors:
+        return
+    covered = corridor_union(front.corridors)
+    n = len(front.corridors)
+    if view.scenario.charts is None:  # a faint fill; never over a chart's depth colours
+        ax.add_patch(PathPatch(polygon_path(covered), facecolor=CORRIDOR, alpha=0.08,
+                               edgecolor="none", zorder=1))
+    ax.add_patch(PathPatch(polygon_path(covered), fill=False, edgecolor=CORRIDOR,
+                           linewidth=0.9, zorder=1.1,
+                           label=f"sailing corridors ({n} box{'es' if n > 1 else ''}, "
+                           "together)"))
+
+
+def corridor_union(boxes: Sequence[Box]) -> shapely.Geometry:
+    """The water the corridor ``boxes`` cover together."""
+    return shapely.union_all([shapely.box(b.x_min, b.y_min, b.x_max, b.y_max) for b in boxes])
+
+
+def berth_lanes(ax: plt.Axes, view: MapView) -> None:
+    """Unless ``detail`` is clean: the straight strips of a berth departure or arrival, where
+    they are large enough to see beside the boats."""
+    front = view.result.front
+    if view.detail == "clean" or front is None:
+        return
+    seen = 2.0 * view.boat[0]
     named: set[str] = set()
     for leg in (front.departure, front.arrival):
         for lane in () if leg is None else leg.lanes:
+            corners = np.asarray(lane.corners())
+            if np.ptp(corners, axis=0).max() < seen:
+                continue  # hidden under the start or goal boat: not drawn, not listed
             name = "berth strip" if leg.kind == "berth" else "final approach (strips)"
-            ax.add_patch(Polygon(lane.corners(), closed=True, fill=False, edgecolor="#1b9e77",
+            ax.add_patch(Polygon(corners, closed=True, fill=False, edgecolor="#1b7837",
                                  linewidth=1.0, linestyle="-." if leg.kind == "berth" else "--",
-                                 zorder=3, label=None if name in named else name))
+                                 zorder=4.5, label="_" if name in named else name))
             named.add(name)
-    if len(front.waypoints):
-        ax.plot(*front.waypoints.T, "o", color="#e7298a", markersize=6, zorder=6,
-                label="waypoints")
 
 
-def _draw_boat(ax: plt.Axes, pose, length: float, width: float, colour: str,
-               fill: bool = False, **kw) -> None:
-    ax.add_patch(Polygon(boat_outline(*pose, length, width), closed=True, fill=fill,
-                         facecolor=colour if fill else "none", edgecolor=colour, **kw))
+def waypoints(ax: plt.Axes, view: MapView) -> None:
+    """Unless ``detail`` is clean: the given waypoints, or the route's vertices (where the
+    front-end turned; the corridors are built round its legs)."""
+    s, front = view.scenario, view.result.front
+    if view.detail == "clean" or front is None or not len(front.waypoints):
+        return
+    given = s.waypoints is not None
+    ax.plot(*front.waypoints.T, "o", markersize=4.5 if given else 3.5,
+            markerfacecolor="white", markeredgecolor="#c51b7d", markeredgewidth=1.2, zorder=7,
+            linestyle="none", label="given waypoints" if given else "route vertices "
+            "(front-end)")
 
 
-def _draw_trajectory(ax: plt.Axes, trajectory: Trajectory, length: float, width: float,
-                     colour: str, label: str, every_s: float) -> None:
-    ts, x, _, _ = trajectory.dense(8)
-    # Broad and light: a sailed run drawn over it stays visible, and so does the plan.
-    ax.plot(x[:, 0], x[:, 1], color=colour, linewidth=3.0, alpha=0.55,
-            solid_capstyle="round", zorder=5, label=label)
-    marks = np.arange(trajectory.t_start, trajectory.t_end, every_s)
-    poses, _, _ = trajectory.sample(marks)
-    for p in poses:
-        _draw_boat(ax, p[:3], length, width, colour, linewidth=0.9, zorder=5, alpha=0.9)
+def planned_track(ax: plt.Axes, view: MapView) -> None:
+    """The planned trajectory, broad and light, cased in white (it reads on deep water);
+    a sailed run drawn over it stays visible, and so does the plan."""
+    back = view.result.back
+    if back is None:
+        return
+    _, x, _, _ = back.trajectory.dense(8)
+    ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=2.6, alpha=0.9, solid_capstyle="round",
+            zorder=5, path_effects=casing(2.6),
+            label="planned trajectory" if view.result.ok else "rejected trajectory")
 
 
-def _draw_run(ax: plt.Axes, t: np.ndarray, states: np.ndarray, length: float, width: float,
-              colour: str, label: str, every_s: float, outlines: bool = True,
-              style: str = "-") -> None:
-    ax.plot(states[:, 0], states[:, 1], color=colour, linewidth=1.0, linestyle=style,
-            zorder=6, label=label)
-    if outlines:
-        for time_s in np.arange(t[0], t[-1], every_s):
-            k = int(np.searchsorted(t, time_s))
-            _draw_boat(ax, states[k, :3], length, width, colour, linewidth=0.8, zorder=5,
-                       alpha=0.8)
+def planned_boats(ax: plt.Axes, view: MapView) -> None:
+    """Own ship's outline along the plan, about 25 of them (at least every 0.5 s)."""
+    back = view.result.back
+    if back is None:
+        return
+    traj = back.trajectory
+    every = max(traj.duration / 25.0, 0.5)
+    poses, _, _ = traj.sample(np.arange(traj.t_start, traj.t_end, every))
+    _boats(ax, poses[:, :3], view.boat, PLANNED, zorder=5.5)
 
 
-def _frame_area(ax: plt.Axes, area, frame: LocalFrame | None = None) -> None:
-    """The area's edge, the axes fitted to it at equal scale, labelled in the earth frame;
-    with a geographic ``frame``, longitude and latitude on the top and right axes."""
-    ax.add_patch(Rectangle((area.x_min, area.y_min), area.width, area.height, fill=False,
-                           edgecolor="black", linewidth=1.2))
-    pad = 0.02 * max(area.width, area.height)
-    ax.set_xlim(area.x_min - pad, area.x_max + pad)
-    ax.set_ylim(area.y_min - pad, area.y_max + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (east), m")
-    ax.set_ylabel("y (north), m")
-    if frame is not None:
-        x_mid, y_mid = area.center
-
-        def lon_of(x):
-            return np.asarray(frame.to_geodetic(np.asarray(x, float),
-                                                np.full(np.shape(x), y_mid))[1])
-
-        def x_of(lon):
-            lat_mid = float(frame.to_geodetic([x_mid], [y_mid])[0][0])
-            return np.asarray(frame.to_local(np.full(np.shape(lon), lat_mid),
-                                             np.asarray(lon, float))[0])
-
-        def lat_of(y):
-            return np.asarray(frame.to_geodetic(np.full(np.shape(y), x_mid),
-                                                np.asarray(y, float))[0])
-
-        def y_of(lat):
-            lon_mid = float(frame.to_geodetic([x_mid], [y_mid])[1][0])
-            return np.asarray(frame.to_local(np.asarray(lat, float),
-                                             np.full(np.shape(lat), lon_mid))[1])
-
-        top = ax.secondary_xaxis("top", functions=(lon_of, x_of))
-        right = ax.secondary_yaxis("right", functions=(lat_of, y_of))
-        for axis, name in ((top, "longitude, deg E"), (right, "latitude, deg N")):
-            axis.set_xlabel(name, fontsize=8) if axis is top else axis.set_ylabel(name,
-                                                                                   fontsize=8)
-            axis.tick_params(labelsize=7)
-            axis.ticklabel_format(useOffset=False, style="plain")
+def _boats(ax: plt.Axes, poses: np.ndarray, size: tuple[float, float], colour: str,
+           zorder: float, **kw: object) -> None:
+    outlines = [boat_outline(*p, *size) for p in poses]
+    ax.add_collection(PolyCollection(outlines, facecolors="none", edgecolors=colour,
+                                     linewidths=0.8, zorder=zorder, **kw))
 
 
-def _draw_flows(ax: plt.Axes, scenario: Scenario) -> None:
+def sailed_runs(ax: plt.Axes, view: MapView) -> None:
+    """With an experiment: the open-loop replay (grey, dashed) and the closed-loop run
+    (blue, with outlines) over the plan, as in the paper's Figs. 6 and 8."""
+    e = view.result.experiment
+    if e is None:
+        return
+    ax.plot(e.open.state[:, 0], e.open.state[:, 1], color=OPEN_LOOP, linewidth=1.0,
+            linestyle="--", zorder=6, label="open-loop replay (simulated)")
+    ax.plot(e.closed.state[:, 0], e.closed.state[:, 1], color=SAILED, linewidth=1.0,
+            zorder=6, path_effects=casing(1.0),
+            label=f"sailed, closed loop ({e.boat.name} model)")
+    t = e.closed.t
+    every = max((t[-1] - t[0]) / 25.0, 0.5)
+    k = np.searchsorted(t, np.arange(t[0], t[-1], every))
+    _boats(ax, e.closed.state[k, :3], view.boat, SAILED, zorder=5.6, alpha=0.8)
+
+
+def endpoints(ax: plt.Axes, view: MapView) -> None:
+    """Start (vermilion) and goal (black) boats, filled; the legend says how much larger
+    than life boats are drawn."""
+    s = view.scenario
+    size = "" if view.enlarge == 1 else f" (boats drawn {view.enlarge:g}x size)"
+    for pose, colour, name in ((s.start, START, "start" + size), (s.goal, GOAL, "goal")):
+        ax.add_patch(Polygon(boat_outline(pose.x, pose.y, pose.heading, *view.boat),
+                             closed=True, facecolor=colour, edgecolor=colour, zorder=7,
+                             label=name))
+
+
+def flows(ax: plt.Axes, view: MapView) -> None:
     """The current and the wind the plan allows for, as arrows in the map's lower left,
     their length in proportion (a current of 0.2 m/s a tenth of the map's size)."""
-    area, env = scenario.area, scenario.environment
+    area, env = view.scenario.area, view.scenario.environment
     size = max(area.width, area.height)
     base = np.array([area.x_min + 0.12 * size, area.y_min + 0.12 * size])  # arrows' middle
     for k, (vector, unit, scale, colour, name) in enumerate((
@@ -204,18 +298,67 @@ def _draw_flows(ax: plt.Axes, scenario: Scenario) -> None:
             continue
         d = np.asarray(vector) / magnitude * min(0.15, max(0.04, scale * magnitude)) * size
         start = base + np.array([0.17 * size * k, 0.0]) - d / 2
-        ax.annotate("", xy=start + d, xytext=start, zorder=8,
-                    arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.6})
-        ax.plot([], [], color=colour, linewidth=1.6, marker=">",
-                label=f"{name} {magnitude:.2g} {unit} (planned for)")
+        ax.add_patch(FancyArrowPatch(tuple(start), tuple(start + d), arrowstyle="-|>",
+                                     mutation_scale=12, color=colour, linewidth=1.6, zorder=8,
+                                     label=f"{name} {magnitude:.2g} {unit} (planned for)"))
 
 
-def map_figure(result: PlanResult, detail: str = "auto") -> plt.Figure:
-    """The map: obstacles (grown outline dotted), corridors, RRT* tree and path, waypoints,
-    start (red) and goal (black) boats, and the trajectory with a boat outline every few
-    seconds; the current and wind as arrows; lat/lon beside x/y with an origin. With an
-    experiment, the sailed run (blue, closed loop) and the open-loop replay (grey, dashed)
-    are drawn over the planned one (broad, green), as in the paper's Figs. 6 and 8.
+MAP_LAYERS: tuple[Layer, ...] = (
+    uncharted_water, depth_areas, depth_bar, obstacles, chart_features, search, corridors,
+    berth_lanes, planned_track, planned_boats, sailed_runs, waypoints, endpoints, flows,
+    tp.traffic_tracks, tp.traffic_at_departure, tp.time_ticks, tp.closest_approaches,
+    tp.blocked)
+
+
+# --- the figure -----------------------------------------------------------------------------
+
+def _title(result: PlanResult) -> str:
+    s = result.scenario
+    mode = result.mode
+    if result.back is not None and result.back.fallback:
+        mode = f"{result.back.mode}, after sequential failed"
+    title = f"{s.name} - {result.objective} ({mode}, {result.model})"
+    ver = result.verification
+    if ver is not None:
+        title += f"\ntotal {ver.total_time:.2f} s, {ver.avg_speed:.3f} m/s"
+        if ver.min_hull_clearance is not None:
+            title += f", hull clearance >= {ver.min_hull_clearance:.2f} m"
+        if result.traffic is not None and result.traffic.min_clearance is not None:
+            title += f", traffic >= {result.traffic.min_clearance:.2f} m"
+    if not result.ok:
+        title += f"\n{result.status}"
+    return title
+
+
+def finish_map(fig: plt.Figure, ax: plt.Axes, credits: Sequence[str],
+               labels: LabelBoard | None = None, columns: int = 3,
+               long_side_in: float = MAP_LONG_SIDE_IN) -> None:
+    """The common end of every map: the credit line, the legend of what was drawn under the
+    axes (as many columns as fit the map's width and its labels), the figure sized to hold
+    the map ``long_side_in`` on its longer side, the layout frozen and the labels placed."""
+    width_in = box_size(ax, long_side_in)[0]
+    credit(ax, credits, width_in)
+    handles, names = drawn_entries([ax])
+    renderer = fig.canvas.get_renderer()
+    room = (width_in + 1.0) * fig.dpi  # the figure is at least the map and its labels wide
+    for n in range(min(columns, max(1, len(names))), 0, -1):
+        legend = legend_below(fig, handles, names, n)  # (its width is its own, layout or not)
+        if legend is None or n == 1 or legend.get_window_extent(renderer).width <= room:
+            break
+        legend.remove()
+    fit_to_aspect(fig, ax, long_side_in)
+    freeze_layout(fig)
+    if labels is not None:
+        labels.place(ax)
+
+
+@styled
+def map_figure(result: PlanResult, detail: str = "auto",
+               layers: Sequence[Layer] = MAP_LAYERS) -> plt.Figure:
+    """The map: each of ``layers`` drawn in turn (:data:`MAP_LAYERS`: depths, obstacles with
+    their grown outline dotted, the RRT* tree and path, corridors, the trajectory with a boat
+    outline every few seconds, the sailed runs, start (vermilion) and goal (black), current
+    and wind, the other vessels), lat/lon beside x/y with an origin, the data's credit.
 
     ``detail``: ``full`` (all of it), ``plan`` (no RRT* tree and path), ``clean`` (neither
     search nor corridors: obstacles and trajectory), or ``auto``: ``full`` for a plan of up
@@ -224,110 +367,15 @@ def map_figure(result: PlanResult, detail: str = "auto") -> plt.Figure:
     if detail not in DETAILS:
         raise ValueError(f"detail {detail!r} is not one of {', '.join(DETAILS)}")
     s = result.scenario
-    v = s.vessel
-    # On a large map a true-size hull is a dot: outlines are enlarged to stay visible.
-    enlarge = max(1.0, round(BOAT_SHARE * max(s.area.width, s.area.height) / v.length))
-    v = replace(v, length=v.length * enlarge, width=v.width * enlarge)
-    aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
-    fig, ax = plt.subplots(figsize=(10.0, 7.5 * aspect))
-    front = result.front
-    if s.charts is not None:
-        need = s.charts["draught"] + s.charts["under_keel_clearance"]
-        draw_depths(ax, s.chart_depths, f"grey where < {need:g} m (draught + under-keel "
-                    f"clearance, water level {s.charts['water_level']:g} m)")
-    _draw_obstacles(ax, s, front)
-    if s.charts is not None:
-        draw_chart_obstacles(ax, [o.shape for o in s.obstacles
-                                  if isinstance(o, ObstaclePolygon) and o.label == "chart"],
-                             s.chart_land)
-    if front is not None:
-        if detail == "auto":
-            detail = "full" if len(front.segments) <= DETAILED_UP_TO else "plan"
-        _draw_front(ax, front, search=detail == "full", corridors=detail != "clean")
-    if result.back is not None:
-        traj = result.back.trajectory
-        every = max(traj.duration / 25.0, 0.5)
-        _draw_trajectory(ax, traj, v.length, v.width, PLANNED, "planned trajectory", every)
-    if result.experiment is not None:
-        e = result.experiment
-        every = max((e.closed.t[-1] - e.closed.t[0]) / 25.0, 0.5)
-        _draw_run(ax, e.open.t, e.open.state, v.length, v.width, "#737373",
-                  "open-loop replay (simulated)", every, outlines=False, style="--")
-        _draw_run(ax, e.closed.t, e.closed.state, v.length, v.width, SAILED,
-                  f"sailed, closed loop ({e.boat.name} model)", every)
-    size = "" if enlarge == 1 else f" (boats drawn {enlarge:g}x size)"
-    _draw_boat(ax, (s.start.x, s.start.y, s.start.heading), v.length, v.width, "#d7191c",
-               fill=True, zorder=7, label="start" + size)
-    _draw_boat(ax, (s.goal.x, s.goal.y, s.goal.heading), v.length, v.width, "black",
-               fill=True, zorder=7, label="goal")
-    _draw_flows(ax, s)
-    draw_traffic(ax, result)
-    _frame_area(ax, s.area, s.origin)
-    mode = result.mode
-    if result.back is not None and result.back.fallback:
-        mode = f"{result.back.mode}, after sequential failed"
-    title = f"{s.name} - {result.objective} ({mode}, {result.model})"
-    if result.verification is not None:
-        ver = result.verification
-        title += f"\ntotal {ver.total_time:.2f} s, {ver.avg_speed:.3f} m/s"
-        if ver.min_hull_clearance is not None:
-            title += f", hull clearance >= {ver.min_hull_clearance:.2f} m"
-        if result.traffic is not None and result.traffic.min_clearance is not None:
-            title += f", traffic >= {result.traffic.min_clearance:.2f} m"
-    elif not result.ok:
-        title += f"\n{result.status}"
-    ax.set_title(title, fontsize=10)
-    beside = 1.16 if s.origin is not None else 1.02  # clear of the latitude axis
-    ax.legend(loc="upper left", bbox_to_anchor=(beside, 1.0), fontsize=8, framealpha=0.9)
-    ax.grid(True, linewidth=0.3, alpha=0.5)
-    fig.tight_layout()
-    return fig
-
-
-def trials_figure(result: PlanResult) -> plt.Figure:
-    """The Monte-Carlo trials: on the map, the envelope of the sailed hulls (every footprint
-    of every trial, shaded) and paths, the planned trajectory, collided trials in red; beside
-    it, every trial's cross-track error against time, with the margin the plan wanted."""
-    s, e = result.scenario, result.experiment
-    v = s.vessel
-    aspect = min(max(s.area.height / s.area.width, 0.5), 2.0)
-    fig, (ax, err) = plt.subplots(1, 2, figsize=(15.0, 6.5 * aspect),
-                                  gridspec_kw={"width_ratios": [1.6, 1.0]})
-    _draw_obstacles(ax, s, result.front)
-    footprints = [hull_corners(run.path, v.length, v.width) for run in e.trials.runs]
-    envelope = shapely.union_all(shapely.polygons(np.concatenate(footprints)))
-    ax.add_patch(PathPatch(polygon_path(envelope), facecolor=SAILED, alpha=0.25,
-                           edgecolor=SAILED, linewidth=0.5, zorder=4,
-                           label="sailed hulls, every trial"))
-    for i, run in enumerate(e.trials.runs):
-        bad = run.unsafe is not None
-        ax.plot(run.path[:, 0], run.path[:, 1], color="#d7191c" if bad else SAILED,
-                linewidth=0.9 if bad else 0.4, alpha=0.9 if bad else 0.5, zorder=4,
-                label=("collided" if bad else "sailed paths") if i == 0 or bad else None)
-        err.plot(run.t, run.cross_track, color="#d7191c" if bad else SAILED,
-                 linewidth=0.9 if bad else 0.6, alpha=0.9 if bad else 0.5)
-    traj = result.back.trajectory
-    _, x, _, _ = traj.dense(8)
-    ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=1.2, zorder=5,
-            label="planned trajectory")
-    _frame_area(ax, s.area)
-    d = e.trials.as_dict()
-    cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
-    least = "-" if hull["min"] is None else f"{hull['min']:.2f}"
-    ax.set_title(f"{s.name} - {result.objective}: {d['runs']} Monte-Carlo trials (seed "
-                 f"{e.trials.seed}), {d['collided']} collided\nmax cross-track p95 "
-                 f"{cross['p95']:.2f} m, max {cross['max']:.2f} m; least hull clearance "
-                 f"{least} m", fontsize=10)
-    ax.legend(loc="best", fontsize=8, framealpha=0.9)
-    ax.grid(True, linewidth=0.3, alpha=0.5)
-    margins = None if result.front is None else result.front.margins
-    if margins is not None and margins.wanted:
-        err.axhline(margins.wanted, color="#404040", linestyle="--", linewidth=0.8,
-                    label=f"margin wanted, {margins.wanted:.2f} m")
-        err.legend(fontsize=8, loc="upper right")
-    err.set_xlabel("time, s")
-    err.set_ylabel("cross-track error, m")
-    err.set_title("every trial's distance from the planned path", fontsize=10)
-    err.grid(True, linewidth=0.3, alpha=0.5)
-    fig.tight_layout()
+    if detail == "auto":
+        many = result.front is not None and len(result.front.segments) > DETAILED_UP_TO
+        detail = "plan" if many else "full"
+    view = MapView(result, detail, enlargement(s))
+    fig = plt.figure(layout="constrained")
+    ax = fig.add_subplot()
+    for layer in layers:
+        layer(ax, view)
+    frame_area(ax, s.area, s.origin)
+    ax.set_title(_title(result))
+    finish_map(fig, ax, s.attribution, view.labels)
     return fig

@@ -7,13 +7,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.patches import Rectangle
 
-from asvtraj.output.style import PLANNED, SAILED, plt
+from asvtraj.output.style import (
+    BLUE,
+    GREEN,
+    PLANNED,
+    SAILED,
+    VERMILION,
+    drawn_entries,
+    plt,
+    styled,
+)
 from asvtraj.pipeline import PlanResult
 
 MIN_HEADING_SPAN_DEG = 10.0  # the heading axis spans at least this much
-SURGE, SWAY, YAW = "#1f78b4", "#33a02c", "#d95f02"  # blue, green, orange: never confused
+SURGE, SWAY, YAW = BLUE, GREEN, VERMILION  # Okabe-Ito: never confused, colour-blind or not
 STILL_SPEED = 0.05  # m/s over ground below which the boat is drawn as holding station
 
 
@@ -24,15 +32,58 @@ def _ground_velocity(x: np.ndarray, current: tuple[float, float]) -> np.ndarray:
                             s * x[:, 3] + c * x[:, 4] + current[1]])
 
 
+SEGMENT_LINES_UP_TO = 60  # boundaries drawn as lines; more are ticked along each axis' foot
+
+
+def align_zero(left: plt.Axes, right: plt.Axes) -> None:
+    """Widen the y-limits of a twin pair so that 0 is at the same height on both (a zero
+    yaw rate reads off the same line as a zero speed); limits only grow."""
+    spans = []
+    for ax in (left, right):
+        low, high = ax.get_ylim()
+        spans.append((max(-low, 0.0), max(high, 0.0)))
+    shares = [neg / (neg + pos) for neg, pos in spans if neg + pos > 0]
+    if not shares:
+        return
+    share = max(shares) if max(shares) < 1.0 else min(shares) if min(shares) > 0.0 else 0.5
+    for ax, (neg, pos) in zip((left, right), spans, strict=True):
+        if share in (0.0, 1.0):  # both wholly above (below) zero: zero is each one's edge
+            ax.set_ylim(-neg, pos)
+            continue
+        size = max(neg / share, pos / (1.0 - share))  # the least range holding both sides
+        ax.set_ylim(-share * size, (1.0 - share) * size)
+
+
+def _legend_above(ax: plt.Axes, handles=None, labels=None, columns: int = 4) -> None:  # noqa: ANN001
+    """A compact legend in a row above ``ax``: it never covers a curve."""
+    if handles is None:
+        handles, labels = ax.get_legend_handles_labels()
+    ax.legend(handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=columns,
+              frameon=False, borderaxespad=0.15, columnspacing=1.2, handlelength=1.6)
+
+
+def _segment_marks(axes, boundaries: list[float]) -> str:  # noqa: ANN001
+    """Where segments meet: light dotted lines up to :data:`SEGMENT_LINES_UP_TO`, short
+    ticks along each axis' foot above (hundreds of lines merge into black bands). Return how
+    the title names them."""
+    dense = len(boundaries) > SEGMENT_LINES_UP_TO
+    for a in axes:  # one collection per axis, not a line per boundary: many segments draw fast
+        a.vlines(boundaries, 0.0, 0.035 if dense else 1.0, transform=a.get_xaxis_transform(),
+                 colors="#6f6f6f" if dense else "#9e9e9e", linestyles="-" if dense else ":",
+                 linewidth=0.5 if dense else 0.7, zorder=0.5)
+    return "boundaries ticked along each axis' foot" if dense else "boundaries dotted"
+
+
+@styled
 def states_figure(result: PlanResult) -> plt.Figure:
     """psi; u, v, r; accelerations; tau_u, tau_r; F1, F2 against time, with segment boundaries
-    (dotted) and bounds (dashed)."""
+    and bounds (dashed); each panel's legend in a row above it."""
     s = result.scenario
     traj = result.back.trajectory
     lim, v = s.limits, s.vessel
     t, x, F, tau = traj.dense(8)  # noqa: N806
     seg, tk, xk, Fk, xdot, tauk = traj.knots()  # noqa: N806
-    fig, axes = plt.subplots(5, 1, figsize=(8.5, 11.0), sharex=True)
+    fig, axes = plt.subplots(5, 1, figsize=(8.0, 11.0), sharex=True, layout="constrained")
     ax = axes[0]
     heading = np.degrees(x[:, 2])
     ax.plot(t, heading, color="#762a83")
@@ -63,94 +114,105 @@ def states_figure(result: PlanResult) -> plt.Figure:
     twin = ax.twinx()
     twin.plot(t, np.degrees(x[:, 5]), color=YAW, label="r (yaw rate)")
     twin.set_ylabel("r, deg/s", color=YAW)
+    twin.tick_params(axis="y", colors=YAW)
     for k, bound in enumerate(lim.yaw_rate):
         twin.axhline(math.degrees(bound), color=YAW, linestyle=(0, (1, 2)), linewidth=0.8,
                      alpha=0.7, label="yaw-rate limits" if k == 0 else None)
+    align_zero(ax, twin)
+    ax.axhline(0.0, color="#404040", linewidth=0.5, zorder=0.6)
     handles, labels = ax.get_legend_handles_labels()
     twin_handles, twin_labels = twin.get_legend_handles_labels()
-    ax.legend(handles + twin_handles, labels + twin_labels, fontsize=6, loc="upper right",
-              ncol=2)
+    _legend_above(twin, handles + twin_handles, labels + twin_labels)
     ax = axes[2]
     ax.plot(tk, xdot[:, 3], color=SURGE, label="u_dot, m/s^2")
     ax.plot(tk, xdot[:, 4], color=SWAY, label="v_dot, m/s^2")
     ax.plot(tk, np.degrees(xdot[:, 5]) / 10.0, color=YAW, label="r_dot / 10, deg/s^2")
     ax.set_ylabel("acceleration")
-    ax.legend(fontsize=7, loc="upper right")
+    _legend_above(ax)
     ax = axes[3]
-    ax.plot(t, tau[:, 0], label="tau_u, N")
-    ax.plot(t, tau[:, 1], label="tau_r, N m")
+    ax.plot(t, tau[:, 0], color=BLUE, label="tau_u, N")
+    ax.plot(t, tau[:, 1], color=VERMILION, label="tau_r, N m")
     ax.set_ylabel("control input")
-    ax.legend(fontsize=7, loc="upper right")
+    _legend_above(ax)
     ax = axes[4]
-    ax.plot(t, F[:, 0], label="F1 (starboard)")
-    ax.plot(t, F[:, 1], label="F2 (port)")
-    for bound in (v.thrust_min, v.thrust_max):
-        ax.axhline(bound, color="grey", linestyle="--", linewidth=0.7)
+    ax.plot(t, F[:, 0], color=BLUE, label="F1 (starboard)")
+    ax.plot(t, F[:, 1], color=VERMILION, label="F2 (port)")
+    for k, bound in enumerate((v.thrust_min, v.thrust_max)):
+        ax.axhline(bound, color="grey", linestyle="--", linewidth=0.7,
+                   label="thrust limits" if k == 0 else None)
     ax.set_ylabel("thrust, N")
     ax.set_xlabel("time, s")
-    ax.legend(fontsize=7, loc="upper right")
-    boundaries = [sg.t[0] for sg in traj.segments[1:]]
-    for a in axes:  # one collection per axis, not a line per boundary: many segments draw fast
-        a.vlines(boundaries, 0.0, 1.0, transform=a.get_xaxis_transform(), colors="black",
-                 linestyles=":", linewidth=0.8)
+    _legend_above(ax)
+    marks = _segment_marks(axes, [sg.t[0] for sg in traj.segments[1:]])
+    for a in axes:
         a.grid(True, linewidth=0.3, alpha=0.5)
-    axes[0].set_title(f"{s.name} - {result.objective}: states and inputs "
-                      f"({len(traj.segments)} segments, dotted lines)", fontsize=10)
-    fig.tight_layout()
+    axes[0].set_xlim(t[0], t[-1])
+    fig.suptitle(f"{s.name} - {result.objective}: states and inputs "
+                 f"({len(traj.segments)} segments, {marks})")
     return fig
 
 
+def _mean_sd(value: float, sd: float | None) -> str:
+    """``value`` to 3 significant digits and its spread to the same decimals (or "< 0.001"
+    where that rounds to 0): "0.409 ± <0.001", not "0.409 ± 6.8e-05"."""
+    decimals = max(0, 2 - int(math.floor(math.log10(abs(value))))) if value else 2
+    text = f"{value:.{decimals}f}"
+    if not sd:
+        return text
+    if round(sd, decimals) == 0:
+        return f"{text} ± <{10.0 ** -decimals:.{decimals}f}"
+    return f"{text} ± {sd:.{decimals}f}"
+
+
+@styled
 def bar_chart(entries: list[dict], title: str) -> plt.Figure:
     """The comparison chart: one bar per run (or per scenario across seeds: the mean, with
     the standard deviation as an error bar) for each headline metric; quoted rows hatched;
-    failed runs named in place of their bars."""
+    failed runs named in place of their bars; the legend under the chart."""
     metrics = (("avg_speed", "average speed, m/s"),
                ("min_obstacle_distance", "min obstacle distance, m"),
                ("min_hull_clearance", "min hull clearance, m"),
                ("avg_control_input", "average control input"), ("total_time", "total time, s"))
     labels = [e["label"] for e in entries]
-    fig, axes = plt.subplots(1, len(metrics), figsize=(17.0, 0.45 * len(entries) + 2.2),
-                             sharey=True)
+    fig, axes = plt.subplots(1, len(metrics), figsize=(16.0, 0.42 * len(entries) + 1.9),
+                             sharey=True, layout="constrained")
     y = np.arange(len(entries))
-    colours = {"min_control": "#1a9850", "min_acceleration": "#2166ac"}
+    colours = {"min_control": GREEN, "min_acceleration": BLUE}
     for ax, (key, name) in zip(axes, metrics, strict=True):
         for i, entry in enumerate(entries):
             value = entry.get(key)
             if entry.get("failed"):
-                ax.text(0.0, i, f" {entry['failed']}", va="center", fontsize=7,
-                        color="#b2182b")
+                ax.text(0.02, i, entry["failed"], va="center", fontsize=7, color="#b2182b",
+                        transform=ax.get_yaxis_transform())
                 continue
             if value is None:
                 continue
             colour = "#bdbdbd" if entry.get("quoted") else colours.get(entry.get("objective"),
                                                                        "#737373")
             sd = entry.get(key + "_sd")
-            ax.barh(i, float(value), color=colour, hatch="//" if entry.get("quoted") else None,
-                    edgecolor="black", linewidth=0.4, xerr=sd, capsize=2 if sd else 0)
-            text = f" {float(value):.3g}" + (f" ± {sd:.2g}" if sd else "")
-            ax.text(float(value) + (sd or 0.0), i, text, va="center", fontsize=7)
-        ax.set_title(name, fontsize=9)
+            name = "quoted from the papers" if entry.get("quoted") else \
+                entry.get("objective") or "_"
+            bars = ax.barh(i, float(value), color=colour, edgecolor="black", linewidth=0.4,
+                           hatch="//" if entry.get("quoted") else None, xerr=sd,
+                           capsize=2 if sd else 0, height=0.7)
+            bars.patches[0].set_label(name)  # the bar itself carries the legend's name
+            ax.text(float(value) + (sd or 0.0), i, " " + _mean_sd(float(value), sd),
+                    va="center", fontsize=7)
+        ax.set_title(name)
         ax.grid(True, axis="x", linewidth=0.3, alpha=0.5)
-        ax.margins(x=0.3)
+        ax.margins(x=0.45)
+        ax.set_xlim(left=0.0)
     axes[0].set_yticks(y, labels, fontsize=7)
-    axes[0].invert_yaxis()
-    shown = {e.get("objective") for e in entries if not e.get("quoted")}
-    handles, names = [], []
-    if any(e.get("quoted") for e in entries):
-        handles.append(Rectangle((0, 0), 1, 1, facecolor="#bdbdbd", hatch="//",
-                                 edgecolor="black"))
-        names.append("quoted from the papers")
-    for objective, colour in colours.items():
-        if objective in shown:
-            handles.append(Rectangle((0, 0), 1, 1, facecolor=colour))
-            names.append(objective)
-    if handles:
-        axes[-1].legend(handles, names, fontsize=7, loc="lower right")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    axes[0].set_ylim(len(entries) - 0.5, -0.5)  # first row on top, every row whole
+    handles, names = drawn_entries(axes)  # what the bars are, as drawn
+    if handles:  # under the last panel, clear of every bar and every failure's word
+        axes[-1].legend(handles, names, loc="upper right", bbox_to_anchor=(1.0, -0.08 * 6 /
+                        max(len(entries), 3)), ncols=len(handles), frameon=False)
+    fig.suptitle(title)
     return fig
 
 
+@styled
 def tracking_figure(result: PlanResult) -> plt.Figure:
     """Errors of the simulated runs against time: distance to the planned path (cross-track),
     to the plan's position at the same time, heading error, and the thrusts commanded."""

@@ -4,7 +4,8 @@
 A run is written into a hidden temporary folder beside its final place and renamed into place
 only when every file is complete, so an interrupted or failed write never leaves a
 half-written folder. A failed objective gets a folder with ``summary.json`` (its status word
-and reason), ``map.png`` when the front-end got that far, and, when a trajectory was found but
+and reason), ``map.png`` when the front-end got that far or its search among traffic was
+blocked (marking where), and, when a trajectory was found but
 failed verification, ``rejected_trajectory.csv``: it never looks like a success, because it
 has no ``trajectory.csv``.
 """
@@ -23,11 +24,12 @@ from pathlib import Path
 import numpy as np
 
 from asvtraj.output.animation import progress_bar, write_animation
-from asvtraj.output.maps import map_figure, trials_figure
+from asvtraj.output.maps import map_figure
 from asvtraj.output.plots import states_figure, tracking_figure
 from asvtraj.output.style import save
 from asvtraj.output.summary import summary
 from asvtraj.output.traffic_plots import traffic_figure
+from asvtraj.output.trials_plots import trials_figure
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.tolerances import PRINTED_ZERO
@@ -118,8 +120,8 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
             write_csv(result, tmp / name)
             if figures:
                 save(states_figure(result), tmp / "states.png")
-        if result.front is not None and figures:
-            save(map_figure(result, detail), tmp / "map.png")
+        if figures and (result.front is not None or result.blocked is not None):
+            save(map_figure(result, detail), tmp / "map.png")  # and where a search was blocked
         if result.back is not None and result.scenario.traffic and figures:
             save(traffic_figure(result), tmp / "traffic.png")
         if result.back is not None and animate:
