@@ -333,6 +333,9 @@ def test_comparison_chart_formats_spreads_and_keeps_failures_clear() -> None:
     check_figure(fig)
     legend = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
     assert legend == ["min_control", "min_acceleration"]
+    assert [ax.get_title() for ax in fig.axes] == [
+        "average speed, m/s", "min obstacle distance, m", "min hull clearance, m",
+        "average control input", "total time, s"]
     texts = [t.get_text().strip() for ax in fig.axes for t in ax.texts]
     assert "0.409 ± <0.001" in texts and "0.800 ± <0.001" in texts, texts
     assert "28.6 ± 0.0" not in texts and "28.6 ± <0.1" in texts, texts

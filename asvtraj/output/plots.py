@@ -190,12 +190,12 @@ def bar_chart(entries: list[dict], title: str) -> plt.Figure:
             colour = "#bdbdbd" if entry.get("quoted") else colours.get(entry.get("objective"),
                                                                        "#737373")
             sd = entry.get(key + "_sd")
-            name = "quoted from the papers" if entry.get("quoted") else \
+            kind = "quoted from the papers" if entry.get("quoted") else \
                 entry.get("objective") or "_"
             bars = ax.barh(i, float(value), color=colour, edgecolor="black", linewidth=0.4,
                            hatch="//" if entry.get("quoted") else None, xerr=sd,
                            capsize=2 if sd else 0, height=0.7)
-            bars.patches[0].set_label(name)  # the bar itself carries the legend's name
+            bars.patches[0].set_label(kind)  # the bar itself carries the legend's name
             ax.text(float(value) + (sd or 0.0), i, " " + _mean_sd(float(value), sd),
                     va="center", fontsize=7)
         ax.set_title(name)
