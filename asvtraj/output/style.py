@@ -2,7 +2,8 @@
 ``plt`` from here, so it is chosen before pyplot first loads), the sizes and fonts
 (:data:`RC`, applied while a figure is built and saved, so a user's own matplotlib settings
 are left alone), a colour-blind-safe palette (Okabe and Ito's eight colours, with Tol's muted
-ones for more vessels), legends from what was drawn, the data's credit line, and saving.
+ones for more vessels), legends from what was drawn, the data's credit line, a map's frame
+(x/y and lat/lon) and its size (a map fills its cell at its own aspect), and saving.
 
 Colours by role: the planned trajectory green (as in the paper) and the sailed run blue,
 both with a white casing so they read on deep water as on white; start vermilion, goal black;
