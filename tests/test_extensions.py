@@ -75,10 +75,10 @@ class Ellipse(Obstacle):
                 "points": self.outline().tolist()}
 
 
-def test_a_new_shape_is_planned_around() -> None:
+def test_a_new_shape_is_planned_around(tmp_path) -> None:
     """An ellipse across the straight line from start to goal: the plan goes round it, the
-    dense trajectory's hull clear of its footprint (measured here with shapely), and the
-    summary names it."""
+    dense trajectory's hull clear of its footprint (measured here with shapely), the
+    summary names it, and the run's files and figures are written."""
     ellipse = Ellipse((20.0, 10.0), (5.0, 2.0), math.radians(80.0))
     scenario = replace(asvtraj.load(scenario_mapping("open_water")), obstacles=(ellipse,))
     result = asvtraj.plan(scenario, "min_control")
@@ -96,6 +96,8 @@ def test_a_new_shape_is_planned_around() -> None:
     assert result.summary["min_hull_clearance"] == pytest.approx(least, abs=0.05)
     # the straight line from start to goal would have crossed it
     assert shapely.LineString([(t.x[0], t.y[0]), (t.x[-1], t.y[-1])]).intersects(region)
+    folder = asvtraj.write_run(result, tmp_path)
+    assert (folder / "map.png").stat().st_size > 0 and (folder / "trajectory.csv").is_file()
 
 
 def test_a_shape_missing_an_answer_cannot_be_made() -> None:

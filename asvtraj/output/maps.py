@@ -138,15 +138,16 @@ def obstacles(ax: plt.Axes, view: MapView) -> None:
                                       **dotted)
                 halo.set_transform(matplotlib.transforms.Affine2D().rotate(o.yaw)
                                    .translate(*o.center) + ax.transData)
-        elif isinstance(o, ObstaclePolygon):
+        elif o.disc is not None:
+            (centre, radius), (_, grown_radius) = o.disc, outline.disc or o.disc
+            ax.add_patch(Circle(centre, radius, **grey))
+            if grown:
+                halo = Circle(centre, grown_radius + grown, **dotted)
+        else:  # a polygon, or a shape of a user's own: its footprint
             if not charted:
-                ax.add_patch(PathPatch(polygon_path(o.shape), **grey))
+                ax.add_patch(PathPatch(polygon_path(o.footprint()), **grey))
             if grown:
-                halo = PathPatch(polygon_path(outline.shape.buffer(grown)), **dotted)
-        else:
-            ax.add_patch(Circle(o.center, o.radius, **grey))
-            if grown:
-                halo = Circle(o.center, outline.radius + grown, **dotted)
+                halo = PathPatch(polygon_path(outline.footprint().buffer(grown)), **dotted)
         if halo is not None:
             halo.set_label(label)
             label = "_"  # the first outline carries the legend entry
