@@ -13,7 +13,8 @@ The stable Python API is the names below (:mod:`asvtraj.api`)::
 
 The subpackages are the pipeline's stages, in the order the data flows (``docs/
 architecture.md``): ``scenario`` -> ``world`` -> ``frontend`` -> ``backend`` -> ``check`` ->
-``simulate`` -> ``output``, with ``pipeline``, ``api``, ``batch`` and ``cli`` on top. They are
+``simulate`` -> ``replanning`` -> ``output``, with ``pipeline``, ``api``, ``batch`` and
+``cli`` on top. They are
 internals: their names may change between versions; the API's will not.
 """
 
@@ -25,14 +26,23 @@ __version__ = "0.1.0"
 
 # Loaded on first use, so `import asvtraj` (and the command line's start) stays light.
 __getattr__, __dir__, _ = lazy_loader.attach(__name__, submod_attrs={
-    "api": ["load", "plan", "write_run", "Result", "TrajectoryColumns"],
+    "api": ["load", "plan", "replan", "write_run", "Result", "TrajectoryColumns",
+            "ReplanSettings"],
     "errors": ["ScenarioError", "Status"],
     "scenario.records": ["Scenario"],
 })
-__all__ = ["Result", "Scenario", "ScenarioError", "Status", "TrajectoryColumns", "__version__",
-           "load", "plan", "write_run"]
+__all__ = ["ReplanSettings", "Result", "Scenario", "ScenarioError", "Status",
+           "TrajectoryColumns", "__version__", "load", "plan", "replan", "write_run"]
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, eagerly
-    from asvtraj.api import Result, TrajectoryColumns, load, plan, write_run
+    from asvtraj.api import (
+        ReplanSettings,
+        Result,
+        TrajectoryColumns,
+        load,
+        plan,
+        replan,
+        write_run,
+    )
     from asvtraj.errors import ScenarioError, Status
     from asvtraj.scenario.records import Scenario

@@ -20,7 +20,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, overload
 
@@ -36,12 +36,17 @@ from asvtraj.output.run_files import write_run as _write_folder
 from asvtraj.output.summary import summary as _summary
 from asvtraj.pipeline import PlanResult, with_budget
 from asvtraj.pipeline import plan as _plan
+from asvtraj.replanning.closed_loop import ReplanSettings
+from asvtraj.replanning.replan import replan as _replan
+from asvtraj.replanning.sailed import experiment_replanning, trials_replanning
 from asvtraj.scenario.loader import load_scenario, parse_scenario
-from asvtraj.scenario.records import OBJECTIVES, Scenario
+from asvtraj.scenario.records import OBJECTIVES, Pose, Scenario, TrafficVessel
 from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook
+from asvtraj.world.collision import build_world
 
-__all__ = ["OBJECTIVE_CHOICES", "Result", "TrajectoryColumns", "load", "plan", "write_run"]
+__all__ = ["OBJECTIVE_CHOICES", "ReplanSettings", "Result", "TrajectoryColumns", "load", "plan",
+           "replan", "write_run"]
 
 OBJECTIVE_CHOICES = (*OBJECTIVES, "both")
 FloatArray = NDArray[np.float64]
@@ -146,7 +151,9 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
          time_budget_s: float | None = None, simulate: bool = False, trials: int = 0,
          workers: int | None = 1, executor: Executor | None = None,
          constraints: Sequence[ConstraintFamily] = (),
-         rules: Rulebook | None = None) -> Result | dict[str, Result]:
+         rules: Rulebook | None = None, replan: ReplanSettings | bool = False,
+         start_state: ArrayLike | None = None, start_time: float | None = None
+         ) -> Result | dict[str, Result]:
     """Plan ``scenario`` (a :class:`Scenario`, or a path :func:`load` reads) for
     ``objective``: ``min_control``, ``min_acceleration``, ``both`` (a mapping by objective
     name), or None (the scenario's own). Writes nothing.
@@ -159,7 +166,11 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
     ``constraints`` adds constraint families of your own to every NLP the back-end solves
     (:class:`asvtraj.backend.layout.ConstraintFamily`; docs/architecture.md shows one), and
     ``rules`` a COLREGs rulebook of your own in place of
-    :data:`asvtraj.traffic.rulebook.RULES` (one record a rule).
+    :data:`asvtraj.traffic.rulebook.RULES` (one record a rule). ``replan`` (True, or
+    :class:`~asvtraj.replanning.closed_loop.ReplanSettings`) sails the simulated plans (and the
+    trials) closed loop re-planning as the vessels are observed (``simulate --replan``).
+    ``start_state`` (x, y, psi, u, v, r: the velocity through the water) and ``start_time``
+    (s after the departure) plan from a moving start instead of the scenario's.
     """
     if objective is not None and objective not in OBJECTIVE_CHOICES:
         raise ValueError(f"objective {objective!r} is not one of {', '.join(OBJECTIVE_CHOICES)}")
@@ -168,12 +179,61 @@ def plan(scenario: Scenario | str | Path, objective: str | None = None, *,
     if not isinstance(scenario, Scenario):
         scenario = load(scenario)
     scenario = with_budget(scenario, iterations, time_budget_s)
+    if start_state is not None or start_time is not None:
+        scenario = moved(scenario, start_state, start_time)
     objectives = OBJECTIVES if objective == "both" else (objective,) if objective else None
+    settings = ReplanSettings() if replan is True else (replan or None)
     runs = _plan(scenario, objectives, seed=seed, mode=mode, simulate=simulate,
-                 workers=workers, trials=trials, executor=executor,
-                 constraints=tuple(constraints), rules=RULES if rules is None else rules)
+                 workers=workers, trials=0 if settings is not None else trials,
+                 executor=executor, constraints=tuple(constraints),
+                 rules=RULES if rules is None else rules)
+    if settings is not None and simulate:
+        runs = [_replanned(r, settings, trials, seed, executor) for r in runs]
     results = {r.objective: _result(r) for r in runs}
     return results if objective == "both" else results[runs[0].objective]
+
+
+def moved(scenario: Scenario, state: ArrayLike | None, t: float | None) -> Scenario:
+    """``scenario`` started from ``state`` (x, y, psi, u, v, r) at ``t`` s after the
+    departure (either None: the scenario's own)."""
+    if state is not None:
+        x = np.asarray(state, dtype=float).reshape(6)
+        scenario = replace(scenario, start=Pose(float(x[0]), float(x[1]), float(x[2])),
+                           start_velocity=(float(x[3]), float(x[4]), float(x[5])))
+    return scenario if t is None else replace(scenario, start_time=float(t))
+
+
+def _replanned(run: PlanResult, settings: ReplanSettings, trials: int, seed: int | None,
+               executor: Executor | None) -> PlanResult:
+    """``run``'s experiment (and ``trials`` trials) sailed with re-planning."""
+    if run.experiment is None:
+        return run
+    world = build_world(run.scenario)
+    out = experiment_replanning(run, world, settings, run.seed if seed is None else seed)
+    if trials > 0 and out.experiment is not None:
+        count = trials_replanning(out, world, trials, run.seed if seed is None else seed,
+                                  settings, executor)
+        out = replace(out, experiment=replace(out.experiment, trials=count))
+        if out.status.ok and count.collided:
+            out = replace(out, status=Status.UNSAFE_IN_SIMULATION,
+                          reason=f"{count.collided} of {len(count.runs)} Monte-Carlo trials "
+                          "with re-planning collide")
+    return out
+
+
+def replan(result: Result, t: float, state: ArrayLike,
+           traffic: Sequence[TrafficVessel] | None = None) -> Result:
+    """A new plan from ``state`` (x, y, psi, u, v, r: the boat's, its velocity through the
+    water) at ``t`` seconds of ``result``'s clock, for the other vessels as now observed
+    (``traffic``: the scenario's records, e.g. AIS read up to that moment; None: as
+    ``result`` predicted them), warm-started from the rest of ``result``, keeping the side
+    each vessel is passed on unless that side no longer keeps its domain
+    (:mod:`asvtraj.replanning.replan`). The result is like :func:`plan`'s; its summary's
+    ``replan`` says how the re-plan went (its basis, time, sides, switches)."""
+    run, info = _replan(result.run, t, state, None if traffic is None else tuple(traffic))
+    out = _result(run)
+    out.summary["replan"] = info.as_dict()
+    return out
 
 
 def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,

@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from asvtraj.backend.colregs import RELAX_S
 from asvtraj.backend.layout import ConstraintFamily
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.strategies import BackEnd, solve_objectives
@@ -174,8 +175,8 @@ class _Checked:
     traffic: TrafficCheck | None = None
 
 
-def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
-           front: FrontEnd, simulate: bool, rules: Rulebook = RULES) -> _Checked:
+def check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
+          front: FrontEnd, simulate: bool, rules: Rulebook = RULES) -> _Checked:
     """Verify ``back``'s trajectory, sail it (with ``simulate``, when verified), grade it."""
     t1 = time.perf_counter()
     check = verify(back.trajectory, world, scenario.vessel, scenario.limits, front.segments,
@@ -186,7 +187,9 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
         traffic = check_traffic(back.trajectory, scenario.vessel, scenario.traffic,
                                 plan_.encounters, plan_.domains, plan_.nominal_route,
                                 problem.cruise_speed, rules=rules, planned=plan_.actions,
-                                no_action=plan_.no_action)
+                                no_action=plan_.no_action,
+                                judged_from=problem.start_time + RELAX_S if problem.replanning
+                                else -math.inf)
     verify_s = time.perf_counter() - t1
     experiment, simulate_s = None, None
     if simulate and check.passed:
@@ -305,14 +308,14 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
     with worker_pool(processes) if processes > 1 else contextlib.nullcontext(executor) \
             as executor:
         outcomes = solve_objectives(problems, objectives, mode, executor=executor)
-        answered = [o for o in outcomes if o.back is not None]
-        if executor is not None and len(answered) > 1:
-            futures = [executor.submit(_check, o.back, problems[o.objective], scenario, world,
-                                       front, simulate, rules) for o in answered]
-            checked = {o.objective: f.result() for o, f in zip(answered, futures, strict=True)}
+        solved = [o for o in outcomes if o.back is not None]
+        if executor is not None and len(solved) > 1:
+            futures = [executor.submit(check, o.back, problems[o.objective], scenario, world,
+                                       front, simulate, rules) for o in solved]
+            checked = {o.objective: f.result() for o, f in zip(solved, futures, strict=True)}
         else:
-            checked = {o.objective: _check(o.back, problems[o.objective], scenario, world,
-                                           front, simulate, rules) for o in answered}
+            checked = {o.objective: check(o.back, problems[o.objective], scenario, world,
+                                           front, simulate, rules) for o in solved}
     results = []
     for outcome in outcomes:
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}
@@ -325,23 +328,31 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                                                                     exc.segment),
                                   front, timings))
             continue
-        back, c = outcome.back, checked[outcome.objective]
-        timings.update(build_s=back.build_s, solve_s=back.solve_s, verify_s=c.verify_s)
-        if c.simulate_s is not None:
-            timings["simulate_s"] = c.simulate_s
-        timings["total_s"] = front.elapsed_s + outcome.elapsed_s + c.verify_s + \
-            (c.simulate_s or 0.0)
-        status, reason = (Status.OK, None) if c.verification.passed else \
-            (Status.VERIFICATION_FAILED, "; ".join(c.verification.problems))
-        if status.ok and c.traffic is not None and not c.traffic.passed:
-            status, reason = Status.TRAFFIC_CONFLICT, "; ".join(c.traffic.problems) + (
-                ": the plan could not keep the safety distance; lower "
-                "colregs.safety_distance, or change the departure, the start or the goal")
-        if status.ok and c.experiment is not None:
-            status, reason = _sailed_safely(c.experiment)
-        results.append(PlanResult(scenario, outcome.objective, back.mode,
-                                  scenario.optimizer.model, seed, status, reason, None, front,
-                                  back, c.verification, timings, c.experiment,
-                                  problems[outcome.objective], c.quality, c.margin_kept,
-                                  mode_requested=mode, traffic=c.traffic))
+        results.append(answered(scenario, outcome.objective, mode, seed, front,
+                                problems[outcome.objective], outcome.back,
+                                checked[outcome.objective], timings, outcome.elapsed_s))
     return _with_trials(results, world, trials, workers) if trials > 0 else results
+
+
+def answered(scenario: Scenario, objective: str, mode: str, seed: int, front: FrontEnd,
+             problem: RouteProblem, back: BackEnd, c: _Checked, timings: dict[str, float],
+             backend_s: float) -> PlanResult:
+    """The result of one objective the back-end answered, as checked: ok, or the check's
+    failure word (verification, traffic, the sailed run) and why."""
+    timings = {**timings, "build_s": back.build_s, "solve_s": back.solve_s,
+               "verify_s": c.verify_s}
+    if c.simulate_s is not None:
+        timings["simulate_s"] = c.simulate_s
+    timings["total_s"] = front.elapsed_s + backend_s + c.verify_s + (c.simulate_s or 0.0)
+    status, reason = (Status.OK, None) if c.verification.passed else \
+        (Status.VERIFICATION_FAILED, "; ".join(c.verification.problems))
+    if status.ok and c.traffic is not None and not c.traffic.passed:
+        status, reason = Status.TRAFFIC_CONFLICT, "; ".join(c.traffic.problems) + (
+            ": the plan could not keep the safety distance; lower "
+            "colregs.safety_distance, or change the departure, the start or the goal")
+    if status.ok and c.experiment is not None:
+        status, reason = _sailed_safely(c.experiment)
+    return PlanResult(scenario, objective, back.mode, scenario.optimizer.model, seed, status,
+                      reason, None, front, back, c.verification, timings, c.experiment,
+                      problem, c.quality, c.margin_kept, mode_requested=mode,
+                      traffic=c.traffic)

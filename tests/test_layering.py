@@ -22,10 +22,11 @@ RANK = {
     "check": 7,
     "simulate": 8,
     "pipeline": 9,
-    "output": 10,
-    "api": 11, "batch": 11,
-    "cli": 12,
-    "__main__": 13,
+    "replanning": 10,
+    "output": 11,
+    "api": 12, "batch": 12,
+    "cli": 13,
+    "__main__": 14,
 }
 
 

@@ -118,7 +118,7 @@ def test_simulate_command_writes_the_experiment(tmp_path, cli, paper) -> None:
     header, data = read_csv(folder / "experiment.csv")
     assert header[:7] == ["t", "x", "y", "psi", "u", "v", "r"] and "cross_track" in header
     assert data[:, header.index("cross_track")].max() == pytest.approx(
-        closed.max_cross_track, rel=1e-6)
+        closed["max_cross_track"], rel=1e-6)
     plain = cli("plan", path, "--out", tmp_path / "plain", "--simulate")
     assert plain.exit_code == 0
     assert (tmp_path / "plain" / "current" / "min_control" / "experiment.csv").is_file()

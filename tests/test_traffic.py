@@ -14,6 +14,7 @@ from datetime import UTC, datetime
 import numpy as np
 import pytest
 
+from asvtraj.backend.colregs import window_rules
 from asvtraj.backend.strategies import solve_joint
 from asvtraj.backend.windows import (
     arrival_heading,
@@ -21,7 +22,6 @@ from asvtraj.backend.windows import (
     nlp_for,
     start_state,
     window_for,
-    window_rules,
 )
 from asvtraj.check.traffic import check_traffic
 from asvtraj.output.console import traffic_line
@@ -397,9 +397,11 @@ def test_the_nlp_s_stadium_covers_the_footprint_and_hugs_its_sides(length: float
     (r,) = plan(_scenario([]))
     vessel = TrafficVessel("boat", length, width, ((0.0, 30.0, 12.0), (10.0, 38.66, 17.0)))
     problem = replace(r.problem, traffic=(vessel,))
-    term = problem.traffic_terms[0]
+    term, values = problem.traffic_terms[0], problem.traffic_values[0]
     radius = term.reach - problem.vessel.circumscribed_radius - problem.safety_distance
-    (c, s), centre = term.directions[0], np.asarray(term.knots[0][1:])
+    # a vessel at constant velocity: its numbers are the NLP's parameters
+    assert term.parametric and values[2] == 0.0
+    (c, s), centre = values[5:7], np.asarray(values[:2])
 
     def to_segment(p: np.ndarray) -> np.ndarray:
         rel = p - centre
@@ -458,16 +460,17 @@ def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
     rows = groups["traffic clearance"]
     knots = np.array(rows.knots)
     term, vessel = problem.traffic_terms[0], problem.traffic[0]
+    values = problem.traffic_values[0]
     first = np.cumsum([0] + [len(s.t) - 1 for s in segs])
     step = np.append(h, h[-1])  # each knot's longer neighbouring interval
     for k in first[1:-1]:
         step[k] = max(h[k - 1], h[k])
-    (c, s) = term.directions[0]
+    (c, s) = values[5:7]  # constant velocity: its direction is a parameter
     ox, oy = term.offset  # the domain's stadium: ahead of and to port of the vessel
     rel = X[knots, :2] - positions(vessel, t[knots]) - [ox * c - oy * s, ox * s + oy * c]
     along = np.clip(rel @ [c, s], -term.half_length, term.half_length)
     expected = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach - \
-        0.5 * step[knots] * (problem.own_speed_max + term.speed)
+        0.5 * step[knots] * (problem.own_speed_max + values[7])
     assert np.allclose(g[rows.start:rows.stop], expected, atol=1e-5)
     assert expected.min() > -1e-5  # and the solution keeps them
 

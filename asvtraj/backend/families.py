@@ -17,9 +17,8 @@ named rows (:class:`~asvtraj.backend.layout.Rows`), registered in one list,
 * *segment clock* and *traffic clearance* (among other vessels): each segment's start time, and
   own ship's distance from every vessel at every knot near it;
 * *COLREGs side*: the side of each vessel the front-end's timing kept
-  (:mod:`asvtraj.backend.colregs`);
-* *apparent action*: the heading held at a readily apparent alteration the front-end's timing
-  makes (Rule 8, :mod:`asvtraj.traffic.actions`).
+  (:mod:`asvtraj.backend.colregs`); a re-plan's, every zone at every knot, their numbers
+  parameters, so re-plans share one NLP.
 
 Bounds on the variables themselves (speeds, thrusts, the corridor on the centre at every
 knot, a berth leg's heading, the fixed start, segment ends and goal) are Ipopt's variable
@@ -218,18 +217,30 @@ def _segment_clock(nlp: Transcript) -> Sequence[Rows]:
                  _equal_to_zero(S - 1), tuple(nlp.first[1:S])),)
 
 
+def _traffic_parameters(shape: Shape) -> Sequence[Parameter]:
+    """A vessel at constant velocity: its numbers (Window.traffic_values), a block each."""
+    return tuple(Parameter(f"vessel_{i}", 8, lambda window, weights, i=i:
+                           window.traffic_values[i])
+                 for i, term in enumerate(shape.traffic) if term.parametric)
+
+
 def _traffic(nlp: Transcript) -> Sequence[Rows]:
     if not nlp.shape.traffic:
         return ()
     tk, hk = nlp.knot_times()
-    rows, at = traffic_clearance(nlp.shape, nlp.X, tk, hk)
-    return (Rows("traffic clearance", rows, 1,
-                 lambda e, lim, area: (np.zeros(rows.numel()), np.full(rows.numel(), np.inf)),
-                 at),)
+    rows, at = traffic_clearance(nlp.shape, nlp.X, tk, hk, nlp.p)
+    knots = np.asarray(at, dtype=int)
+
+    def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
+        low = -np.asarray(e.traffic_slack)[knots] if e.traffic_slack else \
+            np.zeros(rows.numel())
+        return low, np.full(rows.numel(), np.inf)
+
+    return (Rows("traffic clearance", rows, 1, bounds, at),)
 
 
-def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
-                      ) -> tuple[ca.SX, tuple[int, ...]]:
+def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX,  # noqa: N803
+                      p: dict[str, ca.SX] | None = None) -> tuple[ca.SX, tuple[int, ...]]:
     """(1, rows) and each row's knot: at every knot near a vessel (all knots, or
     ``shape.traffic_knots``), own centre's distance to the centre line of the stadium
     covering each vessel's footprint at the knot's time (one row: the distance to a segment
@@ -245,23 +256,29 @@ def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
             list(shape.traffic_knots[i])
         if not near:
             continue
-        k = np.asarray(term.knots, dtype=float)
-        legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
-        px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
-        py = k[0, 2] + legs[0, 1] * (tk - k[0, 0])
-        cx, cy = term.directions[0]
-        for j in range(1, len(legs)):
-            ramp = ca.fmax(tk - k[j, 0], 0.0)
-            px, py = px + (legs[j, 0] - legs[j - 1, 0]) * ramp, \
-                py + (legs[j, 1] - legs[j - 1, 1]) * ramp
-            after = tk >= k[j, 0]
-            cx = ca.if_else(after, term.directions[j][0], cx)
-            cy = ca.if_else(after, term.directions[j][1], cy)
-        allowance = 0.5 * hk * (shape.own_speed + term.speed)
+        if term.parametric:  # constant velocity, its numbers parameters
+            assert p is not None
+            x0, y0, t0, vx, vy, cx, cy, speed = (p[f"vessel_{i}"][j] for j in range(8))
+            px, py = x0 + vx * (tk - t0), y0 + vy * (tk - t0)
+        else:
+            k = np.asarray(term.knots, dtype=float)
+            legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
+            px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
+            py = k[0, 2] + legs[0, 1] * (tk - k[0, 0])
+            cx, cy = term.directions[0]
+            for j in range(1, len(legs)):
+                ramp = ca.fmax(tk - k[j, 0], 0.0)
+                px, py = px + (legs[j, 0] - legs[j - 1, 0]) * ramp, \
+                    py + (legs[j, 1] - legs[j - 1, 1]) * ramp
+                after = tk >= k[j, 0]
+                cx = ca.if_else(after, term.directions[j][0], cx)
+                cy = ca.if_else(after, term.directions[j][1], cy)
+            speed = term.speed
+        allowance = 0.5 * hk * (shape.own_speed + speed)
         if term.offset != (0.0, 0.0):  # the domain's stadium, ahead of and to port of it
             ox, oy = term.offset
             px, py = px + ox * cx - oy * cy, py + ox * cy + oy * cx
-        cx, cy = (c[near] if isinstance(c, ca.SX) else c for c in (cx, cy))
+        cx, cy = (c[near] if isinstance(c, ca.SX) and c.numel() > 1 else c for c in (cx, cy))
         rx, ry = X[0, near] - px[near], X[1, near] - py[near]
         along = ca.fmin(ca.fmax(rx * cx + ry * cy, -term.half_length), term.half_length)
         dx, dy = rx - along * cx, ry - along * cy
@@ -290,18 +307,36 @@ def _colregs_side(nlp: Transcript) -> Sequence[Rows]:
                  tuple(rule.knot for rule in rules)),)
 
 
-def _apparent_action(nlp: Transcript) -> Sequence[Rows]:
-    """The heading (or the surge) at the knots of a readily apparent alteration (Rule 8):
-    held far enough round (or slow enough) that the optimiser cannot smooth the alteration
-    away."""
-    held = nlp.shape.held
-    if not held:
+RULE_NUMBERS = 7  # per zone and knot: normal (2), q (2), w (2), t_ref
+
+
+def _rule_parameters(shape: Shape) -> Sequence[Parameter]:
+    if not shape.rule_zones:
         return ()
-    rows = ca.horzcat(*[nlp.X[state, knot] for state, knot, _, _ in held])
-    return (Rows("apparent action", rows, 1,
-                 lambda e, lim, area: (np.array([lo for _, _, lo, _ in held]),
-                                       np.array([hi for _, _, _, hi in held])),
-                 tuple(knot for _, knot, _, _ in held)),)
+    size = shape.rule_zones * (sum(shape.intervals) + 1) * RULE_NUMBERS
+    return (Parameter("rule_rows", size, lambda window, weights: window.rule_values),)
+
+
+def _replan_sides(nlp: Transcript) -> Sequence[Rows]:
+    """A re-plan's COLREGs rows: every zone at every knot,
+    normal . (own centre - (q + w (t_knot - t_ref))) <= bound, the numbers parameters and the
+    bound the window's (inf where the zone holds no side at the knot)."""
+    zones = nlp.shape.rule_zones
+    if not zones:
+        return ()
+    K, X = nlp.knots, nlp.X  # noqa: N806
+    tk, _ = nlp.knot_times()
+    values = ca.reshape(nlp.p["rule_rows"], RULE_NUMBERS, zones * K)
+    rows = []
+    for z in range(zones):
+        v = values[:, z * K:(z + 1) * K]
+        dx = X[0, :] - v[2, :] - v[4, :] * (tk - v[6, :])
+        dy = X[1, :] - v[3, :] - v[5, :] * (tk - v[6, :])
+        rows.append(v[0, :] * dx + v[1, :] * dy)
+    return (Rows("COLREGs side (re-plan)", ca.horzcat(*rows), 1,
+                 lambda e, lim, area: (np.full(zones * K, -np.inf),
+                                       np.asarray(e.rule_bounds, dtype=float)),
+                 tuple(k for _ in range(zones) for k in range(K))),)
 
 
 def hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:
@@ -324,7 +359,7 @@ CONSTRAINT_FAMILIES: tuple[Family, ...] = (
     Family("acceleration bound", _acceleration),
     Family("berth lane", _berth_lane, _lane_axes),
     Family("segment clock", _segment_clock, _start_time),
-    Family("traffic clearance", _traffic),
+    Family("traffic clearance", _traffic, _traffic_parameters),
     Family("COLREGs side", _colregs_side),
-    Family("apparent action", _apparent_action),
+    Family("COLREGs side (re-plan)", _replan_sides, _rule_parameters),
 )

@@ -2,6 +2,9 @@
 :class:`Layout` of the decision vector z = [X, F, T], the :class:`Window` of values that fill
 it, its named :class:`ConstraintGroup` s, and the transcribed :class:`Nlp` itself
 (:mod:`asvtraj.backend.transcription` builds it).
+
+This module is longer than 400 lines: it is every record that fixes or fills one NLP, and a
+reader of one needs the others beside it.
 """
 
 from __future__ import annotations
@@ -47,6 +50,9 @@ class TrafficTerm:
     reach: float
     speed: float
     offset: tuple[float, float] = (0.0, 0.0)
+    # A vessel at constant velocity: its track, direction and speed are parameters
+    # (Window.traffic_values) rather than numbers in the NLP (knots and directions empty).
+    parametric: bool = False
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,9 +82,9 @@ class Shape:
     # Per traffic term, the knots that get its clearance rows: those whose corridor comes
     # within reach of the vessel's path (asvtraj.backend.colregs.near_knots); None: all.
     traffic_knots: tuple[tuple[int, ...], ...] | None = None
-    # (state, knot, least, most): a state (2: the heading, rad, unwrapped; 3: the surge, m/s)
-    # held at a given knot: a readily apparent alteration (Rule 8, asvtraj.traffic.actions).
-    held: tuple[tuple[int, int, float, float], ...] = ()
+    # A re-plan's COLREGs rows: this many zones, each a row at every knot whose numbers are
+    # parameters (asvtraj.backend.families), so that re-plans share one NLP.
+    rule_zones: int = 0
     # Constraint families beyond the built-in ones (asvtraj.backend.families), transcribed
     # after them: how a user adds a constraint without editing the package.
     extra_constraints: tuple[ConstraintFamily, ...] = ()
@@ -124,6 +130,19 @@ class Window:
     # Per segment, its time held fixed (s; a local refinement between the states of an
     # answer, asvtraj.backend.refinement); None: free, up to limits.segment_time_max.
     durations: tuple[float, ...] | None = None
+    # Per traffic term read from parameters (a vessel at constant velocity): x0, y0, t0 (a
+    # position and when), vx, vy, cos and sin of its heading, and its speed (m/s).
+    traffic_values: tuple[tuple[float, ...], ...] = ()
+    # (state, knot, least, most): a state held at a knot (a readily apparent action, Rule 8:
+    # 2 the heading, rad unwrapped; 3 the surge, m/s).
+    held: tuple[tuple[int, int, float, float], ...] = ()
+    # A re-plan's COLREGs rows, every zone at every knot (Shape.rule_zones): per zone and
+    # knot the normal, q and w (2 each) and t_ref; and the bound (inf where none is held).
+    rule_values: tuple[float, ...] = ()
+    rule_bounds: tuple[float, ...] = ()
+    # A re-plan's first seconds: per knot, how far (m) the traffic clearance may fall short
+    # (the boat may already be nearer a vessel, as now observed, than its domain; empty: 0)
+    traffic_slack: tuple[float, ...] = ()
 
     def is_ahead(self, s: int) -> bool:
         return s < len(self.ahead) and self.ahead[s]
@@ -246,6 +265,9 @@ class Layout:
         hi_t = np.full(S, lim.segment_time_max)
         if e.durations is not None:
             lo_t = hi_t = np.asarray(e.durations, dtype=float)
+        for state, knot, lo, hi in e.held:  # a readily apparent action (Rule 8)
+            lo_x[knot, state] = max(lo_x[knot, state], lo)
+            hi_x[knot, state] = min(hi_x[knot, state], hi)
         return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)
 
 

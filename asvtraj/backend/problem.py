@@ -128,6 +128,9 @@ class RouteProblem:
     start_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     start_thrust: tuple[float, float] | None = None
     start_time: float = 0.0
+    # A re-plan: the COLREGs rows of every zone at every knot, and every vessel's clearance
+    # at every knot, their numbers parameters, so that re-plans share one NLP.
+    replanning: bool = False
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
@@ -252,6 +255,11 @@ class RouteProblem:
             a, b = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
             half = max(a - 0.5 * b, 0.0)
             radius = math.hypot(a - half, b)
+            offset = (0.5 * (x0 + x1), 0.5 * (y0 + y1))
+            if len(v.track) == 2:  # constant velocity: the numbers are the NLP's parameters
+                out.append(TrafficTerm((), (), half, own + radius + dom.least, 0.0, offset,
+                                       parametric=True))
+                continue
             times = [k[0] for k in v.track]
             directions = []
             for i in range(len(times) - 1):
@@ -261,7 +269,26 @@ class RouteProblem:
             fastest = max(math.hypot(*w) for w in velocities(v, times))
             out.append(TrafficTerm(tuple(tuple(map(float, k)) for k in v.track),
                                    tuple(directions), half, own + radius + dom.least,
-                                   float(fastest), (0.5 * (x0 + x1), 0.5 * (y0 + y1))))
+                                   float(fastest), offset))
+        return tuple(out)
+
+    @property
+    def traffic_values(self) -> tuple[tuple[float, ...], ...]:
+        """Each vessel's numbers for a parametric traffic term (a vessel at constant
+        velocity): its first track point (x0, y0 at t0), its velocity, the cosine and sine
+        of its heading (its velocity's, or ``heading`` while still) and its speed; () for a
+        vessel on a timed track."""
+        out: list[tuple[float, ...]] = []
+        for v in self.traffic:
+            if len(v.track) != 2:
+                out.append(())
+                continue
+            (t0, x0, y0), (t1, x1, y1) = v.track
+            vx, vy = (x1 - x0) / (t1 - t0), (y1 - y0) / (t1 - t0)
+            speed = math.hypot(vx, vy)
+            angle = math.atan2(vy, vx) if speed >= STILL_SPEED else v.heading
+            out.append((float(x0), float(y0), float(t0), float(vx), float(vy),
+                        math.cos(angle), math.sin(angle), float(speed)))
         return tuple(out)
 
     @property

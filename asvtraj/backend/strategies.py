@@ -175,7 +175,8 @@ def solve_sequential(problem: RouteProblem,
 
 
 def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
-                settings: IpoptSettings = DEFAULT_SETTINGS, refined: bool = True) -> BackEnd:
+                settings: IpoptSettings = DEFAULT_SETTINGS, refined: bool = True,
+                warm_only: bool = False) -> BackEnd:
     """All segments in one NLP, each junction the front-end chose free within the overlap of
     its two corridors, the given waypoints held. Started from ``warm`` (a trajectory of the
     same segments) when given, else from guesses that follow the route; with ``refined``,
@@ -196,7 +197,8 @@ def solve_joint(problem: RouteProblem, warm: Trajectory | None = None,
     window = window_for(problem, 0, problem.count, start_of(problem),
                      goal, free_junctions=True)
     guesses = [z_warm] if z_warm is not None else route_guesses(nlp, problem, window)
-    guesses += straight_guesses(nlp, problem, window, 0)
+    if not (warm_only and z_warm is not None):  # (a re-plan tries its warm start alone)
+        guesses += straight_guesses(nlp, problem, window, 0)
     z, info = solve(nlp, nlp_bounds(problem, window), guesses, 0, settings)
     back = BackEnd("joint", problem.objective, problem.model, problem.weight,
                    problem.intervals,

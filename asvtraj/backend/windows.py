@@ -10,10 +10,17 @@ import time
 from dataclasses import replace
 
 import numpy as np
-import shapely
 from numpy.typing import NDArray
 
-from asvtraj.backend.colregs import window_knots
+from asvtraj.backend.colregs import (
+    near_knots,
+    replan_rules,
+    schedule_clock,
+    segment_arcs,
+    start_slack,
+    window_actions,
+    window_rules,
+)
 from asvtraj.backend.dynamics import (
     Hydro,
     dynamics_function,
@@ -22,7 +29,7 @@ from asvtraj.backend.dynamics import (
     tau_to_thrust,
 )
 from asvtraj.backend.guesses import route_guess, straight_guess, unwrap_near
-from asvtraj.backend.layout import Nlp, RuleRow, Shape, Window, scales
+from asvtraj.backend.layout import Nlp, Shape, Window, scales
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.solve import (
     DEFAULT_SETTINGS,
@@ -34,13 +41,8 @@ from asvtraj.backend.solve import (
 from asvtraj.backend.transcription import transcribe
 from asvtraj.errors import Status
 from asvtraj.frontend.segments import SegmentPlan
-from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Limits, Pose
-from asvtraj.scenario.tracks import positions
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
-from asvtraj.traffic.actions import HELD_DEG
-from asvtraj.traffic.rules import nearest_leg
-from asvtraj.traffic.sides import rule_rows
 
 Array = NDArray[np.float64]
 
@@ -68,9 +70,11 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   environment=problem.environment is not None,
                   slowing=slowing if any(slowing) else None, traffic=problem.traffic_terms,
                   own_speed=problem.own_speed_max if problem.traffic_terms else 0.0,
-                  rules=window_rules(problem, first, take),
-                  held=window_actions(problem, first, take),
-                  traffic_knots=near_knots(problem, first, take),
+                  rules=() if problem.replanning else window_rules(problem, first, take),
+                  rule_zones=len(problem.zones) if problem.replanning and problem.traffic
+                  else 0,
+                  traffic_knots=None if problem.replanning else
+                  near_knots(problem, first, take),
                   extra_constraints=problem.extra_constraints)
     xs, fs, ts = scales(problem.vessel, problem.area)
     cached = transcribe.cache_info().misses
@@ -78,93 +82,6 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
     fresh = transcribe.cache_info().misses > cached or settings.key() not in nlp.solvers
     solver(nlp, settings)
     return nlp, (time.perf_counter() - started if fresh else 0.0)
-
-
-def near_knots(problem: RouteProblem, first: int, take: int
-               ) -> tuple[tuple[int, ...], ...] | None:
-    """Per other vessel, the window's knots that need its clearance rows: those of the
-    segments whose corridor (which bounds the knots' positions) comes within reach of the
-    vessel's path over the longest the window's plan may last (every segment at
-    ``limits.segment_time_max``) plus its stadium's half length. Rows elsewhere could never
-    be active, and each costs the NLP's build and every iteration. None without traffic."""
-    terms = problem.traffic_terms
-    if not terms:
-        return None
-    horizon = problem.count * problem.limits.segment_time_max
-    offsets = np.concatenate([[0], np.cumsum([problem.intervals_of(s)
-                                              for s in range(first, first + take)])])
-    boxes = [shapely.box(b.x_min, b.y_min, b.x_max, b.y_max)
-             for b in (problem.segments[s].corridor for s in range(first, first + take))]
-    out = []
-    for vessel, term in zip(problem.traffic, terms, strict=True):
-        times = sorted({0.0, horizon, *(k[0] for k in vessel.track if 0.0 < k[0] < horizon)})
-        path = positions(vessel, times)
-        swept = shapely.LineString(path) if len(path) > 1 else shapely.Point(path[0])
-        reach = term.reach + term.half_length
-        knots: set[int] = set()
-        for j, box in enumerate(boxes):
-            if shapely.distance(box, swept) <= reach:
-                knots.update(range(int(offsets[j]), int(offsets[j + 1]) + 1))
-        out.append(tuple(sorted(knots)))
-    return tuple(out)
-
-
-def window_rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow, ...]:
-    """The COLREGs rows of the window (asvtraj.backend.colregs): the side of each vessel the
-    front-end's timing kept; none without traffic rules or a schedule."""
-    clock = _clock(problem) if problem.zones and problem.traffic else None
-    if clock is None:
-        return ()
-    times, points = window_knots(problem, first, take, clock, _arc_lengths(problem))
-    return rule_rows(problem.zones, times, points, problem.safety_distance)
-
-
-def window_actions(problem: RouteProblem, first: int, take: int
-                   ) -> tuple[tuple[int, int, float, float], ...]:
-    """The states the window holds for the problem's apparent actions
-    (:mod:`asvtraj.traffic.actions`), at the knot whose guess lies nearest the middle of the
-    alteration's leg: the heading at least :data:`~asvtraj.traffic.actions.HELD_DEG` round
-    from the nominal course to the alteration's side (the course unwrapped as the guess's
-    heading there is), or the surge at most the slowing's speed. None without actions or a
-    schedule; a knot held twice keeps the stricter bounds."""
-    clock = _clock(problem) if problem.actions else None
-    if clock is None:
-        return ()
-    times, points = window_knots(problem, first, take, clock, _arc_lengths(problem))
-    headings = _path_headings(problem)
-    path = problem.path
-    held: dict[tuple[int, int], tuple[float, float]] = {}
-    for action in problem.actions:
-        k = int(np.argmin(np.hypot(*(points - np.asarray(action.middle)).T)))
-        if float(np.hypot(*(points[k] - np.asarray(action.middle)))) > \
-                0.5 * float(np.hypot(*np.subtract(action.end, action.start))):
-            continue  # the knot is not on the alteration: the window does not hold it
-        if action.speed is not None:
-            key, bounds = (3, k), (-math.inf, action.speed)
-        else:
-            leg, _, _, _ = nearest_leg(points[k:k + 1], path)
-            course = unwrap_near(action.course, headings[int(leg[0])])
-            turn = math.radians(HELD_DEG)
-            key = (2, k)
-            bounds = (course + turn, math.inf) if action.side > 0 else \
-                (-math.inf, course - turn)
-        if key in held:
-            bounds = (max(bounds[0], held[key][0]), min(bounds[1], held[key][1]))
-        held[key] = bounds
-    return tuple((state, k, lo, hi) for (state, k), (lo, hi) in sorted(held.items(),
-                                                                       key=lambda i: i[0][1]))
-
-
-def _path_headings(problem: RouteProblem) -> list[float]:
-    """The unwrapped direction of each leg of the problem's path, followed from the start's
-    heading (as the route guess turns)."""
-    heading, out = float(problem.start.heading), []
-    path = problem.path
-    for a, b in zip(path[:-1], path[1:], strict=True):
-        if np.linalg.norm(b - a) > 1e-9:
-            heading = unwrap_near(math.atan2(b[1] - a[1], b[0] - a[0]), heading)
-        out.append(heading)
-    return out
 
 
 def nlp_bounds(problem: RouteProblem, window: Window) -> Bounds:
@@ -185,63 +102,16 @@ def straight_guesses(nlp: Nlp, problem: RouteProblem, window: Window,
 
 def route_guesses(nlp: Nlp, problem: RouteProblem, window: Window) -> list[Array]:
     """Guesses that follow the whole route (a joint window), at the cruise speed and half."""
-    path, ends = problem.path, _arc_lengths(problem)
+    path, ends = problem.path, segment_arcs(problem)
     speed = problem.cruise_speed if problem.formulation == "asvtraj" \
         else CRUISE_SHARE * problem.limits.surge[1]
     guesses = [route_guess(nlp, window, path, ends, problem.limits, problem.vessel, v, True)
                for v in (speed, 0.5 * speed)]
-    clock = _clock(problem)
+    clock = schedule_clock(problem)
     if clock is not None:  # among traffic, the front-end's timing first
         guesses.insert(0, route_guess(nlp, window, path, ends, problem.limits,
                                       problem.vessel, speed, True, clock))
     return guesses
-
-
-def _clock(problem: RouteProblem) -> tuple[Array, Array] | None:
-    """The front-end's timing (its schedule) as arc lengths along the problem's path and the
-    times the boat passes them; the path's vertices the schedule does not hold (berth legs,
-    a final approach) at the cruise speed from their neighbours. None without a schedule."""
-    if problem.schedule is None:
-        return None
-    path = problem.path
-    cum = arc_lengths(path)
-    times = np.full(len(path), np.nan)
-    for p, t in zip(problem.schedule.points, problem.schedule.times, strict=True):
-        hit = np.nonzero(np.hypot(*(path - p).T) < 1e-6)[0]
-        if hit.size:
-            times[hit[0]] = t
-    known = np.nonzero(np.isfinite(times))[0]
-    if known.size == 0:
-        return None
-    cruise = max(problem.cruise_speed, 1e-3)
-    first, last = known[0], known[-1]
-    times[:first] = times[first] - (cum[first] - cum[:first]) / cruise
-    times[last + 1:] = times[last] + (cum[last + 1:] - cum[last]) / cruise
-    inner = np.isnan(times)
-    times[inner] = np.interp(cum[inner], cum[~inner], times[~inner])
-    return cum, np.maximum.accumulate(times - times[0])
-
-
-def _arc_lengths(problem: RouteProblem) -> Array:
-    """Arc length along the problem's path at which each segment ends (its end point lies on
-    the path, in order)."""
-    path = problem.path
-    cum = arc_lengths(path)
-    out, leg = [], 0
-    for seg in problem.segments:
-        best = (math.inf, 0.0, leg)
-        for i in range(leg, len(path) - 1):
-            a, b = path[i], path[i + 1]
-            d = b - a
-            w = 0.0 if not d @ d else float(np.clip((seg.end - a) @ d / (d @ d), 0.0, 1.0))
-            gap = float(np.linalg.norm(a + w * d - seg.end))
-            if gap < best[0] - 1e-12:
-                best = (gap, float(cum[i] + w * (cum[i + 1] - cum[i])), i)
-            if gap < 1e-9:
-                break
-        out.append(max(best[1], out[-1] if out else 0.0))
-        leg = best[2]
-    return np.array(out)
 
 
 def time_lower_bound(distance: float, limits: Limits) -> float:
@@ -351,7 +221,11 @@ def window_for(problem: RouteProblem, first: int, take: int, start: tuple[Array,
                   tuple(s.lane for s in segments) if any(s.lane for s in problem.segments)
                   else (),
                   tuple(problem.formulation == "asvtraj" and not s.astern for s in segments),
-                  velocity, thrust, problem.environment, float(start[2]))
+                  velocity, thrust, problem.environment, float(start[2]),
+                  traffic_values=problem.traffic_values,
+                  held=window_actions(problem, first, take),
+                  traffic_slack=start_slack(problem, first, take),
+                  **replan_rules(problem, first, take))
 
 
 def _held_end(segment: SegmentPlan) -> Array:

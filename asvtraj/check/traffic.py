@@ -114,17 +114,21 @@ def check_traffic(trajectory: Trajectory, own: Vessel, vessels: tuple[TrafficVes
                   encounters: tuple[Encounter, ...], domains: tuple[ShipDomain, ...],
                   nominal_route: Array, cruise: float, per_interval: int = 10,
                   rules: Rulebook = RULES, planned: tuple[PlannedAction, ...] = (),
-                  no_action: tuple[tuple[str, str | None], ...] = ()) -> TrafficCheck:
+                  no_action: tuple[tuple[str, str | None], ...] = (),
+                  judged_from: float = -np.inf) -> TrafficCheck:
     """Measure and judge ``trajectory`` against ``vessels`` (see the module docstring) by
     the COLREGs of ``rules``, each vessel's ``domains`` kept; ``nominal_route`` is the route
     own ship would have sailed with no traffic, at ``cruise``; ``planned`` the front-end's
-    apparent alterations and ``no_action`` why a vessel had none (for its action's record)."""
+    apparent alterations and ``no_action`` why a vessel had none (for its action's record);
+    the domains are judged from ``judged_from`` s on (a re-plan may start nearer a vessel, as
+    observed, than its domain: its first seconds may close the gap, not widen it)."""
     t, x, _, _ = trajectory.dense(per_interval)
     passages, problems = [], []
     for v, e, dom in zip(vessels, encounters, domains, strict=True):
         d = hull_to_hull(x[:, :3], t, own.length, own.width, v)
         k = int(np.argmin(d))
         inside = hull_to_domain(x[:, :3], t, own.length, own.width, v, dom)
+        inside = np.where(t >= judged_from, inside, np.inf)
         j = int(np.argmin(inside))
         rule = rules[e.kind]
         verdict = judge(rule, v, t, x, float(t[k]), nominal_route, cruise)
@@ -133,11 +137,12 @@ def check_traffic(trajectory: Trajectory, own: Vessel, vessels: tuple[TrafficVes
             any(a.vessel == v.name for a in planned), dict(no_action).get(v.name))
         passages.append(VesselPassage(v, e, rule, float(d[k]), float(t[k]), verdict, dom,
                                       float(inside[j]), action))
-        if dom.model == "round" and d[k] < dom.least - CLEARANCE_TOL:
+        judged = np.isfinite(judged_from)
+        if dom.model == "round" and not judged and d[k] < dom.least - CLEARANCE_TOL:
             what = "meets" if d[k] < 0.0 else f"comes within {d[k]:.2f} m of"
             problems.append(f"the hull {what} {v.name} at t = {t[k]:.1f} s (safety distance "
                             f"{dom.least:.2f} m)")
-        elif dom.model != "round" and inside[j] < -CLEARANCE_TOL:
+        elif (dom.model != "round" or judged) and inside[j] < -CLEARANCE_TOL:
             what = "meets" if d[j] < 0.0 else f"comes {-inside[j]:.2f} m inside the domain of"
             problems.append(f"the hull {what} {v.name} at t = {t[j]:.1f} s (its domain keeps "
                             f"{_domain_words(dom)})")

@@ -59,6 +59,8 @@ class _Run:
     detail: str = "auto"
     animate: bool = False
     mission_tolerance: float | None = None
+    replan: bool = False
+    replan_every: float = 1.0
 
 
 @app.command()
@@ -109,6 +111,15 @@ def simulate_command(
         min=0, metavar="N", help="Also sail each plan N times with what the planner did not "
                                  "know (a current up to 0.2 m/s, gusts, mass and damping "
                                  "spread, start error), seeded by --seed.")] = 0,
+    replan: Annotated[bool, typer.Option(
+        "--replan", help="Sail closed loop re-planning from the boat's state as the other "
+                         "vessels are observed (AIS-like noise and latency): every "
+                         "--replan-every seconds and at once when a vessel strays from its "
+                         "prediction or appears; with --trials, the vessels also manoeuvre. "
+                         "Adds replans.csv.")] = False,
+    replan_every: Annotated[float, typer.Option(
+        "--replan-every", min=0.1, metavar="S",
+        help="Seconds between re-plans (with --replan).")] = 1.0,
     export: ExportOpt = None,
     dt: DtOpt = None,
     hold: HoldOpt = 0.0,
@@ -126,7 +137,7 @@ def simulate_command(
         objective=objective, out=out, seed=seed, mode=mode, figures=figures, simulate=True,
         iterations=iterations, time_budget=time_budget, workers=workers, trials=trials,
         exports=export, dt=dt, hold=hold, detail=figure_detail, animate=animate,
-        mission_tolerance=mission_tolerance), debug)
+        mission_tolerance=mission_tolerance, replan=replan, replan_every=replan_every), debug)
 
 
 @app.command(name="export")
@@ -210,7 +221,9 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
         planned = api.plan(s, run.objective, seed=run.seed, mode=run.mode,
                            iterations=run.iterations, time_budget_s=run.time_budget,
                            simulate=run.simulate, trials=run.trials, workers=run.workers,
-                           executor=executor)
+                           executor=executor,
+                           replan=api.ReplanSettings(every_s=run.replan_every)
+                           if run.replan else False)
         api.write_run(planned, run.out, figures=run.figures, exports=formats, dt=run.dt,
                       hold_s=run.hold, figure_detail=run.detail, animate=run.animate,
                       progress=run.animate, executor=executor,

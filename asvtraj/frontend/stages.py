@@ -1,5 +1,7 @@
 """The front-end: berths, RRT*, route and corridors, run in order, handing the back-end one
-record per segment (the paper's Sec. III-B and IV-B).
+record per segment (the paper's Sec. III-B and IV-B). It is a little longer than most
+modules: it holds the whole order of the stages, the ends (berths, a moving start's lead-in)
+included, so that one file reads as the front-end runs.
 
 Terms: the *route* is the polyline start -> vertices -> goal that the RRT* found and
 :mod:`asvtraj.frontend.route` pulled taut; a *leg* is one of its straight pieces; a *segment* is

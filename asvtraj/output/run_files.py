@@ -18,7 +18,7 @@ import math
 import os
 import shutil
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +34,7 @@ from asvtraj.output.traffic_plots import traffic_figure
 from asvtraj.output.trials_plots import trials_figure
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.geo import LocalFrame
+from asvtraj.simulate.replans import REPLANS_HEADER, ReplanRecord
 from asvtraj.tolerances import PRINTED_ZERO
 
 CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
@@ -94,6 +95,16 @@ def write_experiment_csv(run, path: Path) -> None:
             writer.writerow([_number(v, 8) if math.isfinite(v) else "" for v in row])
 
 
+def write_replans_csv(records: Sequence[ReplanRecord], path: Path) -> None:
+    """One row per re-plan of the closed loop (:data:`REPLANS_HEADER`)."""
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(REPLANS_HEADER), lineterminator="\n")
+        writer.writeheader()
+        for r in records:
+            writer.writerow({k: (_number(v, 6) if isinstance(v, float) else v)
+                             for k, v in r.row().items()})
+
+
 def write_trials_csv(trials, path: Path) -> None:
     """One row per Monte-Carlo trial: what was drawn, and how the run went."""
     rows = [t.row for t in trials.runs]
@@ -140,6 +151,8 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
         if result.experiment is not None:
             write_experiment_csv(result.experiment.closed, tmp / "experiment.csv")
             write_experiment_csv(result.experiment.open, tmp / "open_loop.csv")
+            if result.experiment.replans is not None:
+                write_replans_csv(result.experiment.replans, tmp / "replans.csv")
             if figures:
                 save(tracking_figure(result), tmp / "tracking.png")
             if result.experiment.trials is not None:

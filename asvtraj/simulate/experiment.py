@@ -41,6 +41,7 @@ from dataclasses import dataclass
 from asvtraj.backend.trajectory import Trajectory
 from asvtraj.scenario.records import Scenario
 from asvtraj.simulate.boat import SimBoat
+from asvtraj.simulate.replans import ReplanRecord, replan_summary
 from asvtraj.simulate.sailing import LATE_SHARE, Run, sail, unsafe
 from asvtraj.simulate.tracker import DEFAULT_MPC, MpcSettings
 from asvtraj.simulate.trials import Trials
@@ -59,12 +60,20 @@ class Experiment:
     closed: Run
     open: Run
     trials: Trials | None = None
+    # With re-planning (simulate --replan): each re-plan of the closed loop, and the plans
+    # it followed in turn (asvtraj.replanning.closed_loop).
+    replans: tuple[ReplanRecord, ...] | None = None
+    plans: tuple[Trajectory, ...] = ()
 
     def as_dict(self) -> dict[str, object]:
         out = {"boat": self.boat.as_dict(),
-               "controller": "nonlinear MPC on the plan, with a current estimate",
+               "controller": "nonlinear MPC on the plan, with a current estimate"
+               + ("; the plan re-made as the vessels are observed" if self.replans is not None
+                  else ""),
                "closed_loop": self.closed.metrics.as_dict(),
                "open_loop": self.open.metrics.as_dict()}
+        if self.replans is not None:
+            out["replans"] = replan_summary(self.replans)
         if self.trials is not None:
             out["trials"] = self.trials.as_dict()
         return out

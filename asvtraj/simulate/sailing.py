@@ -7,6 +7,7 @@ the controller and the runs are described in :mod:`asvtraj.simulate.experiment`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
@@ -122,20 +123,34 @@ def _path_distance(points: Array, path: Array, tree: cKDTree) -> Array:
     return best
 
 
+Hook = Callable[[float, Array, Tracker], None]
+
+
 def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
          closed_loop: bool = True, settings_mpc: MpcSettings = DEFAULT_MPC,
          start_error: tuple[float, float, float] = (0.0, 0.0, 0.0),
-         domains: tuple[ShipDomain, ...] = ()) -> Run:
+         domains: tuple[ShipDomain, ...] = (), hook: Hook | None = None,
+         horizon_s: float | None = None, reference: Callable[[], Trajectory] | None = None
+         ) -> Run:
     """Sail ``plan`` on ``boat``, closed loop or replaying the planned thrusts, from the
     plan's first pose displaced by ``start_error`` (x, y m, heading rad), at rest over
     ground; among traffic, each vessel's domain in ``domains`` (none: the scenario's round
-    safety distance) is what the run is judged to keep."""
+    safety distance) is what the run is judged to keep.
+
+    With a ``hook`` (closed loop: a re-planner, :mod:`asvtraj.replanning.closed_loop`), it is
+    called every step with the time, the boat's state (x, y, psi, u, v, r, its velocity
+    through the water) and the tracker, whose plan it may change
+    (:meth:`~asvtraj.simulate.tracker.Tracker.follow`); the run then ends when the boat has
+    sailed the plan it follows, or after ``horizon_s``, and is measured against
+    ``reference()`` (the plans as they were followed)."""
     v, settings = scenario.vessel, scenario.simulation
     dt = settings.dt
     steps = int(math.ceil((plan.duration + settings.settle_s) / dt))
     # A boat that fell behind the schedule (see Tracker) sails on until it has caught up
     # with the plan's end, for at most half as long again.
     most = steps + (int(math.ceil(LATE_SHARE * plan.duration / dt)) if closed_loop else 0)
+    if hook is not None and horizon_s is not None:
+        most = int(math.ceil(horizon_s / dt))
     start, thrust = plan.segments[0].x[0], plan.segments[0].F[0]
     if np.any(np.abs(start[3:6]) > 1e-9) and np.any(np.abs(thrust) > 1e-9):
         # A moving start (a plan made under way): the plan's velocity through the water and
@@ -162,6 +177,8 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
     for k in range(most + 1):
         t = t_all[k]
         meas = measure(s)
+        if hook is not None and tracker is not None:
+            hook(float(t), s[:6].copy(), tracker)
         if tracker is not None:
             cmd = tracker.command(t, meas, dt)
         else:
@@ -171,7 +188,10 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
         if boat.thruster_time_constant <= 0.0:
             s[6:] = cmd
         thrusts[k] = s[6:]
-        if k == most or (k >= steps and (tracker is None or not tracker.late)):
+        if hook is not None and tracker is not None:
+            if k == most or (t >= tracker.plan.t_end + settings.settle_s and not tracker.late):
+                break
+        elif k == most or (k >= steps and (tracker is None or not tracker.late)):
             break
         k1 = boat_derivative(boat, s, cmd, t)
         k2 = boat_derivative(boat, s + 0.5 * dt * k1, cmd, t + 0.5 * dt)
@@ -185,7 +205,8 @@ def sail(plan: Trajectory, scenario: Scenario, world: World, boat: SimBoat,
                                                                tracker.max_slip_s)
     n = k + 1
     return _measure_run("closed_loop" if closed_loop else "open_loop", t_all[:n], states[:n],
-                        commands[:n], thrusts[:n], plan, scenario, world, controller, domains)
+                        commands[:n], thrusts[:n], plan if reference is None else reference(),
+                        scenario, world, controller, domains)
 
 
 def _path_arc(points: Array, path: Array) -> Array:

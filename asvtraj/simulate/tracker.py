@@ -86,13 +86,19 @@ class Tracker:
         self.warm: Array | None = None
         self.solves = 0
         self.failures = 0
-        self.clock = plan.t_start  # s, the plan time the reference is read at
-        self.slip_s = 0.0  # s the clock is behind time (the boat's lateness)
         self.max_slip_s = 0.0
+        self.follow(plan, plan.t_start)
+
+    def follow(self, plan: Trajectory, t: float) -> None:
+        """Track ``plan`` from ``t`` on (a re-plan's: its clock at ``t``, the boat's progress
+        along it from its start); the current estimate and the warm start are kept."""
+        self.plan = plan
+        self.clock = max(t, plan.t_start)  # s, the plan time the reference is read at
+        self.slip_s = 0.0  # s the clock is behind time (the boat's lateness)
         self._arc_t = np.append(np.arange(plan.t_start, plan.t_end, SCHEDULE_DT), plan.t_end)
         self._arc_xy = plan.sample(self._arc_t)[0][:, :2]
         self._arc_s = arc_lengths(self._arc_xy)
-        self._progress = 0.0  # m along the planned path the boat has come
+        self._progress = float(np.interp(self.clock, self._arc_t, self._arc_s))
         self.pace = 1.0  # the share of the plan's speed the reference horizon runs at
         self._seen: tuple[float, float] | None = None  # (t, progress) at the last solve
 
