@@ -193,8 +193,8 @@ def test_validate_judges_encounters_on_given_waypoints_or_says_it_cannot(cli, wr
     assert walled.exit_code == 0, walled.stderr
     assert "encounters: judged on the planned route" in walled.stdout
     track = cli("validate", SCENARIOS / "chelsea_traffic.yaml")
-    assert "ferry: 40 x 10 m, on a track of 4 points from (5.0, 380.0) at t = 0 s to " \
-           "t = 600 s" in track.stdout
+    assert "ferry: 40 x 10 m, on a track of 5 points from (5.0, 380.0) at t = 0 s to " \
+           "t = 720 s" in track.stdout
 
 
 # -- compare: a bad file once -------------------------------------------------------------

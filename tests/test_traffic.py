@@ -468,8 +468,8 @@ def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
 
 @pytest.mark.slow
 def test_a_real_harbour_with_a_ferry_and_a_tug_keeps_clear_and_the_rules() -> None:
-    """scenarios/chelsea_traffic.yaml (the bench's harbour case): a 233-segment harbour
-    route among a ferry crossing it and a tug coming down the river, both real encounters;
+    """scenarios/chelsea_traffic.yaml (the bench's harbour case): a harbour route among a
+    ferry crossing it and a tug coming down the river, both real encounters in the water;
     the plan keeps the safety distance from both, measured hull to hull, and gives way to
     both by the rules."""
     scenario = load_scenario(ROOT / "scenarios" / "chelsea_traffic.yaml")
