@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.backend.trajectory import Trajectory
+from asvtraj.scenario.grounding import summary_fields
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import sampled_track
 from asvtraj.scenario.vessel import Vessel
@@ -58,7 +59,7 @@ def vessel_record(vessel: TrafficVessel, t_end: float,
     return {"name": vessel.name, "length": vessel.length, "width": vessel.width,
             "track": sampled_track(vessel, t_end).tolist(), "clearance": None,
             "clearance_time": None, "encounter": encounter, "passed": None,
-            "source": vessel.source}
+            "source": vessel.source, **summary_fields(vessel, t_end)}
 
 
 @dataclass(frozen=True)

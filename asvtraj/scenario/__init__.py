@@ -1,6 +1,7 @@
 """The first stage: what is asked. The frozen :class:`Scenario` and its settings, vessels,
-the geographic frame, the other vessels' predicted tracks, and the readers of scenario files
-(safe YAML, schema, GeoJSON, AIS).
+the geographic frame, the other vessels' predicted tracks (and where they run over obstacles
+or aground: ``grounding``), and the readers of scenario files (safe YAML, schema, GeoJSON,
+AIS).
 
 The names below are what this stage offers the stages after it, each loaded on first use;
 inside the package, code imports them from their modules.

@@ -5,16 +5,16 @@ Read here, with the scenario's other files, so a bad recording is bad input like
 
 * **NMEA 0183** (``!AIVDM``/``!AIVDO``, also ``!BSVDM`` and the like), decoded by pyais:
   position reports of types 1, 2, 3 (class A) and 18, 19 (class B); static data of types 5
-  and 24 for the name and the dimensions to bow, stern, port and starboard (the hull is
+  and 24 for the name, the dimensions to bow, stern, port and starboard (the hull is
   ``to_bow + to_stern`` by ``to_port + to_starboard``, and its centre lies off the antenna by
-  half their differences). Multi-sentence messages are joined by their sequence id. A line's
-  time is its NMEA 4.10 tag block's ``c:`` (Unix seconds), or the receiver's own clock: the
-  last ``$..RMC`` or ``$..ZDA`` sentence before it. Lines that do not decode are counted,
-  skipped and reported; a log with no clock at all is refused.
+  half their differences) and type 5's draught. Multi-sentence messages are joined by their
+  sequence id. A line's time is its NMEA 4.10 tag block's ``c:`` (Unix seconds), or the
+  receiver's own clock: the last ``$..RMC`` or ``$..ZDA`` sentence before it. Lines that do
+  not decode are counted, skipped and reported; a log with no clock at all is refused.
 * **CSV**, with the MarineCadastre columns ``MMSI, BaseDateTime, LAT, LON, SOG, COG, Heading,
-  Length, Width`` (comma-separated), or the decoded Norwegian tracks that NTNU's
-  colav-simulator ships (``;``-separated: ``mmsi;date_time_utc;sog;cog;true_heading;
-  nav_status;...;lon;lat``), chosen by the header.
+  Length, Width`` (and ``Draft`` where present; comma-separated), or the decoded Norwegian
+  tracks that NTNU's colav-simulator ships (``;``-separated: ``mmsi;date_time_utc;sog;cog;
+  true_heading;nav_status;...;lon;lat``), chosen by the header.
 
 Each vessel is its last report at or before the ``departure`` (UTC), predicted at constant
 velocity over ground to it and beyond: SOG (knots) and COG (degrees clockwise from north)
@@ -63,8 +63,8 @@ class Report:
 
 @dataclass(frozen=True)
 class Static:
-    """A vessel's static data: its name and the antenna's distances to bow, stern, port and
-    starboard (m)."""
+    """A vessel's static data: its name, the antenna's distances to bow, stern, port and
+    starboard (m) and its draught (m; None: not sent)."""
 
     mmsi: int
     name: str | None = None
@@ -72,6 +72,7 @@ class Static:
     to_stern: float = 0.0
     to_port: float = 0.0
     to_starboard: float = 0.0
+    draught: float | None = None
 
     @property
     def size(self) -> tuple[float, float] | None:
@@ -214,9 +215,10 @@ def _static(rec: Recording, message: object, mmsi: int) -> None:
     dims = [getattr(message, k, None) for k in ("to_bow", "to_stern", "to_port",
                                                 "to_starboard")]
     if all(d is not None for d in dims) and sum(dims) > 0:
-        old = Static(mmsi, old.name, *map(float, dims))
+        old = Static(mmsi, old.name, *map(float, dims), old.draught)
+    draught = getattr(message, "draught", None) or old.draught  # type 5 only; 0: not sent
     rec.statics[mmsi] = Static(mmsi, (name or "").strip() or None, old.to_bow, old.to_stern,
-                               old.to_port, old.to_starboard)
+                               old.to_port, old.to_starboard, draught)
 
 
 def _number(text: str) -> float | None:
@@ -237,10 +239,10 @@ def read_csv(path: Path) -> Recording:
         fh.seek(0)
         reader = csv.DictReader(fh, delimiter=delimiter)
         columns = {c.strip().lower(): c for c in reader.fieldnames or ()}
-        names = {"mmsi": ("mmsi",), "time": ("basedatetime", "date_time_utc"),
-                 "lat": ("lat",), "lon": ("lon",), "sog": ("sog",), "cog": ("cog",),
+        names = {"mmsi": ("mmsi",), "time": ("basedatetime", "date_time_utc"), "lat": ("lat",),
+                 "lon": ("lon",), "sog": ("sog",), "cog": ("cog",), "length": ("length",),
                  "heading": ("heading", "true_heading"), "status": ("status", "nav_status"),
-                 "length": ("length",), "width": ("width",), "name": ("vesselname",)}
+                 "width": ("width",), "name": ("vesselname",), "draught": ("draft", "draught")}
         found = {k: next((columns[c] for c in options if c in columns), None)
                  for k, options in names.items()}
         missing = [k for k in ("mmsi", "time", "lat", "lon", "sog", "cog") if not found[k]]
@@ -272,11 +274,12 @@ def read_csv(path: Path) -> Recording:
             length = _number(row.get(found["length"] or "", ""))
             width = _number(row.get(found["width"] or "", ""))
             name = (row.get(found["name"] or "") or "").strip() or None
+            draught = _number(row.get(found["draught"] or "", "")) or None  # 0: not given
             if length and width and length > 0 and width > 0:
                 rec.statics[mmsi] = Static(mmsi, name, length / 2, length / 2, width / 2,
-                                           width / 2)
-            elif name and mmsi not in rec.statics:
-                rec.statics[mmsi] = Static(mmsi, name)
+                                           width / 2, draught)
+            elif (name or draught) and mmsi not in rec.statics:
+                rec.statics[mmsi] = Static(mmsi, name, draught=draught)
     return rec
 
 
@@ -369,7 +372,7 @@ def _vessel(r: Report, static: Static | None, departure: datetime, frame: LocalF
                            track=((0.0, x0, y0), (1.0, x0 + vx, y0 + vy)), heading=heading,
                            source=f"{Path(file).name}: MMSI {r.mmsi}, reported "
                            f"{r.time.isoformat()}", mmsi=r.mmsi, report_age_s=age,
-                           sized=size is not None)
+                           sized=size is not None, draught=static.draught if static else None)
     return vessel, age
 
 

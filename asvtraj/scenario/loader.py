@@ -40,6 +40,7 @@ from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.charts import ChartSettings, chart_path, read_charts
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.geojson import read_obstacles
+from asvtraj.scenario.grounding import ChartWater, keep_afloat
 from asvtraj.scenario.paths import tidy
 from asvtraj.scenario.records import (
     Environment,
@@ -282,6 +283,8 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     if problems:
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in problems])
     assert vessel is not None
+    traffic, afloat_notes = keep_afloat(traffic, tuple(obstacles), None if chart is None else
+                                        ChartWater.of(chart.record, chart.land, chart.depths))
     return Scenario(name=spec.name, area=area, vessel=vessel, start=start, goal=goal,
                     obstacles=tuple(obstacles), limits=limits,
                     planner=_settings(PlannerSettings, spec.planner),
@@ -294,7 +297,8 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                     charts=None if chart is None else chart.record,
                     chart_depths=() if chart is None else chart.depths,
                     chart_land=None if chart is None else chart.land,
-                    notes=traffic_notes, source=file, lines=types.MappingProxyType(lines))
+                    notes=(*traffic_notes, *afloat_notes), source=file,
+                    lines=types.MappingProxyType(lines))
 
 
 def parse_scenario(data: Any, file: str = "<memory>",

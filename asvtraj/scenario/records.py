@@ -163,6 +163,14 @@ class SimulationSettings:
     settle_s: float = 0.0  # s simulated after the plan's end (thrusters off)
 
 
+# m of draught per m of length when neither AIS nor the scenario gives it: the proportion of
+# the presets' own hulls (Kingfisher and Heron 1.35 m over 0.15 m, Otter 2.0 m over 0.19 m;
+# asvtraj.scenario.vessel). Ships and ferries are slenderer (roughly 15 to 25 lengths per
+# draught), so for them it errs deep: more water counts as too shallow, never less. A
+# harbour tug draws nearer an eighth of its length: give it its draught.
+DRAUGHT_PER_LENGTH = 0.1
+
+
 @dataclass(frozen=True)
 class TrafficVessel:
     """Another vessel (``traffic:`` or ``traffic_from:``), as predicted from the departure.
@@ -183,6 +191,11 @@ class TrafficVessel:
     mmsi: int | None = None
     report_age_s: float | None = None  # AIS: how old its last report was at the departure
     sized: bool = True  # AIS: whether it sent its dimensions (else a default size)
+    draught: float | None = None  # m, AIS's or the scenario's; None: from its length
+    # Where the loader found its predicted footprint on obstacles ((t0, t1) s, t1 inf: from
+    # t0 on) and how its track was predicted (asvtraj.scenario.grounding)
+    on_obstacles: tuple[tuple[float, float], ...] = field(default=(), compare=False)
+    prediction: str | None = field(default=None, compare=False)
 
 
 # The default safety distance (m, hull to hull): one own-ship length of water to manoeuvre

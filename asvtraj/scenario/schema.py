@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from asvtraj.scenario.records import (
     CRUISE_SPEED_CAP,
     CRUISE_THRUST_SHARE,
+    DRAUGHT_PER_LENGTH,
     THRUST_RESERVE,
     TRACKING_ALLOWANCE,
     YAW_RATE_DEG,
@@ -231,6 +232,9 @@ class TrafficSpec(_Spec):
     name: Annotated[str, Field(min_length=1, max_length=100)] = _key(text="A name of its own.")
     length: Positive = _key(text="Hull length, m.")
     width: Positive = _key(text="Hull width, m.")
+    draught: Annotated[float, Field(gt=0.0, le=30.0)] | None = _key(
+        None, "m, for the check against shallow water; null: its length x "
+        f"{DRAUGHT_PER_LENGTH:g}.")
     x: Number | None = _key(None, "East at t = 0, m.")
     y: Number | None = _key(None, "North at t = 0, m.")
     lat: Latitude | None = _key(None, "Latitude at t = 0, degrees (needs origin).")

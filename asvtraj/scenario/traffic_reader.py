@@ -49,7 +49,8 @@ def _vessel(spec: TrafficSpec, key: str, frame: LocalFrame | None,
                              "must increase"))
             return None
         knots = tuple((float(p.t), float(p.x), float(p.y)) for p in spec.track)
-        return TrafficVessel(spec.name, spec.length, spec.width, knots, heading)
+        return TrafficVessel(spec.name, spec.length, spec.width, knots, heading,
+                             draught=spec.draught)
     if local == geographic or (local and None in (spec.x, spec.y)) or \
             (geographic and None in (spec.lat, spec.lon)):
         problems.append((key, "give the vessel's position as x and y (metres) or lat and lon "
@@ -66,7 +67,7 @@ def _vessel(spec: TrafficSpec, key: str, frame: LocalFrame | None,
     speed = spec.speed or 0.0
     vx, vy = speed * math.cos(heading), speed * math.sin(heading)
     return TrafficVessel(spec.name, spec.length, spec.width,
-                         ((0.0, x, y), (1.0, x + vx, y + vy)), heading)
+                         ((0.0, x, y), (1.0, x + vx, y + vy)), heading, draught=spec.draught)
 
 
 def read_traffic(specs: tuple[TrafficSpec, ...], files: tuple[str, ...],
