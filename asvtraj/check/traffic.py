@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from asvtraj.backend.trajectory import Trajectory
+from asvtraj.scenario.grounding import summary_fields
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import sampled_track
 from asvtraj.scenario.vessel import Vessel
@@ -74,7 +75,7 @@ def vessel_record(vessel: TrafficVessel, t_end: float, encounter: str | None = N
             "clearance_time": None, "encounter": encounter, "passed": None,
             "safety_distance": None if domain is None else domain.least,
             "domain": None if domain is None else domain.as_dict(),
-            "source": vessel.source}
+            "source": vessel.source, **summary_fields(vessel, t_end)}
 
 
 @dataclass(frozen=True)
