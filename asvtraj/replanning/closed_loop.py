@@ -140,7 +140,6 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
     says among ``targets`` (the vessels as they really sail)."""
     assert run.trajectory is not None
     current = run
-    known = {v.name for v in run.scenario.traffic}
     sides = committed_sides(run, run.trajectory.t_start)
     records: list[ReplanRecord] = []
     followed: list[tuple[float, Trajectory]] = [(run.trajectory.t_start, run.trajectory)]
@@ -161,11 +160,10 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
             return
         clock["look"] = t + settings.check_s
         seen = observe(targets, t, settings, rng)
-        trigger = _trigger(current, seen, known, t, settings)
+        trigger = _trigger(current, seen, t, settings)
         if trigger is None and t + 1e-9 < clock["next"]:
             return
         trigger = trigger or "period"
-        known.update(v.name for v in seen)
         clock["next"] = t + settings.every_s
         result, info = replan(current, t, state, traffic=seen, world=world, sides=sides,
                               trigger=trigger)
@@ -199,19 +197,18 @@ def _domains(run: PlanResult) -> tuple:
     return () if front is None or front.traffic is None else front.traffic.domains
 
 
-def _trigger(current: PlanResult, seen: tuple[TrafficVessel, ...], known: set[str], t: float,
+def _trigger(current: PlanResult, seen: tuple[TrafficVessel, ...], t: float,
              settings: ReplanSettings) -> str | None:
-    """Why re-plan now, before the period is up: a vessel appeared that the plan did not
-    know, or one strays more than ``deviation_m`` from the plan's prediction of it."""
+    """Why re-plan now, before the period is up: a vessel appeared that the plan being
+    followed does not know, or one strays more than ``deviation_m`` from its prediction."""
     predicted = {v.name: v for v in current.scenario.traffic}
     for v in seen:
-        if v.name not in known:
-            return "appeared"
         old = predicted.get(v.name)
-        if old is not None:
-            gap = float(np.hypot(*(positions(v, [t])[0] - positions(old, [t])[0])))
-            if gap > settings.deviation_m:
-                return "deviation"
+        if old is None:
+            return "appeared"
+        gap = float(np.hypot(*(positions(v, [t])[0] - positions(old, [t])[0])))
+        if gap > settings.deviation_m:
+            return "deviation"
     return None
 
 
