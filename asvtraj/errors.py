@@ -90,8 +90,8 @@ class ScenarioError(Exception):
     def __str__(self) -> str:
         return "\n".join(p.render(self.file) for p in self.problems)
 
-    def __reduce__(self):  # to cross to and from worker processes
-        return ScenarioError, (self.file, self.problems)
+    def __reduce__(self) -> tuple[type[ScenarioError], tuple[str, tuple[Problem, ...]]]:
+        return ScenarioError, (self.file, self.problems)  # to cross to and from workers
 
 
 class PlanningFailed(Exception):
@@ -113,5 +113,5 @@ class PlanningFailed(Exception):
         where = f"segment {self.segment}: " if self.segment is not None else ""
         return f"{self.status}: {where}{self.reason}"
 
-    def __reduce__(self):  # to cross to and from worker processes
-        return PlanningFailed, (self.status, self.reason, self.segment)
+    def __reduce__(self) -> tuple[type[PlanningFailed], tuple[Status, str, int | None]]:
+        return PlanningFailed, (self.status, self.reason, self.segment)  # to and from workers

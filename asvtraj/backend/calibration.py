@@ -55,7 +55,8 @@ def fit_time_weight(spec: RouteProblem, target_total: float, low: float = 1e-7,
     def miss(log_weight: float) -> float:
         return total_time(spec, 10.0 ** log_weight) - target_total
 
-    return 10.0 ** brentq(miss, math.log10(low), math.log10(high), xtol=xtol)
+    weight: float = 10.0 ** brentq(miss, math.log10(low), math.log10(high), xtol=xtol)
+    return weight
 
 
 PAPER_FIXED = Path(__file__).resolve().parents[2] / "scenarios" / "paper_fixed.yaml"

@@ -25,7 +25,7 @@ def window_knots(problem: RouteProblem, first: int, take: int, clock: tuple[Arra
     ``first + take - 1``: spread evenly in arc length within each segment (as the route
     guess spreads them), timed by ``clock`` (arc lengths, times)."""
     cum_path = arc_lengths(problem.path)
-    arcs = []
+    arcs: list[Array] = []
     for s in range(first, first + take):
         begin = ends[s - 1] if s > 0 else 0.0
         n = problem.intervals_of(s)

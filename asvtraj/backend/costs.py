@@ -22,7 +22,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from asvtraj.backend.layout import Parameter, Weights
+from asvtraj.backend.layout import Parameter, Weights, Window
 
 TURN_SMOOTHING = 0.01  # rad/s: |r| is taken as sqrt(r^2 + e^2) - e, smooth for Ipopt
 
@@ -106,8 +106,12 @@ def weight_parameters(formulation: str) -> tuple[Parameter, ...]:
     lambda alone for the paper's formulation; asvtraj's adds the thrust weight, the seconds a
     radian of turning and a unit of thrust rate cost, and the objective's inverse scale."""
     names = ("time_weight",) if formulation == "paper" else tuple(_WEIGHTS)
-    return tuple(Parameter(n, 1, lambda window, weights, n=n: [_WEIGHTS[n](weights)])
-                 for n in names)
+    return tuple(Parameter(n, 1, _weight_value(n)) for n in names)
+
+
+def _weight_value(name: str) -> Callable[[Window, Weights], Sequence[float]]:
+    """The numbers of the weight parameter ``name``: the weight alone."""
+    return lambda window, weights: [_WEIGHTS[name](weights)]
 
 
 def segment_cost(knots: Knots, p: Mapping[str, Expr], formulation: str,
@@ -119,6 +123,7 @@ def segment_cost(knots: Knots, p: Mapping[str, Expr], formulation: str,
         if t.integrand is not None:
             part = t.integrand(knots, p)
             running = part if running is None else running + part
+    assert running is not None, "every objective has an integrand"
     n = knots.intervals
     weights = np.ones(n + 1)
     weights[[0, -1]] = 0.5

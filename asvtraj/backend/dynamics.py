@@ -33,17 +33,28 @@ All functions build with ``vertcat`` so the same code runs on numbers and on sym
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING, TypeAlias, cast, overload
 
 import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
 
 from asvtraj.scenario.records import Environment
 from asvtraj.scenario.vessel import Vessel
 
+if TYPE_CHECKING:
+    from typing_extensions import TypeIs
+
 STATE_NAMES = ("x", "y", "psi", "u", "v", "r")
 CONTROL_NAMES = ("F1", "F2")
+
+# A number or a CasADi expression: every equation here runs on both.
+Scalar: TypeAlias = float | ca.SX
+# A state, thrust or environment vector: a CasADi column, numbers or a list of either.
+Vector: TypeAlias = ca.SX | NDArray[np.float64] | Sequence[Scalar]
 
 
 @dataclass(frozen=True)
@@ -71,29 +82,37 @@ class Hydro:
                      *vessel.quadratic_damping)
 
 
-def thrust_to_tau(F1, F2, b):  # noqa: N803 - the paper's names
+def thrust_to_tau(F1: Scalar, F2: Scalar,  # noqa: N803 - the paper's names
+                  b: float) -> tuple[Scalar, Scalar]:
     """Thrust allocation (the paper's Eq. 3): (tau_u, tau_r) from the two thrusts."""
     return F1 + F2, b * (F1 - F2)
 
 
-def tau_to_thrust(tau_u, tau_r, b):
+@overload
+def tau_to_thrust(tau_u: float, tau_r: float, b: float) -> tuple[float, float]: ...
+@overload
+def tau_to_thrust(tau_u: Scalar, tau_r: Scalar, b: float) -> tuple[Scalar, Scalar]: ...
+def tau_to_thrust(tau_u: Scalar, tau_r: Scalar, b: float) -> tuple[Scalar, Scalar]:
     """The inverse allocation: (F1, F2) from (tau_u, tau_r)."""
     return 0.5 * (tau_u + tau_r / b), 0.5 * (tau_u - tau_r / b)
 
 
-def _coriolis_fossen(h: Hydro, u, v, r):
+def _coriolis_fossen(h: Hydro, u: Scalar, v: Scalar,
+                     r: Scalar) -> tuple[Scalar, Scalar, Scalar]:
     """C(nu) nu for Fossen's skew-symmetric rigid-body matrix."""
     return -h.m22 * v * r, h.m11 * u * r, (h.m22 - h.m11) * u * v
 
 
-def _coriolis_paper(h: Hydro, u, v, r):
+def _coriolis_paper(h: Hydro, u: Scalar, v: Scalar,
+                    r: Scalar) -> tuple[Scalar, Scalar, Scalar]:
     """C(nu) nu for the matrix printed in the paper (opposite sign on the u r, v r terms).
 
     Its last row, [m22 v, -m11 u, 0] nu, is Fossen's, and vanishes when m11 = m22."""
     return h.m22 * v * r, -h.m11 * u * r, (h.m22 - h.m11) * u * v
 
 
-MODELS: dict[str, Callable] = {"fossen": _coriolis_fossen, "paper": _coriolis_paper}
+Coriolis: TypeAlias = Callable[[Hydro, Scalar, Scalar, Scalar], tuple[Scalar, Scalar, Scalar]]
+MODELS: dict[str, Coriolis] = {"fossen": _coriolis_fossen, "paper": _coriolis_paper}
 
 
 # m/s, rad/s: |x| in the quadratic damping D_q |x| x is taken as sqrt(x^2 + e^2), smooth for
@@ -104,19 +123,24 @@ MODELS: dict[str, Callable] = {"fossen": _coriolis_fossen, "paper": _coriolis_pa
 DRAG_SMOOTHING = 0.01
 
 
-def _abs(x):
+@overload
+def _abs(x: float) -> float: ...
+@overload
+def _abs(x: Scalar) -> Scalar: ...
+def _abs(x: Scalar) -> Scalar:
     """|x|, smoothed (see :data:`DRAG_SMOOTHING`)."""
     e2 = DRAG_SMOOTHING * DRAG_SMOOTHING
     return ca.sqrt(x * x + e2) if _symbolic(x) else math.sqrt(x * x + e2)
 
 
-def _less_quadratic(force, coefficient: float, x):
+def _less_quadratic(force: Scalar, coefficient: float, x: Scalar) -> Scalar:
     """``force`` less the quadratic damping D_q |x| x (with D_q = 0, ``force`` itself: the
     linear models' expressions stay exactly what they were)."""
     return force - coefficient * _abs(x) * x if coefficient else force
 
 
-def body_acceleration(h: Hydro, model: str, nu, tau_u, tau_r, tau_v=0.0):
+def body_acceleration(h: Hydro, model: str, nu: Vector, tau_u: Scalar, tau_r: Scalar,
+                      tau_v: Scalar = 0.0) -> tuple[Scalar, Scalar, Scalar]:
     """nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu) as three expressions (u_dot, v_dot, r_dot).
 
     The thrusters give no sway force (the paper's tau_v = 0); ``tau_v`` is for outside forces
@@ -131,17 +155,19 @@ def body_acceleration(h: Hydro, model: str, nu, tau_u, tau_r, tau_v=0.0):
     return du / h.m11, dv / h.m22, dr / h.m33
 
 
-def _symbolic(x) -> bool:
+def _symbolic(x: Scalar) -> TypeIs[ca.SX]:
     return isinstance(x, (ca.SX, ca.MX, ca.DM))
 
 
-def kinematics(psi, u, v, r):
+def kinematics(psi: Scalar, u: Scalar, v: Scalar,
+               r: Scalar) -> tuple[Scalar, Scalar, Scalar]:
     """eta_dot = R(psi) nu (the paper's Eq. 1, first line)."""
     c, s = (ca.cos(psi), ca.sin(psi)) if _symbolic(psi) else (math.cos(psi), math.sin(psi))
     return c * u - s * v, s * u + c * v, r
 
 
-def state_derivative(h: Hydro, model: str, x, F, env=None):  # noqa: N803
+def state_derivative(h: Hydro, model: str, x: Vector, F: Vector,  # noqa: N803
+                     env: Vector | None = None) -> tuple[Scalar, ...]:
     """xdot = (eta_dot, nu_dot) for state x = [x y psi u v r] and thrusts F = [F1 F2].
 
     With ``env`` = (current east, current north, wind east, wind north) (m/s, m/s, N, N), u
@@ -164,7 +190,11 @@ def state_derivative(h: Hydro, model: str, x, F, env=None):  # noqa: N803
     return (dx + env[0], dy + env[1], dpsi, *nu_dot)
 
 
-def earth_to_body(psi, east, north):
+@overload
+def earth_to_body(psi: float, east: float, north: float) -> tuple[float, float]: ...
+@overload
+def earth_to_body(psi: Scalar, east: Scalar, north: Scalar) -> tuple[Scalar, Scalar]: ...
+def earth_to_body(psi: Scalar, east: Scalar, north: Scalar) -> tuple[Scalar, Scalar]:
     """An earth-frame vector (east, north) in the body frame: R(psi)^T times it."""
     c, s = (ca.cos(psi), ca.sin(psi)) if _symbolic(psi) else (math.cos(psi), math.sin(psi))
     return c * east + s * north, -s * east + c * north
@@ -187,7 +217,7 @@ def station_keeping(h: Hydro, model: str, current: tuple[float, float],
         psi = _sway_balanced(h, psi, current, wind)
     u, v = earth_to_body(psi, -current[0], -current[1])
     wind_u, wind_v = earth_to_body(psi, *wind)
-    cu, _, cr = MODELS[model](h, u, v, 0.0)
+    cu, _, cr = cast("tuple[float, float, float]", MODELS[model](h, u, v, 0.0))  # floats in
     drag = cu + h.d11 * u
     if h.d11_quad:
         drag += h.d11_quad * _abs(u) * u
@@ -228,6 +258,6 @@ def dynamics_function(hydro: Hydro, model: str, environment: bool = False) -> ca
     env = ca.SX.sym("env", 4) if environment else None
     xdot = ca.vertcat(*state_derivative(hydro, model, x, F, env))
     tau = ca.vertcat(*thrust_to_tau(F[0], F[1], hydro.b))
-    inputs, names = ([x, F, env], ["x", "F", "env"]) if environment else ([x, F], ["x", "F"])
+    inputs, names = ([x, F, env], ["x", "F", "env"]) if env is not None else ([x, F], ["x", "F"])
     return ca.Function("asv_dynamics", inputs, [xdot, xdot[3:6], tau], names,
                        ["xdot", "nu_dot", "tau"])

@@ -247,6 +247,8 @@ def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX  # noqa: N803
         legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
         px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
         py = k[0, 2] + legs[0, 1] * (tk - k[0, 0])
+        cx: float | ca.SX
+        cy: float | ca.SX
         cx, cy = term.directions[0]
         for j in range(1, len(legs)):
             ramp = ca.fmax(tk - k[j, 0], 0.0)

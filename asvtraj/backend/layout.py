@@ -296,7 +296,8 @@ class ConstraintFamily(Protocol):
     that does not apply to a shape declares nothing and returns no rows. Families must be
     hashable (a frozen dataclass, or a module-level instance), as shapes are."""
 
-    name: str
+    @property
+    def name(self) -> str: ...  # read-only: a frozen dataclass's field satisfies it
 
     def parameters(self, shape: Shape) -> Sequence[Parameter]: ...
 

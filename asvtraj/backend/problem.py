@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -120,7 +121,7 @@ class RouteProblem:
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
                 start_heading: float, goal_heading: float, limits: Limits, vessel: Vessel,
-                **options: object) -> RouteProblem:
+                **options: Any) -> RouteProblem:  # RouteProblem's own fields, checked there
         """The problem of sailing the polyline ``points`` ((S + 1, 2)), one corridor per leg,
         every point fixed (the paper's waypoints)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -233,7 +234,7 @@ class RouteProblem:
                 a = math.atan2(w[1], w[0]) if math.hypot(*w) >= STILL_SPEED else v.heading
                 directions.append((math.cos(a), math.sin(a)))
             fastest = max(math.hypot(*w) for w in velocities(v, times))
-            out.append(TrafficTerm(tuple(tuple(map(float, k)) for k in v.track),
+            out.append(TrafficTerm(tuple((float(t), float(x), float(y)) for t, x, y in v.track),
                                    tuple(directions), half,
                                    own + radius + self.safety_distance, float(fastest)))
         return tuple(out)

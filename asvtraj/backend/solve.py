@@ -11,6 +11,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+from typing import TypeAlias
 
 import casadi as ca
 import numpy as np
@@ -28,7 +29,8 @@ _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 # Out of time: another guess would most likely run as long, so the caller's fallback is next.
 _OUT_OF_TIME = ("Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded")
 
-IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
+Option: TypeAlias = bool | int | float | str  # the value of one CasADi or Ipopt option
+IPOPT_OPTIONS: Mapping[str, Option] = MappingProxyType({
     "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
     "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 10,
     "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
@@ -44,7 +46,7 @@ IPOPT_OPTIONS: Mapping[str, object] = MappingProxyType({
 })
 
 
-WARM_START: Mapping[str, object] = MappingProxyType({
+WARM_START: Mapping[str, Option] = MappingProxyType({
     "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
     "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
 })
@@ -59,11 +61,11 @@ class IpoptSettings:
     back on a joint solve, or on a warm start from the other objective,
     :mod:`asvtraj.backend.strategies`)."""
 
-    options: Mapping[str, object] = field(default_factory=lambda: dict(IPOPT_OPTIONS))
+    options: Mapping[str, Option] = field(default_factory=lambda: dict(IPOPT_OPTIONS))
     max_iter_single: int = 200
     max_iter_multi: int = 400
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[object, ...]:
         return (tuple(sorted(self.options.items())), self.max_iter_single, self.max_iter_multi)
 
     def warm(self) -> IpoptSettings:
@@ -73,7 +75,7 @@ class IpoptSettings:
         clearance rows it holds (the Imazu cases: about a third of the iterations)."""
         return replace(self, options={**self.options, **WARM_START})
 
-    def for_segments(self, segments: int) -> dict[str, object]:
+    def for_segments(self, segments: int) -> dict[str, Option]:
         max_iter = self.max_iter_single if segments == 1 else self.max_iter_multi
         return {**self.options, "ipopt.max_iter": max_iter}
 
@@ -101,7 +103,8 @@ class SolveFailed(Exception):
         super().__init__(reason)
         self.status, self.segment, self.reason = Status(status), segment, reason
 
-    def __reduce__(self):  # to cross to and from worker processes
+    def __reduce__(self) -> tuple[type[SolveFailed], tuple[Status, int, str]]:
+        # to cross to and from worker processes
         return SolveFailed, (self.status, self.segment, self.reason)
 
 
@@ -154,6 +157,7 @@ def solve(nlp: Nlp, bounds: Bounds, guesses: Sequence[Array], label: int,
                                       float(sol["f"]) * b.weights.scale)
         if status in give_up_on or status in _OUT_OF_TIME:
             break
+    assert last is not None, "solve() needs at least one guess"
     z, g = last
     worst = nlp.worst_violation(z, g, lbx, ubx, lbg, ubg)
     raise SolveFailed(

@@ -110,9 +110,9 @@ class Trajectory:
         """All knots in time order: segment number (from 1), t, x, F, xdot, tau. Junction
         knots appear twice, once per segment, as in ``trajectory.csv``."""
         seg = np.concatenate([np.full(len(s.t), i + 1) for i, s in enumerate(self.segments)])
-        cat = [np.concatenate([getattr(s, name) for s in self.segments])
-               for name in ("t", "x", "F", "xdot", "tau")]
-        return (seg, *cat)
+        t, x, F, xdot, tau = (np.concatenate([getattr(s, name) for s in self.segments])  # noqa: N806
+                              for name in ("t", "x", "F", "xdot", "tau"))
+        return seg, t, x, F, xdot, tau
 
     def sample(self, t: ArrayLike) -> tuple[Array, Array, Array]:
         """States (m, 6), thrusts (m, 2) and tau (m, 2) at times ``t`` (m,), any segment."""

@@ -38,6 +38,7 @@ from asvtraj.backend.costs import Knots, total_cost, weight_parameters
 from asvtraj.backend.dynamics import dynamics_function
 from asvtraj.backend.families import CONSTRAINT_FAMILIES
 from asvtraj.backend.layout import (
+    ConstraintFamily,
     ConstraintGroup,
     Layout,
     Nlp,
@@ -58,7 +59,8 @@ def parameter_layout(shape: Shape) -> ParameterLayout:
     if shape.environment:
         blocks.append(Parameter("environment", 4, lambda window, weights: list(
             window.environment or (0.0, 0.0, 0.0, 0.0))))
-    for family in (*CONSTRAINT_FAMILIES, *shape.extra_constraints):
+    families: tuple[ConstraintFamily, ...] = (*CONSTRAINT_FAMILIES, *shape.extra_constraints)
+    for family in families:
         blocks += family.parameters(shape)
     names = [b.name for b in blocks]
     if len(set(names)) != len(names):
@@ -93,7 +95,8 @@ def transcribe(shape: Shape, x_scale: tuple[float, ...], f_scale: tuple[float, .
 
     g: list[ca.SX] = []
     groups: list[ConstraintGroup] = []
-    for family in (*CONSTRAINT_FAMILIES, *shape.extra_constraints):
+    families: tuple[ConstraintFamily, ...] = (*CONSTRAINT_FAMILIES, *shape.extra_constraints)
+    for family in families:
         for rows in family.rows(nlp):
             start = sum(int(r.numel()) for r in g)
             g.append(ca.vec(rows.rows))

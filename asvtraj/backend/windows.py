@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from asvtraj.backend.colregs import window_knots
 from asvtraj.backend.dynamics import Hydro, earth_to_body, station_keeping
 from asvtraj.backend.guesses import route_guess, straight_guess, unwrap_near
-from asvtraj.backend.layout import Nlp, RuleRow, Shape, Window, scales
+from asvtraj.backend.layout import Nlp, Shape, Window, scales
 from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.solve import (
     DEFAULT_SETTINGS,
@@ -32,7 +32,7 @@ from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.records import Limits, Pose
 from asvtraj.scenario.tracks import positions
 from asvtraj.tolerances import HULL_AREA_ALLOWANCE
-from asvtraj.traffic.sides import rule_rows
+from asvtraj.traffic.sides import RuleRow, rule_rows
 
 Array = NDArray[np.float64]
 
@@ -170,7 +170,8 @@ def _arc_lengths(problem: RouteProblem) -> Array:
     the path, in order)."""
     path = problem.path
     cum = arc_lengths(path)
-    out, leg = [], 0
+    out: list[float] = []
+    leg = 0
     for seg in problem.segments:
         best = (math.inf, 0.0, leg)
         for i in range(leg, len(path) - 1):

@@ -30,7 +30,8 @@ def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> Arr
     ab = np.asarray(b, dtype=float) - a
     denom = float(ab @ ab)
     t = np.zeros(len(p)) if denom == 0.0 else np.clip((p - a) @ ab / denom, 0.0, 1.0)
-    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
+    distance: Array = np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
+    return distance
 
 
 def segment_point_distance(ax: float, ay: float, bx: float, by: float, px: float,
@@ -110,4 +111,6 @@ def obstacles_signed_distance(a: Obstacle, b: Obstacle) -> float:
         return region.region_distance(other.footprint(), other.outline())
     if a.convex_corners is not None:
         return b.footprint_distance(a.convex_corners)
-    return a.footprint_distance(b.convex_corners)
+    corners = b.convex_corners
+    assert corners is not None, "a is a disc here, so b is not"
+    return a.footprint_distance(corners)

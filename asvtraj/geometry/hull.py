@@ -28,10 +28,11 @@ def hull_area_margin(poses: ArrayLike, length: float, width: float, area: Box) -
     """How far (m) the hull footprint at each of ``poses`` ((N, 3)) stays inside ``area``:
     shape (N,), negative where a corner is outside."""
     corners = hull_corners(poses, length, width)
-    return np.minimum.reduce([corners[..., 0].min(axis=1) - area.x_min,
+    margin: Array = np.minimum.reduce([corners[..., 0].min(axis=1) - area.x_min,
                               area.x_max - corners[..., 0].max(axis=1),
                               corners[..., 1].min(axis=1) - area.y_min,
                               area.y_max - corners[..., 1].max(axis=1)])
+    return margin
 
 
 def swept_hull(region: Box | ArrayLike, psi: float, length: float, width: float) -> Array:
@@ -42,4 +43,5 @@ def swept_hull(region: Box | ArrayLike, psi: float, length: float, width: float)
         np.asarray(region, dtype=float).reshape(-1, 2)
     hull = hull_corners([(0.0, 0.0, psi)], length, width)[0]
     points = (corners[:, None, :] + hull[None, :, :]).reshape(-1, 2)
-    return points[ConvexHull(points).vertices]  # anticlockwise in 2-D
+    outline: Array = points[ConvexHull(points).vertices]  # anticlockwise in 2-D
+    return outline

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import ClassVar, TypeAlias
@@ -37,6 +38,8 @@ from asvtraj.geometry.distance import (
 from asvtraj.geometry.distance import segment_point_distance as _segment_point_distance
 
 Array: TypeAlias = NDArray[np.float64]
+# One point (x, y, ...), read by its coordinates: a tuple, a list or a row of an array.
+PointLike: TypeAlias = Sequence[float] | NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -177,7 +180,8 @@ class Obstacle(ABC):
         """(N,) exact signed distance from each of ``points`` ((N, 2)) to the boundary."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         d = shapely.distance(self._boundary(), shapely.points(p))
-        return np.where(shapely.contains_xy(self.footprint(), p[:, 0], p[:, 1]), -d, d)
+        signed: Array = np.where(shapely.contains_xy(self.footprint(), p[:, 0], p[:, 1]), -d, d)
+        return signed
 
     def region_distance(self, geometry: shapely.Geometry, vertices: Array) -> float:
         """Signed distance to ``geometry`` (whose vertices are ``vertices``): exact when
@@ -280,7 +284,8 @@ class Cuboid(Obstacle):
         q = np.abs(local) - 0.5 * np.asarray(self.size, dtype=float)
         outside = np.hypot(np.maximum(q[:, 0], 0.0), np.maximum(q[:, 1], 0.0))
         inside = np.minimum(np.maximum(q[:, 0], q[:, 1]), 0.0)
-        return outside + inside
+        distance: Array = outside + inside
+        return distance
 
     def footprint_distance(self, corners: ArrayLike) -> float:
         return convex_signed_distance(np.asarray(corners, dtype=float), self.corners)
@@ -334,7 +339,9 @@ class Cylinder(Obstacle):
         k = np.arange(CIRCLE_SIDES)
         r = self.radius / math.cos(math.pi / CIRCLE_SIDES)
         theta = 2.0 * math.pi * k / CIRCLE_SIDES
-        return np.asarray(self.center) + r * np.column_stack([np.cos(theta), np.sin(theta)])
+        corners: Array = np.asarray(self.center) + r * np.column_stack([np.cos(theta),
+                                                                        np.sin(theta)])
+        return corners
 
     def bounds(self) -> tuple[float, float, float, float]:
         (cx, cy), r = self.center, self.radius
@@ -349,7 +356,8 @@ class Cylinder(Obstacle):
     def point_distance(self, points: ArrayLike) -> Array:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         c = np.asarray(self.center, dtype=float)
-        return np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - self.radius
+        distance: Array = np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - self.radius
+        return distance
 
     def footprint_distance(self, corners: ArrayLike) -> float:
         """The signed distance from the disc's centre to the polygon, less the radius."""
@@ -470,13 +478,15 @@ def rectangle_corners(center: ArrayLike, size: ArrayLike, yaw: float) -> Array:
     """(4, 2) corners of a ``size`` rectangle centred on ``center`` and turned by ``yaw``."""
     hx, hy = 0.5 * np.asarray(size, dtype=float)
     local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    return np.asarray(center, dtype=float) + local @ rotation(yaw).T
+    corners: Array = np.asarray(center, dtype=float) + local @ rotation(yaw).T
+    return corners
 
 
 def wrap_angle(angle: ArrayLike) -> Array:
     """Angles mapped to ``[-pi, pi)``."""
     a = np.asarray(angle, dtype=float)
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
+    wrapped: Array = (a + np.pi) % (2.0 * np.pi) - np.pi
+    return wrapped
 
 
 def polygon_problem(points: ArrayLike) -> str | None:
@@ -576,7 +586,7 @@ class Strip:
         return Strip(angle, (along[0], along[1]), (across - half_width, across + half_width))
 
 
-def segment_box(a: ArrayLike, b: ArrayLike) -> Box:
+def segment_box(a: PointLike, b: PointLike) -> Box:
     """The bounding box of the segment ``a``-``b``."""
     ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
     return Box(min(ax, bx), max(ax, bx), min(ay, by), max(ay, by))

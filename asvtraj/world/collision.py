@@ -51,7 +51,7 @@ from asvtraj.geometry.distance import (
     point_signed_distance,
 )
 from asvtraj.geometry.hull import hull_area_margin, hull_corners
-from asvtraj.geometry.shapes import Box, Obstacle, box_corners
+from asvtraj.geometry.shapes import Box, Obstacle, PointLike, box_corners
 from asvtraj.scenario.records import Scenario
 
 _EPS = 1e-7  # m; broad-phase queries are grown by this, so FCL's tolerance hides no contact
@@ -72,7 +72,7 @@ def _sphere(x: float, y: float, radius: float) -> fcl.CollisionObject:
     return fcl.CollisionObject(fcl.Sphere(max(radius, _POINT_RADIUS)), _transform(x, y))
 
 
-def _capsule(a: ArrayLike, b: ArrayLike, radius: float) -> fcl.CollisionObject:
+def _capsule(a: PointLike, b: PointLike, radius: float) -> fcl.CollisionObject:
     """A disc of ``radius`` swept along ``a``-``b``: an FCL capsule lying in the water plane,
     its axis (FCL's local z) turned onto the segment by the rotation with columns
     (-dy, dx, 0), (0, 0, 1), (dx, dy, 0)."""
@@ -104,7 +104,9 @@ class World:
     def __init__(self, obstacles: Sequence[Obstacle], area: Box):
         self.obstacles: tuple[Obstacle, ...] = tuple(obstacles)
         self.area = area
-        vertices, triangles, owner = [], [], []
+        vertices: list[tuple[float, float, float]] = []
+        triangles: list[tuple[int, int, int]] = []
+        owner: list[int] = []
         for index, obstacle in enumerate(self.obstacles):
             base = len(vertices)
             if not obstacle.convex:  # trimesh's prism; its base is the footprint
@@ -142,7 +144,8 @@ class World:
         self._first = fcl.CollisionRequest(num_max_contacts=1)  # "is anything there?"
         self.queries = 0  # FCL calls made, for the benchmarks
 
-    def __reduce__(self):  # FCL objects do not pickle: a worker process builds its own
+    def __reduce__(self) -> tuple[type[World], tuple[tuple[Obstacle, ...], Box]]:
+        # FCL objects do not pickle: a worker process builds its own
         return World, (self.obstacles, self.area)
 
     # -- the broad phase ------------------------------------------------------------------
@@ -262,13 +265,13 @@ class World:
 
     # -- swept discs ------------------------------------------------------------------------
 
-    def disc_free(self, point: ArrayLike, radius: float) -> bool:
+    def disc_free(self, point: PointLike, radius: float) -> bool:
         """True when a disc of ``radius`` at ``point`` meets no obstacle (touching is not)."""
         x, y = float(point[0]), float(point[1])
         return not self._meets([_sphere(x, y, radius + _EPS)], (x, y), radius + _EPS,
                                lambda o: o.meets_disc(x, y, radius))
 
-    def capsule_free(self, a: ArrayLike, b: ArrayLike, radius: float) -> bool:
+    def capsule_free(self, a: PointLike, b: PointLike, radius: float) -> bool:
         """True when a disc of ``radius`` swept along the segment ``a``-``b`` meets nothing."""
         ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
         return not self._meets([_capsule((ax, ay), (bx, by), radius + _EPS)],

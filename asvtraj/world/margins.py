@@ -255,7 +255,8 @@ def plan_margins(scenario: Scenario, world: World, disc: float) -> Margins:
                 f"a {width:.2f} m passage to the {_SIDES[side]} edge", near)
             cap(f"the {_SIDES[side]} edge", side, True, room,
                 f"a {width:.2f} m passage to obstacles[{i}]", near)
-    margins = Margins(wanted, True, tuple(obstacles), tuple(edges), limits)
+    margins = Margins(wanted, True, tuple(obstacles), (edges[0], edges[1], edges[2], edges[3]),
+                      limits)
     return _square_corners(margins, world, need)
 
 

@@ -9,12 +9,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import cast
 
 import shapely
-from numpy.typing import ArrayLike
 
 from asvtraj.geometry.hull import hull_corners
-from asvtraj.geometry.shapes import Box
+from asvtraj.geometry.shapes import Box, PointLike
 from asvtraj.scenario.charts import charted_feature
 from asvtraj.scenario.records import Scenario
 from asvtraj.scenario.vessel import Vessel
@@ -50,15 +50,15 @@ class DiscSpace:
     def bounds(self) -> Box:
         return self.world.area.shrunk(self.radius if self.edge is None else self.edge)
 
-    def _inside(self, point: ArrayLike) -> bool:
+    def _inside(self, point: PointLike) -> bool:
         b = self.bounds
         x, y = float(point[0]), float(point[1])
         return b.x_min <= x <= b.x_max and b.y_min <= y <= b.y_max
 
-    def is_free(self, point: ArrayLike) -> bool:
+    def is_free(self, point: PointLike) -> bool:
         return self._inside(point) and self.world.disc_free(point, self.radius)
 
-    def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool:
+    def segment_free(self, a: PointLike, b: PointLike) -> bool:
         return (self._inside(a) and self._inside(b)
                 and self.world.capsule_free(a, b, self.radius))
 
@@ -90,8 +90,9 @@ def _obstacle_at(scenario: Scenario, index: int, pose: tuple[float, float, float
         return obstacle.describe()
     c, v = scenario.charts, scenario.vessel
     hull = shapely.Polygon(hull_corners([pose], v.length, v.width)[0])
-    what = charted_feature(hull, scenario.chart_land, scenario.chart_depths,
-                           c["draught"] + c["under_keel_clearance"], 2.0 * c["simplify"])
+    need = cast(float, c["draught"]) + cast(float, c["under_keel_clearance"])  # the record's
+    what = charted_feature(hull, scenario.chart_land, scenario.chart_depths, need,
+                           2.0 * cast(float, c["simplify"]))
     return f"{what}; {obstacle.describe()}"
 
 
@@ -121,7 +122,7 @@ def _ranges(indices: tuple[int, ...]) -> str:
     return "obstacles" + ", ".join(parts) if parts else "no obstacle"
 
 
-def enclosure(space: DiscSpace, start: ArrayLike, goal: ArrayLike) -> Enclosure | None:
+def enclosure(space: DiscSpace, start: PointLike, goal: PointLike) -> Enclosure | None:
     """The obstacles that wall ``goal`` off from ``start`` for the disc of ``space`` (its
     radius from the obstacles, its edge from the area's edge), or None when they lie in one
     pocket of free water: the free region is the area shrunk by the edge less every
