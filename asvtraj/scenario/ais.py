@@ -32,6 +32,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
+from typing import Any
 
 from asvtraj.errors import Problem, ScenarioError
 from asvtraj.scenario.geo import LocalFrame
@@ -131,7 +132,7 @@ def _clock(sentence: str, last: datetime | None) -> datetime | None:
     return last
 
 
-def _none_if(value: float, unavailable: float) -> float | None:
+def _none_if(value: float | None, unavailable: float) -> float | None:
     return None if value is None or value >= unavailable else float(value)
 
 
@@ -141,7 +142,7 @@ def read_nmea(path: Path) -> Recording:
     from pyais.messages import AISSentence, NMEASentenceFactory
 
     rec = Recording(str(path))
-    pending: dict[tuple[object, str], list] = {}
+    pending: dict[tuple[object, str], list[AISSentence]] = {}
     clock: datetime | None = None
     clocked = False
     with Path(path).open("rb") as fh:
@@ -211,8 +212,8 @@ def _take(rec: Recording, message: object, when: datetime | None) -> None:
 def _static(rec: Recording, message: object, mmsi: int) -> None:
     old = rec.statics.get(mmsi, Static(mmsi))
     name = getattr(message, "shipname", None) or old.name
-    dims = [getattr(message, k, None) for k in ("to_bow", "to_stern", "to_port",
-                                                "to_starboard")]
+    dims: list[Any] = [getattr(message, k, None)  # pyais's messages are untyped
+                       for k in ("to_bow", "to_stern", "to_port", "to_starboard")]
     if all(d is not None for d in dims) and sum(dims) > 0:
         old = Static(mmsi, old.name, *map(float, dims))
     rec.statics[mmsi] = Static(mmsi, (name or "").strip() or None, old.to_bow, old.to_stern,
@@ -361,6 +362,7 @@ def _vessel(r: Report, static: Static | None, departure: datetime, frame: LocalF
     if still:
         vx = vy = 0.0
     else:
+        assert r.cog_deg is not None  # a report without a course is still
         course = math.radians(90.0 - r.cog_deg)
         vx, vy = sog * KNOT * math.cos(course), sog * KNOT * math.sin(course)
     x0, y0 = x + vx * age, y + vy * age

@@ -31,10 +31,13 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 
 from asvtraj.errors import ScenarioError
 from asvtraj.geometry.shapes import Box, Obstacle, polygon_obstacles
@@ -42,6 +45,9 @@ from asvtraj.scenario.gdal_layers import layer_info, layer_names, read_layer
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.osm_water import is_osm, read_osm
 from asvtraj.scenario.paths import tidy
+
+if TYPE_CHECKING:
+    from pyproj import Transformer
 
 S57_AREAS = ("DEPARE", "DRGARE")
 S57_LAND = ("LNDARE",)
@@ -95,7 +101,7 @@ def chart_path(name: str, here: Path) -> Path:
     return found
 
 
-def transformer_to_wgs84(crs: str | None, file: str):
+def transformer_to_wgs84(crs: str | None, file: str) -> Transformer:
     """A pyproj transformer from ``crs`` to WGS84 (lon, lat); bad input names the file."""
     from pyproj import CRS, Transformer
     from pyproj.exceptions import CRSError
@@ -109,7 +115,8 @@ def transformer_to_wgs84(crs: str | None, file: str):
         raise ScenarioError.one(file, "", f"unknown CRS {crs!r}: {exc}") from None
 
 
-def _to_local(geom: shapely.Geometry, transformer, frame: LocalFrame) -> shapely.Geometry:
+def _to_local(geom: shapely.Geometry, transformer: Transformer,
+              frame: LocalFrame) -> shapely.Geometry:
     def convert(coords: np.ndarray) -> np.ndarray:
         lon, lat = transformer.transform(coords[:, 0], coords[:, 1])
         x, y = frame.to_local(np.asarray(lat), np.asarray(lon))
@@ -117,7 +124,8 @@ def _to_local(geom: shapely.Geometry, transformer, frame: LocalFrame) -> shapely
     return shapely.transform(geom, convert)
 
 
-def _area_in(crs_to_wgs, frame: LocalFrame, area: Box) -> tuple[float, float, float, float]:
+def _area_in(crs_to_wgs: Transformer, frame: LocalFrame,
+             area: Box) -> tuple[float, float, float, float]:
     """The area's bounding box in the layer's CRS (a little beyond it)."""
     pad = 0.05 * max(area.width, area.height) + 10.0
     xs = np.array([area.x_min - pad, area.x_max + pad, area.x_max + pad, area.x_min - pad])
@@ -127,7 +135,7 @@ def _area_in(crs_to_wgs, frame: LocalFrame, area: Box) -> tuple[float, float, fl
     return float(np.min(x)), float(np.min(y)), float(np.max(x)), float(np.max(y))
 
 
-def _number(values: object) -> np.ndarray:
+def _number(values: NDArray[Any]) -> NDArray[np.float64]:  # a column, numbers or text
     out = np.full(len(values), np.nan)
     for i, v in enumerate(values):
         with contextlib.suppress(TypeError, ValueError):
@@ -222,7 +230,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
             to_wgs = transformer_to_wgs84(
                 layer_info(path, "lines")["crs"], file)
             osm = read_osm(path, _area_in(to_wgs, frame, area),
-                           lambda g, t=to_wgs: _to_local(g, t, frame), clip,
+                           partial(_to_local, transformer=to_wgs, frame=frame), clip,
                            settings.line_width, lambda x, y: frame.to_geodetic(x, y))
             unsafe += [osm.land, *osm.structures]
             land.append(osm.land)

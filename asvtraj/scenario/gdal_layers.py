@@ -7,6 +7,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import shapely
@@ -24,11 +25,13 @@ def layer_names(path: Path) -> list[str]:
                                 ) from None
 
 
-def layer_info(path: Path, layer: str, count: bool = False) -> dict:
+def layer_info(path: Path, layer: str, count: bool = False) -> dict[str, Any]:
+    """pyogrio's ``read_info`` of ``layer``: its CRS, fields, feature count... (mixed)."""
     import pyogrio
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        return pyogrio.read_info(path, layer=layer, force_feature_count=count)
+        info: dict[str, Any] = pyogrio.read_info(path, layer=layer, force_feature_count=count)
+        return info
 
 
 def read_layer(path: Path, layer: str, columns: Sequence[str] = (),

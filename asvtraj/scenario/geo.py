@@ -37,7 +37,8 @@ class LocalFrame:
                     f"+lon_0={self.lon!r} +h_0=0")
         return Transformer.from_pipeline(pipeline)
 
-    def __reduce__(self):  # the transformer is rebuilt where it is unpickled
+    def __reduce__(self) -> tuple[type[LocalFrame], tuple[float, float]]:
+        # the transformer is rebuilt where it is unpickled
         return LocalFrame, (self.lat, self.lon)
 
     def to_local(self, lat: ArrayLike, lon: ArrayLike) -> tuple[NDArray[np.float64],

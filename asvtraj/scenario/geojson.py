@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 from shapely.geometry import shape as to_shape
 
 from asvtraj.errors import Problem, ScenarioError
@@ -68,7 +70,7 @@ def read_obstacles(path: Path, frame: LocalFrame, area: Box) -> list[Obstacle]:
     return out
 
 
-def _features(data: Any, file: str) -> list[dict]:
+def _features(data: Any, file: str) -> list[dict[str, Any]]:  # GeoJSON objects
     if not isinstance(data, dict) or "type" not in data:
         raise ScenarioError.one(file, "", "expected a GeoJSON object with a 'type' "
                                 "(FeatureCollection, Feature or a geometry)")
@@ -87,7 +89,7 @@ def _features(data: Any, file: str) -> list[dict]:
                             "FeatureCollection, Feature or a geometry")
 
 
-def _number(props: dict, name: str, default: float) -> float:
+def _number(props: dict[str, Any], name: str, default: float) -> float:
     value = props.get(name, default)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
             not math.isfinite(value) or value <= 0:
@@ -98,7 +100,7 @@ def _number(props: dict, name: str, default: float) -> float:
 
 def _to_local(geometry: shapely.Geometry, frame: LocalFrame) -> shapely.Geometry:
     """``geometry`` from (lon, lat) degrees to local metres."""
-    def convert(coords):
+    def convert(coords: NDArray[np.float64]) -> NDArray[np.float64]:
         lon, lat = coords[:, 0], coords[:, 1]
         if (abs(lat) > 90).any() or (abs(lon) > 180).any():
             raise ValueError("coordinates outside [-180, 180] x [-90, 90]; GeoJSON is "
@@ -109,7 +111,7 @@ def _to_local(geometry: shapely.Geometry, frame: LocalFrame) -> shapely.Geometry
 
 
 def _obstacles(feature: Any, frame: LocalFrame, clip: shapely.Geometry,
-               label: str) -> list[Obstacle]:
+               label: str) -> Sequence[Obstacle]:
     if not isinstance(feature, dict) or feature.get("type") != "Feature":
         raise ValueError("expected a Feature object")
     geometry = feature.get("geometry")

@@ -136,8 +136,12 @@ class _Places:
             self.problems.append((key, "give either x and y (metres) or lat and lon "
                                   "(degrees, with an origin), not both or a mix"))
             return Pose(math.nan, math.nan, 0.0)
-        x, y = self.position(LatLonSpec(lat=p.lat, lon=p.lon), key) if p.x is None \
-            else (p.x, p.y)
+        if p.x is None:
+            assert p.lat is not None and p.lon is not None  # one pair, whole: checked above
+            x, y = self.position(LatLonSpec(lat=p.lat, lon=p.lon), key)
+        else:
+            assert p.y is not None
+            x, y = p.x, p.y
         area = self.area
         if math.isfinite(x) and not area.contains((x, y)):
             self.problems.append((key, f"({x:g}, {y:g}) is outside the area "
@@ -261,6 +265,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                          "lon: ..} at the top level to place it"))
     elif spec.obstacles_from and not problems:
         here = Path(file).parent
+        assert frame is not None  # refused above
         for name in spec.obstacles_from:
             obstacles.extend(read_obstacles(here / name, frame, area))
     chart = None
@@ -269,6 +274,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                          "lon: ..} at the top level"))
     elif spec.charts_from and not problems and vessel is not None:
         here = Path(file).parent
+        assert frame is not None  # refused above
         chart = read_charts([chart_path(name, here) for name in spec.charts_from], frame, area,
                             vessel.draught, ChartSettings(**spec.charts.model_dump()))
         obstacles.extend(chart.obstacles)

@@ -20,12 +20,15 @@ from pathlib import Path
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 
 from asvtraj.errors import ScenarioError
 from asvtraj.scenario.gdal_layers import read_layer
 
 OSM_LAYERS = ("points", "lines", "multilinestrings", "multipolygons", "other_relations")
 STRUCTURES = ("pier", "breakwater", "groyne", "quay")
+# (lat, lon) in degrees of local (x, y) in metres (asvtraj.scenario.geo.LocalFrame.to_geodetic)
+ToGeodetic = Callable[[float, float], tuple[NDArray[np.float64], NDArray[np.float64]]]
 WATER_TAGS = ('"natural"=>"water"', '"waterway"=>"riverbank"', '"natural"=>"bay"')
 
 
@@ -47,7 +50,7 @@ def _tags(other: object) -> str:
 
 
 def _sea_faces(coast: list[shapely.Geometry], clip: shapely.Geometry, file: str,
-               to_geodetic: Callable[[float, float], tuple[float, float]]) -> shapely.Geometry:
+               to_geodetic: ToGeodetic) -> shapely.Geometry:
     """The pieces of ``clip`` on the water side (right) of the coastline ways."""
     lines = [part for c in coast for part in shapely.get_parts(shapely.intersection(c, clip))
              if shapely.get_type_id(part) == 1 and part.length > 0]
@@ -81,9 +84,9 @@ def _sea_faces(coast: list[shapely.Geometry], clip: shapely.Geometry, file: str,
     return shapely.union_all(sea) if sea else shapely.Polygon()
 
 
-def read_osm(path: Path, bbox, to_local: Callable[[shapely.Geometry], shapely.Geometry],
-             clip: shapely.Geometry, line_width: float,
-             to_geodetic: Callable[[float, float], tuple[float, float]]) -> OsmWater:
+def read_osm(path: Path, bbox: tuple[float, float, float, float],
+             to_local: Callable[[shapely.Geometry], shapely.Geometry],
+             clip: shapely.Geometry, line_width: float, to_geodetic: ToGeodetic) -> OsmWater:
     """Land (the area less the mapped water) and the structures over the water."""
     file = str(path)
     lines, (man_made, other) = read_layer(path, "lines", ["man_made", "other_tags"], bbox)

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
+from typing import Any
 
 from asvtraj.errors import ScenarioError
 from asvtraj.geometry.shapes import Box, Obstacle
@@ -230,7 +231,8 @@ class Scenario:
     # charts_from: what the charts gave (summary.json's charts record) and their depth areas
     # ((local polygon, least depth m) for the map); None without charts.
     charts: Mapping[str, object] | None = field(default=None, compare=False)
-    chart_depths: tuple = field(default=(), compare=False, repr=False)
+    chart_depths: tuple[tuple[object, float], ...] = field(default=(), compare=False,
+                                                           repr=False)  # (shapely, m)
     chart_land: object | None = field(default=None, compare=False, repr=False)  # shapely
     source: str = "<memory>"
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
@@ -244,13 +246,14 @@ class Scenario:
         """A :class:`ScenarioError` about ``key`` of this scenario's file."""
         return ScenarioError.one(self.source, key, message, self.line_of(key))
 
-    def __reduce__(self):  # for worker processes: the read-only line map pickles as a dict
+    def __reduce__(self) -> tuple[Callable[[dict[str, Any]], Scenario], tuple[dict[str, Any]]]:
+        # for worker processes: the read-only line map pickles as a dict
         state = {f.name: getattr(self, f.name) for f in fields(self)}
         state["lines"] = dict(self.lines)
         return _scenario_from, (state,)
 
 
-def _scenario_from(state: dict) -> Scenario:
+def _scenario_from(state: dict[str, Any]) -> Scenario:  # Scenario's fields by name
     return Scenario(**{**state, "lines": MappingProxyType(state["lines"])})
 
 

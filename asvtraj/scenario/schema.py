@@ -420,7 +420,7 @@ def _message(err: dict[str, Any], loc: tuple[str | int, ...]) -> str:
     if kind == "finite_number":
         return f"must be a finite number, got {_show(value)}"
     if kind in ("float_type", "int_type", "float_parsing", "int_parsing"):
-        want = "a whole number" if kind.startswith("int") else "a number"
+        want: object = "a whole number" if kind.startswith("int") else "a number"
         return f"expected {want}, got {value_kind(value)} {_show(value)}"
     if kind == "int_from_float":
         return f"expected a whole number, got {_show(value)}"
@@ -442,16 +442,17 @@ def _message(err: dict[str, Any], loc: tuple[str | int, ...]) -> str:
         return f"{_show(value)} is not allowed; use one of: {ctx.get('expected', '')}"
     if kind == "model_type" or kind == "model_attributes_type" or kind == "dict_type":
         return f"expected a mapping of keys, got {value_kind(value)} {_show(value)}"
-    return err["msg"]
+    message: str = err["msg"]  # pydantic's own
+    return message
 
 
 def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
     out: list[tuple[str, str]] = []
-    seen: set[str] = set()
+    seen: set[tuple[str, str]] = set()
     errors = exc.errors()
     # `vessel` is `str | mapping`: report the branch the user chose, not both.
     for err in errors:
-        loc = tuple(err["loc"])
+        loc: tuple[int | str, ...] = tuple(err["loc"])
         given = err.get("input")
         if err["type"] == "too_short" and isinstance(given, (tuple, list)) and \
                 len(given) >= (err.get("ctx") or {}).get("min_length", 0):
@@ -461,10 +462,10 @@ def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
             if branch_is_str != isinstance(data.get("vessel"), str):
                 continue
             loc = ("vessel", *loc[2:])
-        loc = _chosen_branch(loc, data)
-        if loc is None:
+        chosen = _chosen_branch(loc, data)
+        if chosen is None:
             continue
-        loc = _display_loc(loc, data)
+        loc = _display_loc(chosen, data)
         key = key_path(loc)
         text = _message({**err, "loc": tuple(err["loc"])}, loc)
         if (key, text) not in seen:
@@ -473,7 +474,7 @@ def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
     return _merge_misspelt(out)
 
 
-def _chosen_branch(loc: tuple, data: Any) -> tuple | None:
+def _chosen_branch(loc: tuple[int | str, ...], data: Any) -> tuple[int | str, ...] | None:
     """A position is ``[x, y]`` or ``{lat, lon}``: report only the branch the user wrote
     (None: this error is the other branch's), without pydantic's branch name in the key."""
     for i, part in enumerate(loc):

@@ -268,7 +268,8 @@ def fill(text: str) -> str:
         pattern = re.compile(re.escape(begin) + r".*?" + re.escape(end), flags=re.S)
         if not pattern.search(text):
             raise KeyError(f"no block {name!r}: put {begin.strip()} ... {end} in the file")
-        text = pattern.sub(lambda _m, b=begin, e=end, n=make: b + n() + e, text, count=1)
+        block = begin + make() + end
+        text = pattern.sub(lambda _m: block, text, count=1)  # noqa: B023 - called right here
     return text
 
 

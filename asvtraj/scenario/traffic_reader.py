@@ -12,6 +12,7 @@ the ``origin`` and the ``departure``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import shapely
@@ -60,8 +61,10 @@ def _vessel(spec: TrafficSpec, key: str, frame: LocalFrame | None,
             problems.append((key, "lat/lon needs the scenario's origin: add origin: {lat: .., "
                              "lon: ..} at the top level (or give x, y in metres)"))
             return None
+        assert spec.lat is not None and spec.lon is not None  # checked above
         x, y = frame.point(spec.lat, spec.lon)
     else:
+        assert spec.x is not None and spec.y is not None  # checked above
         x, y = float(spec.x), float(spec.y)
     speed = spec.speed or 0.0
     vx, vy = speed * math.cos(heading), speed * math.sin(heading)
@@ -72,7 +75,7 @@ def _vessel(spec: TrafficSpec, key: str, frame: LocalFrame | None,
 def read_traffic(specs: tuple[TrafficSpec, ...], files: tuple[str, ...],
                  departure: str | None, scenario_file: str, frame: LocalFrame | None,
                  area: Box, start: Pose, own: Vessel | None, problems: Problems,
-                 line_of: object) -> tuple[tuple[TrafficVessel, ...],
+                 line_of: Callable[[str], int | None]) -> tuple[tuple[TrafficVessel, ...],
                                            tuple[dict[str, object], ...], tuple[str, ...]]:
     """The vessels of ``traffic`` and ``traffic_from``, what each AIS file gave, and notes
     for the user (stale reports, skipped lines). Problems go to ``problems``."""

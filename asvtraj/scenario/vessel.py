@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -211,6 +212,6 @@ PRESETS: dict[str, Vessel] = {v.name: v for v in (KINGFISHER, KINGFISHER_PAPER, 
 OVERRIDABLE = tuple(f.name for f in fields(Vessel) if f.name != "name")
 
 
-def vessel_from(preset: str, **overrides: object) -> Vessel:
+def vessel_from(preset: str, **overrides: Any) -> Vessel:  # Vessel's own fields
     """A preset with some fields replaced (``dataclasses.replace``); names checked upstream."""
     return replace(PRESETS[preset], **overrides)
