@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -144,7 +145,7 @@ def _leg(space: DiscSpace, world: World, pose: Pose, direction: float, heading_t
         if not holds(point):
             return None  # the leg runs into something: longer ones will too
         if space.is_free(point):
-            roomy = point + ROOM * along
+            roomy: NDArray[np.float64] = point + ROOM * along
             return roomy if space.is_free(roomy) and holds(roomy) else point
     return None
 
@@ -174,8 +175,8 @@ def find_berth(end: str, pose: Pose, space: DiscSpace, world: World, vessel: Ves
                     continue
                 if lane_width is None:
                     box = grow(segment_box(here, point), world.area,
-                               lambda b, h=heading_tol: holds_hull(world, b, pose.heading, h,
-                                                                   vessel, margin))
+                               partial(holds_hull, world, heading=pose.heading,
+                                       heading_tol=heading_tol, vessel=vessel, margin=margin))
                     return Berth(end, pose, point, box, heading_tol, backwards)
                 lane = Strip.around(here, point, lane_width)
                 return Berth(end, pose, point, Box.around(lane.corners()), heading_tol,
@@ -251,6 +252,7 @@ def find_approach(pose: Pose, space: DiscSpace, world: World, vessel: Vessel,
         inner_part = strip(inner, here, APPROACH_INNER)
         outer_part = strip(outer, inner, APPROACH_OUTER) if inner_part else None
         if outer_part is not None:
+            assert inner_part is not None  # the outer part is looked for beside an inner one
             return Approach(pose, outer, inner, outer_part[0], inner_part[0], outer_part[1],
                             inner_part[1])
     return None

@@ -29,7 +29,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asvtraj.geometry.shapes import Box, arc_lengths, segment_box
+from asvtraj.geometry.shapes import Box, PointLike, arc_lengths, segment_box
 from asvtraj.world.collision import World
 
 _SIDES = ("x_max", "y_max", "x_min", "y_min")
@@ -74,7 +74,7 @@ def grow(box: Box, limits: Box, fits: Callable[[Box], bool], step: float | None 
     return box
 
 
-def grow_corridor(a: ArrayLike, b: ArrayLike, world: World, radius: float, limits: Box,
+def grow_corridor(a: PointLike, b: PointLike, world: World, radius: float, limits: Box,
                   step: float | None = None, tol: float = 1e-3) -> Box | None:
     """The corridor of the leg ``a``-``b``, or None when even the leg's bounding box is not
     clear (the leg cannot have a corridor)."""
@@ -140,7 +140,8 @@ class Polyline:
         i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(cum) - 2))
         leg = cum[i + 1] - cum[i]
         w = 0.0 if leg <= 0.0 else min(max((s - cum[i]) / leg, 0.0), 1.0)
-        return self.points[i] + w * (self.points[i + 1] - self.points[i])
+        point: NDArray[np.float64] = self.points[i] + w * (self.points[i + 1] - self.points[i])
+        return point
 
     def piece(self, s0: float, s1: float) -> NDArray[np.float64]:
         """The stretch from ``s0`` to ``s1`` as a polyline: its ends and the vertices between."""
@@ -163,7 +164,8 @@ class Polyline:
                 if p > 0.0:
                     t_out = min(t_out, max(q, 0.0) / p)
             if t_out < 1.0:
-                return start + t_out * (cum[i + 1] - start)
+                leaves: float = start + t_out * (cum[i + 1] - start)
+                return leaves
             i += 1
             start = float(cum[i])
         return self.length

@@ -26,6 +26,8 @@ from asvtraj.geometry.distance import (
 )
 from asvtraj.geometry.shapes import Box, Obstacle
 
+Array = NDArray[np.float64]
+
 _EPS = 1e-9
 _ARC_STEP = 0.02  # m between the points at which an arc's clearance is checked
 
@@ -38,25 +40,25 @@ class ReferencePath:
     points: NDArray[np.float64]
 
 
-def _circles(obstacles: Sequence[Obstacle], rho: float) -> list[tuple[NDArray, float]]:
+def _circles(obstacles: Sequence[Obstacle], rho: float) -> list[tuple[Array, float]]:
     return [c for o in obstacles for c in o.circles(rho)]
 
 
-def _segment_clear(a: NDArray, b: NDArray, obstacles: Sequence[Obstacle], rho: float,
+def _segment_clear(a: Array, b: Array, obstacles: Sequence[Obstacle], rho: float,
                    inner: Box) -> bool:
     if not (inner.contains(a, 1e-7) and inner.contains(b, 1e-7)):
         return False
     return all(o.segment_distance(a, b) >= rho - 1e-7 for o in obstacles)
 
 
-def _points_clear(points: NDArray, obstacles: Sequence[Obstacle], rho: float,
+def _points_clear(points: Array, obstacles: Sequence[Obstacle], rho: float,
                   inner: Box) -> bool:
     if not inner.contains(points, 1e-7):
         return False
     return all(bool(np.all(point_signed_distance(o, points) >= rho - 1e-7)) for o in obstacles)
 
 
-def _point_tangents(p: NDArray, c: NDArray, r: float) -> list[NDArray]:
+def _point_tangents(p: Array, c: Array, r: float) -> list[Array]:
     d = float(np.linalg.norm(p - c))
     if d < r - _EPS:
         return []
@@ -68,7 +70,7 @@ def _point_tangents(p: NDArray, c: NDArray, r: float) -> list[NDArray]:
             for s in (-1.0, 1.0)]
 
 
-def _bitangents(c1: NDArray, r1: float, c2: NDArray, r2: float) -> list[tuple[NDArray, NDArray]]:
+def _bitangents(c1: Array, r1: float, c2: Array, r2: float) -> list[tuple[Array, Array]]:
     """The (up to four) common tangent segments of two circles, as (point on 1, point on 2)."""
     d = float(np.linalg.norm(c2 - c1))
     if d < _EPS:
@@ -94,11 +96,11 @@ def shortest_path(obstacles: Sequence[Obstacle], area: Box, start: ArrayLike, go
     inner = area.shrunk(radius)
     circles = _circles(obstacles, radius)
     # Nodes: 0 = start, 1 = goal, then tangent points, each remembered with its circle.
-    nodes: list[NDArray] = [s, g]
+    nodes: list[Array] = [s, g]
     on_circle: list[int] = [-1, -1]
     edges: dict[int, list[tuple[int, float]]] = {}
 
-    def node(point: NDArray, circle: int) -> int:
+    def node(point: Array, circle: int) -> int:
         nodes.append(point)
         on_circle.append(circle)
         return len(nodes) - 1
@@ -125,7 +127,7 @@ def shortest_path(obstacles: Sequence[Obstacle], area: Box, start: ArrayLike, go
                 if _segment_clear(p1, p2, obstacles, radius, inner):
                     connect(node(p1, ci), node(p2, cj), float(np.linalg.norm(p2 - p1)))
     # Arcs between neighbouring tangent points on each circle.
-    arcs: dict[tuple[int, int], tuple[NDArray, float, float]] = {}
+    arcs: dict[tuple[int, int], tuple[Array, float, float]] = {}
     for ci, (c, r) in enumerate(circles):
         members = [k for k, owner in enumerate(on_circle) if owner == ci]
         if r <= _EPS or len(members) < 2:

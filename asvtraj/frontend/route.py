@@ -29,7 +29,7 @@ along each leg, :class:`asvtraj.world.space.DiscSpace`), so the route keeps its 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +37,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.frontend.rrtstar import FreeSpace
 from asvtraj.geometry.shapes import polyline_length
+
+Array = NDArray[np.float64]
 
 REFINE_GAIN = 0.005  # m: a chamfer is kept only if it shortens the route by more than this
 REFINE_ROUNDS = 4  # chamfer passes at most (each can quarter an arc's excess)
@@ -119,11 +121,11 @@ def route_free(points: ArrayLike, space: FreeSpace) -> bool:
         space.segment_free(a, b) for a, b in zip(p[:-1], p[1:], strict=True))
 
 
-def _legs_free(space: FreeSpace, a: NDArray, x: NDArray, b: NDArray) -> bool:
+def _legs_free(space: FreeSpace, a: Array, x: Array, b: Array) -> bool:
     return space.is_free(x) and space.segment_free(a, x) and space.segment_free(x, b)
 
 
-def _drop_vertices(p: list[NDArray], space: FreeSpace) -> bool:
+def _drop_vertices(p: list[Array], space: FreeSpace) -> bool:
     """Remove interior vertices whose neighbours see each other. Returns whether anything
     was removed."""
     changed = False
@@ -137,7 +139,7 @@ def _drop_vertices(p: list[NDArray], space: FreeSpace) -> bool:
     return changed
 
 
-def _pattern_search(p: list[NDArray], space: FreeSpace, step: float, tol: float,
+def _pattern_search(p: list[Array], space: FreeSpace, step: float, tol: float,
                     indices: Sequence[int] | None, rounds: int) -> None:
     """Step 2's pattern search on the vertices ``indices`` of ``p`` (all interior ones when
     None, dropping redundant ones every fourth round), in place."""
@@ -199,15 +201,15 @@ def refine(points: ArrayLike, space: FreeSpace, step: float, tol: float = 1e-3,
         split = [route[0]]
         for a, b in zip(route[:-1], route[1:], strict=True):
             split += [0.5 * (a + b), b]
-        trial = tighten(np.array(split), space, min(step, 0.1), tol)
-        if polyline_length(route) - polyline_length(trial) <= gain:
+        tightened = tighten(np.array(split), space, min(step, 0.1), tol)
+        if polyline_length(route) - polyline_length(tightened) <= gain:
             break
-        route = trial
+        route = tightened
     return route
 
 
-def _chamfer(p: list[NDArray], i: int, space: FreeSpace, step: float,
-             tol: float) -> list[NDArray] | None:
+def _chamfer(p: list[Array], i: int, space: FreeSpace, step: float,
+             tol: float) -> list[Array] | None:
     """Vertex ``i`` replaced by two points along its legs, as far out as the chord between
     them stays free (at most a third of the shorter leg), then pulled taut: the route, or
     None when no chamfer is free."""
@@ -248,7 +250,7 @@ def extract_route(path: ArrayLike, space: FreeSpace, *, tighten_step: float,
     return Route(points=route, rrt_length=rrt_length)
 
 
-def split_evenly(length: float, leg_time, time_max: float) -> int:
+def split_evenly(length: float, leg_time: Callable[[float], float], time_max: float) -> int:
     """The fewest equal pieces a stretch of ``length`` (m) must be cut into so that each can
     be sailed from rest within ``time_max`` (``leg_time(distance)`` is the shortest time)."""
     pieces = 1

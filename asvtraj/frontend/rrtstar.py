@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.errors import Status
 from asvtraj.frontend.sampling import NeighbourIndex, Sampler
-from asvtraj.geometry.shapes import Box
+from asvtraj.geometry.shapes import Box, PointLike
 from asvtraj.scenario.records import PlannerSettings
 
 # gamma = REWIRE_FACTOR x its theoretical lower bound (any factor > 1 keeps RRT* asymptotically
@@ -64,9 +64,9 @@ class FreeSpace(Protocol):
     @property
     def bounds(self) -> Box: ...
 
-    def is_free(self, point: ArrayLike) -> bool: ...
+    def is_free(self, point: PointLike) -> bool: ...
 
-    def segment_free(self, a: ArrayLike, b: ArrayLike) -> bool: ...
+    def segment_free(self, a: PointLike, b: PointLike) -> bool: ...
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,7 @@ class Sampler:
         if self._k >= len(self._u):
             self._u = self.rng.random((self.BLOCK, 3))
             self._k = 0
-        u = self._u[self._k]
+        u: NDArray[np.float64] = self._u[self._k]
         self._k += 1
         return u
 
@@ -98,7 +98,7 @@ class Sampler:
             u = self._next()
             radius, theta = math.sqrt(u[1]), 2.0 * math.pi * u[2]
             local = np.array([r1 * radius * math.cos(theta), r2 * radius * math.sin(theta)])
-            x = self.centre + self.rot @ local
+            x: NDArray[np.float64] = self.centre + self.rot @ local
             if b.contains(x):
                 return x
         return self.uniform()[1]

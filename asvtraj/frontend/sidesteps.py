@@ -81,7 +81,8 @@ def sidestepped(route: Array, stretch: tuple[float, float], offset: float,
     d /= np.maximum(np.linalg.norm(d, axis=1), 1e-12)[:, None]
     base = np.column_stack([np.interp(arcs, cum, route[:, 0]),
                             np.interp(arcs, cum, route[:, 1])])
-    return base + shift[:, None] * np.column_stack([-d[:, 1], d[:, 0]])
+    shifted: Array = base + shift[:, None] * np.column_stack([-d[:, 1], d[:, 0]])
+    return shifted
 
 
 def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float,

@@ -149,7 +149,7 @@ class Schedule:
     points: Array
     times: Array
 
-    def time_at(self, arc: ArrayLike) -> Array:
+    def time_at(self, arc: Array) -> Array:
         """The time (s) the boat passes each arc length ``arc`` along the route."""
         return np.interp(arc, arc_lengths(self.points), self.times)
 

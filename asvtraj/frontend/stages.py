@@ -35,6 +35,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -192,7 +193,7 @@ class _Stage:
         return distance / self.cruise
 
     def front(self, route: Array, segments: list[SegmentPlan], started: float,
-              **found: object) -> FrontEnd:
+              **found: Any) -> FrontEnd:  # FrontEnd's own fields, checked there
         return FrontEnd(route=route, segments=tuple(segments), safety_radius=self.radius,
                         route_radius=self.space.radius, corridor_limits=self.limits,
                         elapsed_s=time.perf_counter() - started, margins=self.margins,
@@ -209,8 +210,7 @@ class _Ends:
 
     @property
     def approach(self) -> Approach | None:
-        return self.arrival if self.arrival is not None and self.arrival.kind == "approach" \
-            else None
+        return self.arrival if isinstance(self.arrival, Approach) else None
 
 
 def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins: Margins,
@@ -235,6 +235,7 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     traffic = plan_traffic(scenario, stage.space, info.points, t0, stage.cruise,
                            _step(stage, settings), np.random.default_rng(settings.seed), rules)
     if traffic.searched:
+        assert traffic.schedule is not None  # a search gives a schedule
         info = replace(info, points=traffic.schedule.points)
     route, segments = _route_segments(stage, ends, info.points)
     return stage.front(route, segments, started, rrt=rrt, route_info=info,
@@ -343,6 +344,7 @@ def _route_segments(stage: _Stage, ends: _Ends, points: Array
         segments = segments + approach_segments(a, _leg_time(scenario), cap)
         route = np.vstack([route, a.inner, scenario.goal.xy])
     elif ends.arrival is not None:
+        assert isinstance(ends.arrival, Berth)  # not an approach
         b = ends.arrival
         arrival = berth_segments(b, _leg_time(scenario, b.astern), time_max, cap)
         segments = segments + [*arrival[:-1], replace(arrival[-1], end_fixed=True)]
@@ -364,6 +366,7 @@ def _given(scenario: Scenario, route: Array, world: World, radius: float, limits
             hits = world.box_hits(Box.around(np.vstack([a, b])), radius)
             what = (f"meets obstacles[{hits[0]}] grown by {radius:.2f} m" if hits
                     else "leaves the area")
+            assert scenario.waypoints is not None  # corridors alone need no check
             key = f"waypoints[{min(i, len(scenario.waypoints) - 1)}]"
             raise scenario.error(key, f"no sailing corridor can hold the leg ({a[0]:g}, "
                                  f"{a[1]:g}) -> ({b[0]:g}, {b[1]:g}): it {what}; move the "
@@ -401,7 +404,8 @@ def _no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array
         cap=rrt.cap, iterations=rrt.iterations, stopped=rrt.stopped)
     search = (f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s; its tree of "
               f"{len(rrt.nodes):,} nodes came within {nearest:.2f} m of the goal. ")
-    gaps = world.gaps(needed, space.radius + space.edge)
+    edge = space.radius if space.edge is None else space.edge  # as DiscSpace.bounds
+    gaps = world.gaps(needed, space.radius + edge)
     if walled is not None:
         inside = [g for g in gaps if g[1] in walled.obstacles and
                   (g[2] in walled.obstacles or (g[2] < 0 and walled.edge))]
@@ -414,7 +418,7 @@ def _no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array
                       "disc: a hull could pass it only held along it, which the planner does "
                       "not. ")
         return (f"{walled.describe()} for the planner's disc ({space.radius:.2f} m from "
-                f"obstacles, {space.edge:.2f} m from the area's edge, so the hull may turn "
+                f"obstacles, {edge:.2f} m from the area's edge, so the hull may turn "
                 f"anywhere): no path exists, however long the search. {narrow}{search}Open a "
                 f"gap of at least {needed:.2f} m in that wall, or move the goal.")
     reason = f"A path exists for the planner's disc, but {search}"
