@@ -12,6 +12,7 @@ import math
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
+from typing import cast
 
 from asvtraj.backend.layout import ConstraintFamily
 from asvtraj.backend.problem import RouteProblem
@@ -100,6 +101,7 @@ class PlanResult:
             return m.describe()
         if k.where is None:
             return f"margin {m.wanted:.2f} m kept along the whole trajectory"
+        assert k.near is not None  # a place where less is kept has a point
         return (f"margin {m.wanted:.2f} m kept except near ({k.near[0]:.1f}, {k.near[1]:.1f}): "
                 f"{k.least:.2f} m from {k.where}, {k.because}")
 
@@ -193,6 +195,7 @@ def _check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: Worl
     traffic = None
     if scenario.traffic and front.traffic is not None:
         plan_ = front.traffic
+        assert plan_.nominal_route is not None  # planned with traffic
         traffic = check_traffic(back.trajectory, scenario.vessel, scenario.traffic,
                                 plan_.encounters, plan_.safety_distance, plan_.nominal_route,
                                 problem.cruise_speed, rules=rules)
@@ -240,6 +243,7 @@ def _with_trials(results: list[PlanResult], world: World, count: int,
                 out.append(r)
                 continue
             started = time.perf_counter()
+            assert r.back is not None  # an experiment ran on the back-end's plan
             trials = run_trials(r.back.trajectory, r.scenario, world, count, r.seed, executor)
             timings = {**r.timings, "trials_s": time.perf_counter() - started}
             timings["total_s"] += timings["trials_s"]
@@ -308,22 +312,25 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         outcomes = solve_objectives(problems, objectives, mode, executor=executor)
         answered = [o for o in outcomes if o.back is not None]
         if executor is not None and len(answered) > 1:
-            futures = [executor.submit(_check, o.back, problems[o.objective], scenario, world,
-                                       front, simulate, rules) for o in answered]
+            futures = [executor.submit(_check, cast(BackEnd, o.back), problems[o.objective],
+                                       scenario, world, front, simulate, rules)
+                       for o in answered]
             checked = {o.objective: f.result() for o, f in zip(answered, futures, strict=True)}
         else:
-            checked = {o.objective: _check(o.back, problems[o.objective], scenario, world,
-                                           front, simulate, rules) for o in answered}
+            checked = {o.objective: _check(cast(BackEnd, o.back), problems[o.objective],
+                                           scenario, world, front, simulate, rules)
+                       for o in answered}  # (answered: o.back is set)
     results = []
     for outcome in outcomes:
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}
         if outcome.back is None:
-            exc = outcome.failure
-            reason = exc.reason + (_what_to_change(scenario) if exc.status is Status.INFEASIBLE
-                                   else "")
+            failure = outcome.failure
+            assert failure is not None  # no answer: a failure
+            reason: str | None = failure.reason + (_what_to_change(scenario)
+                                       if failure.status is Status.INFEASIBLE else "")
             timings.update(verify_s=0.0, total_s=front.elapsed_s + outcome.elapsed_s)
-            results.append(failed(outcome.objective, PlanningFailed(exc.status, reason,
-                                                                    exc.segment),
+            results.append(failed(outcome.objective, PlanningFailed(failure.status, reason,
+                                                                    failure.segment),
                                   front, timings))
             continue
         back, c = outcome.back, checked[outcome.objective]

@@ -48,7 +48,8 @@ def draw_deviation(rng: np.random.Generator, duration: float) -> Deviation:
     turning = bool(rng.uniform() < TRIAL_TURN_CHANCE)
     at = float(rng.uniform(0.0, duration))
     turn = math.radians(float(rng.uniform(-TRIAL_TURN_DEG, TRIAL_TURN_DEG)))
-    offset = tuple(float(e) for e in rng.normal(0.0, TRIAL_AIS_POSITION, 2))
+    east, north = rng.normal(0.0, TRIAL_AIS_POSITION, 2)
+    offset = (float(east), float(north))
     return Deviation(course, speed, at if turning else None, turn if turning else 0.0,
                      offset)
 

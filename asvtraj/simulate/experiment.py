@@ -60,10 +60,11 @@ class Experiment:
     trials: Trials | None = None
 
     def as_dict(self) -> dict[str, object]:
-        out = {"boat": self.boat.as_dict(),
-               "controller": "nonlinear MPC on the plan, with a current estimate",
-               "closed_loop": self.closed.metrics.as_dict(),
-               "open_loop": self.open.metrics.as_dict()}
+        out: dict[str, object] = {
+            "boat": self.boat.as_dict(),
+            "controller": "nonlinear MPC on the plan, with a current estimate",
+            "closed_loop": self.closed.metrics.as_dict(),
+            "open_loop": self.open.metrics.as_dict()}
         if self.trials is not None:
             out["trials"] = self.trials.as_dict()
         return out

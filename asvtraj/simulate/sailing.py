@@ -7,7 +7,9 @@ the controller and the runs are described in :mod:`asvtraj.simulate.experiment`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -85,8 +87,8 @@ class RunMetrics:
     min_area_margin: float
     max_thrust_share: float  # the most of a thruster's limit the controller commanded
     collided: bool
-    contact: dict[str, object] | None  # the first touch of an obstacle: when, where, how deep
-    left_area: dict[str, object] | None
+    contact: Mapping[str, object] | None  # the first touch of an obstacle: when, where, depth
+    left_area: Mapping[str, object] | None
     duration_s: float
     controller: ControllerStats | None = None  # closed loop only
     traffic: TrafficStats | None = None  # with traffic only
@@ -194,7 +196,8 @@ def _path_arc(points: Array, path: Array) -> Array:
     return out
 
 
-def _first(mask: Array, t: Array, states: Array, depth: Array) -> dict[str, float] | None:
+def _first(mask: NDArray[np.bool_], t: Array, states: Array,
+           depth: Array) -> dict[str, float] | None:
     """When, where and how deep the first spell of ``mask`` went (None: never)."""
     if not mask.any():
         return None
@@ -267,7 +270,8 @@ def _traffic_metrics(t: Array, states: Array, scenario: Scenario) -> TrafficStat
         if d.min() < least:
             least, closest = float(d.min()), other.name
         touch = _first(d < 0.0, t, states, -d)
-        if touch is not None and (contact is None or touch["t"] < contact["t"]):
+        if touch is not None and (contact is None or
+                                  touch["t"] < cast(float, contact["t"])):  # _first's float
             contact = {**touch, "vessel": other.name}
     return TrafficStats(least, closest, bool(least < distance), contact)
 

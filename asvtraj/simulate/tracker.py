@@ -241,11 +241,11 @@ def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min:
     held = ca.SX.sym("held", 2)
     w = ca.SX.sym("w", 4)
 
-    def rhs(x, u):
+    def rhs(x: ca.SX, u: ca.SX) -> ca.SX:
         return ca.vertcat(*state_derivative(hydro, model, [x[i] for i in range(6)],
                                             [u[0], u[1]], [cur[0], cur[1], wind[0], wind[1]]))
 
-    def step(x, u, h):
+    def step(x: ca.SX, u: ca.SX, h: float) -> ca.SX:
         k1 = rhs(x, u)
         k2 = rhs(x + 0.5 * h * k1, u)
         k3 = rhs(x + 0.5 * h * k2, u)
@@ -257,7 +257,7 @@ def _mpc_solver(hydro: Hydro, model: str, steps: int, period: float, thrust_min:
     # rate) takes several sub-steps per control period.
     substeps = max(1, math.ceil(period * _stiffness(hydro) / RK4_SAFE))
     g = [xs[:, 0] - x0]
-    cost = 0
+    cost: float | ca.SX = 0
     previous = held
     for j in range(m):
         x, u = xs[:, j], us[:, j]

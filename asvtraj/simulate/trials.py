@@ -7,9 +7,11 @@ trial drawn from its own stream of the seed, on worker processes.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from itertools import repeat
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -94,10 +96,12 @@ def draw_trials(count: int, seed: int, duration: float, vessels: int = 0) -> lis
         rng = np.random.default_rng(stream)
         current, wind = polar(rng, TRIAL_CURRENT), polar(rng, TRIAL_WIND)
         times = np.arange(0.0, duration + 2 * GUST_PERIOD, GUST_PERIOD)
-        gusts = tuple((float(t), *map(float, rng.normal(0.0, TRIAL_GUST, 2))) for t in times)
+        gusts = cast("tuple[tuple[float, float, float], ...]",  # (t, east, north)
+                     tuple((float(t), *map(float, rng.normal(0.0, TRIAL_GUST, 2))) for t in times))
         trials.append(Trial(
             k, current, wind, gusts, float(rng.uniform(1 - TRIAL_MASS, 1 + TRIAL_MASS)),
-            tuple(float(f) for f in rng.uniform(1 - TRIAL_DAMPING, 1 + TRIAL_DAMPING, 3)),
+            cast("tuple[float, float, float]",  # drawn in place: the draws' order is the seed's
+                 tuple(float(f) for f in rng.uniform(1 - TRIAL_DAMPING, 1 + TRIAL_DAMPING, 3))),
             (float(rng.normal(0, TRIAL_POSITION)), float(rng.normal(0, TRIAL_POSITION)),
              float(rng.normal(0, TRIAL_HEADING))),
             tuple(draw_deviation(rng, duration) for _ in range(vessels))))
@@ -125,11 +129,11 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
                                                        strict=True)))
     run = sail(plan, scenario, world, trial.boat(base), True, start_error=trial.start_error)
     m = run.metrics
-    row = {**trial.row(), "max_cross_track": m.max_cross_track,
-           "max_along_track_error": m.max_along_track_error,
-           "final_error": m.final_position_error,
-           "min_hull_clearance": m.min_hull_clearance,
-           "min_area_margin": m.min_area_margin, "collided": m.collided}
+    row: dict[str, object] = {**trial.row(), "max_cross_track": m.max_cross_track,
+                              "max_along_track_error": m.max_along_track_error,
+                              "final_error": m.final_position_error,
+                              "min_hull_clearance": m.min_hull_clearance,
+                              "min_area_margin": m.min_area_margin, "collided": m.collided}
     if trial.vessels and m.traffic is not None:
         row |= {"min_traffic_clearance": m.traffic.min_traffic_clearance,
                 "nearest_vessel": m.traffic.nearest_vessel,
@@ -145,8 +149,9 @@ def sail_trial(plan: Trajectory, scenario: Scenario, world: World, trial: Trial)
                     run.cross_track[::step].copy())
 
 
-def _spread(values: list[float]) -> dict[str, float | None]:
-    finite = [v for v in values if v is not None and math.isfinite(v)]
+def _spread(values: Sequence[object]) -> dict[str, float | None]:
+    """The spread of a trials.csv column (numbers; None where not measured)."""
+    finite = [v for v in values if isinstance(v, int | float) and math.isfinite(v)]
     if not finite:
         return {"min": None, "p5": None, "p50": None, "p95": None, "max": None}
     q = np.percentile(finite, [0, 5, 50, 95, 100])

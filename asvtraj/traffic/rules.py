@@ -51,7 +51,8 @@ APPARENT_SPEED = 0.5  # Rule 8: so is slowing to half the speed (or less)
 FAR = 1.0e6  # m: "out to any distance"
 
 
-def nearest_leg(points: Array, route: ArrayLike) -> tuple[Array, Array, Array, Array]:
+def nearest_leg(points: Array, route: ArrayLike) -> tuple[NDArray[np.intp], Array, Array,
+                                                         Array]:
     """For each of ``points`` ((N, 2)), the nearest leg ``k`` of the polyline ``route``, the
     distance to it, the leg's vector ``d[k]`` and the point relative to the leg's start."""
     r = np.asarray(route, dtype=float).reshape(-1, 2)
@@ -73,7 +74,8 @@ def signed_offsets(points: ArrayLike, route: ArrayLike) -> Array:
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     _, _, d, rel = nearest_leg(p, route)
     cross = d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]
-    return cross / np.maximum(np.linalg.norm(d, axis=1), 1e-12)
+    offsets: Array = cross / np.maximum(np.linalg.norm(d, axis=1), 1e-12)
+    return offsets
 
 
 @dataclass(frozen=True)
@@ -156,6 +158,7 @@ class Zone:
         ``local``: the points in the vessel's frame, where the caller has them already."""
         t = np.asarray(t, dtype=float).reshape(-1)
         if self.box is None:
+            assert self.route is not None  # a zone without a box is held against the route
             return (signed_offsets(points, self.route) > PORT_TOLERANCE) & (t <= self.until)
         if local is None:
             local = in_vessel_frame(points, t, self.vessel)

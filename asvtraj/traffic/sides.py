@@ -80,7 +80,8 @@ def _vessel_frame(zone: Zone, knot_times: Array, knot_points: Array
 def _moving_rows(zone: Zone, knot_times: Array, planes: list[tuple[int, tuple[float, float],
                                                                    float]],
                  centre: Array, speed: Array) -> list[RuleRow]:
-    return [RuleRow(k, normal, tuple(map(float, centre[k])), tuple(map(float, speed[k])),
+    return [RuleRow(k, normal, (float(centre[k, 0]), float(centre[k, 1])),
+                    (float(speed[k, 0]), float(speed[k, 1])),
                     float(knot_times[k]), bound, zone.describe())
             for k, normal, bound in planes]
 
@@ -90,6 +91,7 @@ def port_side(zone: Zone, knot_times: Array, knot_points: Array,
     """Head-on: on the vessel's port side while the guess is alongside it, there."""
     margin = max(REACH, safety_distance)
     centre, speed, c, s, along, port = _vessel_frame(zone, knot_times, knot_points)
+    assert zone.box is not None  # head-on zones have one
     a0, a1, _, _ = zone.box
     planes = [(k, (float(s[k]), float(-c[k])), 0.0)  # -port <= 0
               for k in range(len(knot_times))
@@ -103,6 +105,7 @@ def clear_of_the_bow(zone: Zone, knot_times: Array, knot_points: Array,
     beside it on the guess's side while abreast."""
     margin = max(REACH, safety_distance)
     centre, speed, c, s, along, port = _vessel_frame(zone, knot_times, knot_points)
+    assert zone.box is not None  # give-way zones have one
     a0, a1, p0, p1 = zone.box
     planes = []
     for k in range(len(knot_times)):
@@ -130,6 +133,7 @@ def not_to_port(zone: Zone, knot_times: Array, knot_points: Array,
     NLP keeps its knots near where the guess put them but may pass them much later
     (slowing for the vessel)."""
     v = zone.vessel
+    assert zone.route is not None  # stand-on zones keep the nominal route
     legs, _, d, rel = nearest_leg(knot_points, zone.route)
     length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
     normal = np.column_stack([-d[:, 1], d[:, 0]]) / length[:, None]  # to port of the leg
