@@ -322,11 +322,12 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
                        for o in answered}  # (answered: o.back is set)
     results = []
     for outcome in outcomes:
+        reason: str | None  # why not ok (None: ok)
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}
         if outcome.back is None:
             failure = outcome.failure
             assert failure is not None  # no answer: a failure
-            reason: str | None = failure.reason + (_what_to_change(scenario)
+            reason = failure.reason + (_what_to_change(scenario)
                                        if failure.status is Status.INFEASIBLE else "")
             timings.update(verify_s=0.0, total_s=front.elapsed_s + outcome.elapsed_s)
             results.append(failed(outcome.objective, PlanningFailed(failure.status, reason,
