@@ -95,6 +95,8 @@ class TrajectoryColumns:
         controller running at a fixed rate reads (``--dt`` writes the same rows)."""
         from asvtraj.output.exports.runs import sampled_rows
 
+        if self._plan is None or self._plan.back is None:
+            raise ValueError("sample() needs the columns of a plan (asvtraj.plan's result)")
         trajectory = self._plan.back.trajectory
         rows = np.array(sampled_rows(trajectory, np.atleast_1d(np.asarray(times, float))))
         return _columns(rows, self._plan)
@@ -105,7 +107,7 @@ def _columns(rows: NDArray[np.float64], run: PlanResult) -> TrajectoryColumns:
     lat = lon = None
     if frame is not None and len(rows):
         lat, lon = (np.asarray(a, float) for a in frame.to_geodetic(rows[:, 2], rows[:, 3]))
-    data = {name: rows[:, i] for i, name in enumerate(CSV_HEADER)}
+    data: dict[str, Any] = {name: rows[:, i] for i, name in enumerate(CSV_HEADER)}  # by field
     data["segment"] = rows[:, 0].astype(np.int64)
     return TrajectoryColumns(**data, lat=lat, lon=lon, _plan=run)
 
@@ -130,6 +132,7 @@ class Result:
 def _result(run: PlanResult) -> Result:
     trajectory = None
     if run.ok:
+        assert run.back is not None  # an ok plan has its back-end
         seg, t, x, F, xdot, tau = run.back.trajectory.knots()  # noqa: N806
         rows = np.column_stack([seg, t, x, xdot[:, 3:6], tau, F]).astype(float)
         trajectory = _columns(rows, run)
@@ -137,9 +140,18 @@ def _result(run: PlanResult) -> Result:
 
 
 @overload
-def plan(scenario: Scenario | str | Path, objective: None = None, **options: Any) -> Result: ...
+def plan(scenario: Scenario | str | Path, objective: None = None, *,
+         seed: int | None = ..., mode: str | None = ..., iterations: int | None = ...,
+         time_budget_s: float | None = ..., simulate: bool = ..., trials: int = ...,
+         workers: int | None = ..., executor: Executor | None = ...,
+         constraints: Sequence[ConstraintFamily] = ..., rules: Rulebook | None = ...
+         ) -> Result: ...
 @overload
-def plan(scenario: Scenario | str | Path, objective: str, **options: Any
+def plan(scenario: Scenario | str | Path, objective: str | None, *,
+         seed: int | None = ..., mode: str | None = ..., iterations: int | None = ...,
+         time_budget_s: float | None = ..., simulate: bool = ..., trials: int = ...,
+         workers: int | None = ..., executor: Executor | None = ...,
+         constraints: Sequence[ConstraintFamily] = ..., rules: Rulebook | None = ...
          ) -> Result | dict[str, Result]: ...
 
 
@@ -194,7 +206,7 @@ def write_run(result: Result | Mapping[str, Result], out_dir: str | Path, *,
     missions' legs may stray from the planned path (None: half what the plan keeps beyond
     the hull, :func:`asvtraj.output.exports.missions.mission_tolerance`)."""
     many = isinstance(result, Mapping)
-    results = list(result.values()) if many else [result]
+    results = list(result.values()) if isinstance(result, Mapping) else [result]
     formats = parse_formats(exports) if isinstance(exports, str) else \
         parse_formats(",".join(exports)) if exports else ()
     for r in results:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated
 
@@ -75,6 +76,7 @@ def compare(
         options = {"iterations": iterations, "time_budget_s": time_budget,
                    "simulate": simulate}
         objectives = OBJECTIVES if objective in (None, "both") else (objective,)
+        quoted: Sequence[dict[str, object]]
         if scenarios:
             jobs, quoted, title = batch_jobs(scenarios, seeds, objectives, mode=mode,
                                              **options), (), \

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from importlib.metadata import version as _dist_version
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 import typer.core
@@ -23,9 +23,13 @@ from asvtraj.errors import (
     UsageError,
 )
 
+if TYPE_CHECKING:
+    from asvtraj.scenario.records import Scenario
+
 # Typer prints each argument's Python type beside its metavar ("SCENARIO.yaml <path>",
 # "<list[Path]>"); the metavars here say what to give, so the help shows them alone.
-typer.core.TyperArgument.display_type_rich = lambda self, ctx: None
+typer.core.TyperArgument.display_type_rich = (  # type: ignore[method-assign]  # on purpose
+    lambda self, ctx: None)
 
 app = typer.Typer(
     add_completion=False,
@@ -117,7 +121,7 @@ ScenarioArg = Annotated[Path, typer.Argument(help="Scenario file (YAML).", show_
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")]
 
 
-def notes(scenario) -> None:
+def notes(scenario: Scenario) -> None:
     for note in scenario.notes:
         err(f"warning: {scenario.source}: {note}")
 
