@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, cast
 
 from asvtraj.errors import Status
 from asvtraj.pipeline import PlanResult
@@ -95,6 +96,7 @@ def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | Non
     for v in s.traffic[:OBSTACLES_LISTED]:
         lines.append(f"    {v.name}: {v.length:g} x {v.width:g} m, {_motion(v)} ({v.source})")
         if v.name in kinds:
+            assert encounters is not None  # kinds come from them
             lines.append(f"      encounter {kinds[v.name]} ({encounters[0]}, at t = 0)")
     if s.traffic and encounters is None:
         lines.append("    encounters: judged on the planned route (the straight line to the "
@@ -102,10 +104,11 @@ def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | Non
     if len(s.traffic) > OBSTACLES_LISTED:
         lines.append(f"    ... and {len(s.traffic) - OBSTACLES_LISTED} more")
     if s.charts is not None:
-        c = s.charts
-        names = ", ".join(Path(f["file"]).name for f in c["files"])
-        lines.append(f"  charts    {names}: {c['obstacle_polygons']} obstacle polygons; "
-                     f"{c['rule']}")
+        record = s.charts
+        files = cast("list[dict[str, str]]", record["files"])  # summary.json's charts record
+        names = ", ".join(Path(f["file"]).name for f in files)
+        lines.append(f"  charts    {names}: {record['obstacle_polygons']} obstacle polygons; "
+                     f"{record['rule']}")
     if s.traffic:
         c = s.colregs
         lines.append(f"  colregs   {'rules kept' if c.rules else 'safety alone'}, safety "
@@ -145,9 +148,11 @@ def headline_table(results: Sequence[PlanResult], out: Path | None = None) -> st
     for r in results:
         v = r.verification
         folder = "-" if out is None else str(tidy(Path(out) / r.scenario.name / r.objective))
-        rows.append((r.objective, str(r.status), fmt(v and v.total_time, 2),
-                     fmt(v and v.avg_speed, 4), fmt(v and v.min_obstacle_distance),
-                     fmt(v and v.min_hull_clearance), fmt(v and v.avg_control_input, 2),
+        rows.append((r.objective, str(r.status), fmt(None if v is None else v.total_time, 2),
+                     fmt(None if v is None else v.avg_speed, 4),
+                     fmt(None if v is None else v.min_obstacle_distance),
+                     fmt(None if v is None else v.min_hull_clearance),
+                     fmt(None if v is None else v.avg_control_input, 2),
                      "-" if r.back is None else str(len(r.back.trajectory.segments)),
                      fmt(r.timings.get("solve_s")), folder))
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
@@ -169,7 +174,7 @@ def sailed_lines(r: PlanResult) -> list[str]:
              f"{o.final_position_error:.3f} m"]
     t = r.experiment.trials
     if t is not None:
-        d = t.as_dict()
+        d: dict[str, Any] = t.as_dict()  # summary.json's trials record, read by key
         cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
         clear = "no obstacles" if hull["min"] is None else \
             f"least hull clearance {fmt(hull['min'])} m"

@@ -17,7 +17,7 @@ import math
 import os
 import shutil
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +30,8 @@ from asvtraj.output.summary import summary
 from asvtraj.output.traffic_plots import traffic_figure
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.geo import LocalFrame
+from asvtraj.simulate.sailing import Run
+from asvtraj.simulate.trials import Trials
 from asvtraj.tolerances import PRINTED_ZERO
 
 CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
@@ -39,7 +41,8 @@ CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", 
 GEO_COLUMNS = ("lat", "lon")  # appended when the scenario has an origin
 
 
-def write_rows(rows: list[list[object]], path: Path, frame: LocalFrame | None = None) -> None:
+def write_rows(rows: Sequence[Sequence[float]], path: Path,
+               frame: LocalFrame | None = None) -> None:
     """Rows of :data:`CSV_HEADER` (segment, then floats) to ``path``, 10 significant digits;
     with a ``frame``, each row's position also as WGS84 lat, lon (degrees, 1e-9)."""
     header = CSV_HEADER + (GEO_COLUMNS if frame is not None else ())
@@ -61,6 +64,7 @@ def _number(value: float, digits: int = 10) -> str:
 
 def write_csv(result: PlanResult, path: Path) -> None:
     """One row per collocation point, in time order; junction knots appear in both segments."""
+    assert result.back is not None  # a result with a trajectory
     seg, t, x, F, xdot, tau = result.back.trajectory.knots()  # noqa: N806
     rows = [[seg[i], t[i], *x[i], *xdot[i, 3:6], *tau[i], *F[i]] for i in range(len(t))]
     write_rows(rows, path, result.scenario.origin)
@@ -71,7 +75,7 @@ EXPERIMENT_HEADER = ("t", "x", "y", "psi", "u", "v", "r", "F1_cmd", "F2_cmd", "F
                      "heading_error", "hull_clearance")
 
 
-def write_experiment_csv(run, path: Path) -> None:
+def write_experiment_csv(run: Run, path: Path) -> None:
     """A simulated run, one row per controller step (u, v over ground, in the body frame)."""
     hull = np.where(np.isfinite(run.hull_clearance), run.hull_clearance, np.nan)
     columns = np.column_stack([run.t, run.state, run.thrust_cmd, run.thrust, run.reference,
@@ -83,7 +87,7 @@ def write_experiment_csv(run, path: Path) -> None:
             writer.writerow([_number(v, 8) if math.isfinite(v) else "" for v in row])
 
 
-def write_trials_csv(trials, path: Path) -> None:
+def write_trials_csv(trials: Trials, path: Path) -> None:
     """One row per Monte-Carlo trial: what was drawn, and how the run went."""
     rows = [t.row for t in trials.runs]
     with path.open("w", newline="", encoding="utf-8") as fh:
@@ -105,10 +109,10 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
     mapping when the caller has it already; ``detail`` is what ``map.png`` shows
     (:func:`~asvtraj.output.maps.map_figure`); ``animate`` adds ``animation.gif`` (with a
     progress bar on stderr when ``progress``)."""
-    folder = Path(out) / (folder or result.scenario.name)
-    final = folder / result.objective
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / f".{result.objective}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    parent = Path(out) / (folder or result.scenario.name)
+    final = parent / result.objective
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = parent / f".{result.objective}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
     try:
         if result.back is not None:
@@ -141,7 +145,7 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
             finish(tmp)
         old = None
         if final.exists():
-            old = folder / f".{result.objective}.old-{uuid.uuid4().hex[:8]}"
+            old = parent / f".{result.objective}.old-{uuid.uuid4().hex[:8]}"
             os.replace(final, old)
         os.replace(tmp, final)
         if old is not None:

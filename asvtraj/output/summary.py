@@ -8,6 +8,7 @@ import math
 import platform
 from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as dist_version
+from typing import cast
 
 import casadi
 import numpy as np
@@ -32,7 +33,8 @@ def _num(value: float | None) -> float | None:
 
 
 def _versions() -> dict[str, str]:
-    out = {"asvtraj": __version__, "casadi": casadi.__version__,
+    out = {"asvtraj": __version__,
+           "casadi": casadi.__version__,  # type: ignore[attr-defined]  # not in its stubs
            "python": platform.python_version(), "numpy": np.__version__}
     for name in ("python-fcl", "scipy"):
         try:
@@ -86,7 +88,7 @@ def summary(result: PlanResult) -> dict[str, object]:
                    "segment_time_max": s.limits.segment_time_max},
     }
     if front is not None:
-        out["frontend"] = {
+        out["frontend"] = frontend = {
             "given_waypoints": s.waypoints is not None,
             "given_corridors": s.corridors is not None,
             "safety_radius": front.safety_radius,
@@ -102,7 +104,7 @@ def summary(result: PlanResult) -> dict[str, object]:
         }
         if front.rrt is not None:
             r = front.rrt
-            out["frontend"].update({
+            frontend.update({
                 "planner": s.planner.variant, "iterations": r.iterations, "stopped": r.stopped,
                 "iteration_cap": r.cap, "step": r.step, "rrt_cost": r.cost,
                 "first_solution_iteration": r.first_solution_iteration,
@@ -110,7 +112,7 @@ def summary(result: PlanResult) -> dict[str, object]:
                 "gamma": r.gamma})
         if front.margins is not None:
             kept = result.margin_kept
-            out["frontend"]["margins"] = {
+            frontend["margins"] = {
                 **front.margins.as_dict(),
                 "kept_along_trajectory": None if kept is None else kept.as_dict(),
                 "summary": result.margin_line()}
@@ -147,7 +149,7 @@ def summary(result: PlanResult) -> dict[str, object]:
     if ver is not None:
         out["verification"] = ver.as_dict()
     timings = out.pop("timings")
-    out = _clean(out)
+    out = cast("dict[str, object]", _clean(out))  # a dict stays a dict
     out["timings"] = timings
     return {k: out[k] for k in _ORDER(out)}
 

@@ -66,7 +66,7 @@ def geojson(run: RunFiles, departure: str | None = None) -> str:
         la, lo = run.geographic(xy[:, 0], xy[:, 1])
         return [[round(float(b), 9), round(float(a), 9)] for a, b in zip(la, lo, strict=True)]
 
-    def polygon(rings: list[NDArray[np.float64]]) -> dict:
+    def polygon(rings: list[NDArray[np.float64]]) -> dict[str, object]:
         out = []
         for k, ring in enumerate(rings):
             oriented = shapely.LinearRing(ring)
@@ -76,7 +76,7 @@ def geojson(run: RunFiles, departure: str | None = None) -> str:
             out.append(closed + closed[:1])
         return {"type": "Polygon", "coordinates": out}
 
-    def feature(geometry: dict, **properties: object) -> dict:
+    def feature(geometry: dict[str, object], **properties: object) -> dict[str, object]:
         return {"type": "Feature", "geometry": geometry, "properties": properties}
 
     speed = np.hypot(x[:, 3], x[:, 4])

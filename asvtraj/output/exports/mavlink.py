@@ -68,12 +68,13 @@ def qgc(run: RunFiles, hold_s: float = 0.0) -> str:
     points, speeds = run.mission
     lat, lon = run.geographic(points[:, 0], points[:, 1])
 
-    def simple(jump: int, command: int, frame: int, params: list) -> dict:
+    def simple(jump: int, command: int, frame: int,
+               params: list[float | None]) -> dict[str, object]:
         return {"AMSLAltAboveTerrain": None, "Altitude": 0, "AltitudeMode": 1,
                 "autoContinue": True, "command": command, "doJumpId": jump, "frame": frame,
                 "params": params, "type": "SimpleItem"}
 
-    items = []
+    items: list[dict[str, object]] = []
     changes = speed_commands(speeds, points)
     for k in range(1, len(points)):
         if k in changes:

@@ -43,6 +43,7 @@ still gets a mission of a sensible size.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,7 +60,7 @@ BEAM_SHARE = 0.02  # of the beam, the least default tolerance
 ALONG_LENGTHS = 1.0  # hull lengths: the most a leg's one speed puts the boat off the plan
 
 
-def mission_tolerance(summary: dict) -> float:
+def mission_tolerance(summary: dict[str, Any]) -> float:
     """The default cross-track tolerance (m) of a run's mission, from its ``summary.json``
     (see the module docstring)."""
     margins = (summary.get("frontend") or {}).get("margins") or {}
@@ -102,7 +103,8 @@ def _off_leg(q: Array, a: Array, b: Array) -> Array:
     d = b - a
     square = float(d @ d)
     w = np.zeros(len(q)) if square == 0.0 else np.clip((q - a) @ d / square, 0.0, 1.0)
-    return np.hypot(*(q - a - w[:, None] * d).T)
+    distance: NDArray[np.float64] = np.hypot(*(q - a - w[:, None] * d).T)
+    return distance
 
 
 def fit_waypoints(t: Array, xy: Array, tolerance: float, along: float,

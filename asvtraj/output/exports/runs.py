@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,7 +44,7 @@ class RunFiles:
     """What a successful run folder holds, read back from its files."""
 
     folder: Path
-    summary: dict
+    summary: dict[str, Any]  # summary.json as read
     trajectory: Trajectory
     frame: LocalFrame | None
     mission_tolerance: float | None = None  # m, the mission's legs off the path; None: default
@@ -133,7 +134,7 @@ def read_trajectory(path: Path, current: Sequence[float] = (0.0, 0.0)) -> Trajec
     return Trajectory(tuple(segments))
 
 
-def obstacle_rings(obstacle: dict) -> list[NDArray[np.float64]]:
+def obstacle_rings(obstacle: dict[str, Any]) -> list[NDArray[np.float64]]:
     """Exterior ring (first) and holes of an obstacle from summary.json, local metres."""
     kind = obstacle["type"]
     if kind == "cylinder":
@@ -150,7 +151,7 @@ def obstacle_rings(obstacle: dict) -> list[NDArray[np.float64]]:
             *(np.asarray(h, dtype=float) for h in obstacle.get("holes", []))]
 
 
-def area_ring(area: dict) -> NDArray[np.float64]:
+def area_ring(area: dict[str, Any]) -> NDArray[np.float64]:
     x0, x1, y0, y1 = area["x_min"], area["x_max"], area["y_min"], area["y_max"]
     return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
 
@@ -162,14 +163,14 @@ def _unique_knots(trajectory: Trajectory) -> tuple[NDArray[np.float64], NDArray[
     return t[keep], x[keep]
 
 
-def resampled_rows(trajectory: Trajectory, dt: float) -> list[list[object]]:
+def resampled_rows(trajectory: Trajectory, dt: float) -> list[list[float]]:
     """``trajectory.csv``'s rows at times 0, dt, 2 dt, ... and the end."""
     t = np.arange(trajectory.t_start, trajectory.t_end, dt)
     t = np.append(t, trajectory.t_end) if trajectory.t_end - t[-1] > 1e-9 else t
     return sampled_rows(trajectory, t)
 
 
-def sampled_rows(trajectory: Trajectory, t: NDArray[np.float64]) -> list[list[object]]:
+def sampled_rows(trajectory: Trajectory, t: NDArray[np.float64]) -> list[list[float]]:
     """``trajectory.csv``'s rows at times ``t`` (s, in order, within the trajectory): states
     by the scheme's quadratic interpolation, thrusts and accelerations linear between knots;
     a junction's time belongs to the segment that ends there."""
