@@ -18,10 +18,11 @@ import csv
 import math
 import re
 import statistics
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from asvtraj.errors import ScenarioError, Status
 from asvtraj.output.run_files import write_run
@@ -154,7 +155,7 @@ def _identity(path: str) -> tuple[str, int, str | None, bool]:
 
 
 def batch_jobs(paths: Sequence[str | Path], seeds: int, objectives: Sequence[str] = OBJECTIVES,
-               mode: str | None = None, **options: object) -> list[Job]:
+               mode: str | None = None, **options: Any) -> list[Job]:  # Job's own fields
     """scenarios x objectives x seeds; seed k of a scenario is its planner seed + k.
     ``options`` (iterations, time_budget_s, simulate) go to every job. Each file is checked
     once here: a bad one's jobs carry its problem and are rows without a run."""
@@ -258,7 +259,8 @@ def _cell(value: object, decimals: int = 4) -> str:
     return str(value)
 
 
-def write_table(rows: Sequence[dict[str, object]], out: Path, quoted: Sequence[dict] = (),
+def write_table(rows: Sequence[dict[str, object]], out: Path,
+                quoted: Sequence[dict[str, object]] = (),
                 title: str = "asvtraj comparison") -> None:
     """``comparison.csv`` (every column, ours only), ``comparison.md`` (quoted rows first)
     and ``comparison.png``."""
@@ -311,19 +313,20 @@ SPREAD_METRICS = (("avg_speed", "avg speed m/s", 4), ("min_hull_clearance",
                   ("total_time", "total time s", 2), ("turning_deg", "turning deg", 0))
 
 
-def groups(rows: Sequence[dict[str, object]]) -> dict[tuple[str, str], list[dict]]:
+def groups(rows: Sequence[dict[str, object]]
+           ) -> dict[tuple[str, str], list[dict[str, object]]]:
     """Rows by (label, objective), in first-seen order: the seeds of one scenario."""
-    out: dict[tuple[str, str], list[dict]] = {}
+    out: dict[tuple[str, str], list[dict[str, object]]] = {}
     for row in rows:
         label = re.sub(r" seed \d+$", "", str(row.get("label", "")))
         out.setdefault((label, str(row.get("objective", ""))), []).append(row)
     return out
 
 
-def mean_sd(rows: Sequence[dict], key: str) -> tuple[float, float, int] | None:
+def mean_sd(rows: Sequence[Mapping[str, object]], key: str) -> tuple[float, float, int] | None:
     """Mean, sample standard deviation and count of ``key`` over the successful ``rows``."""
-    values = [float(r[key]) for r in rows if r.get("status") == Status.OK
-              and isinstance(r.get(key), (int, float)) and math.isfinite(float(r[key]))]
+    values = [float(v) for r in rows if r.get("status") == Status.OK
+              and isinstance(v := r.get(key), (int, float)) and math.isfinite(float(v))]
     if not values:
         return None
     sd = statistics.stdev(values) if len(values) > 1 else 0.0
