@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 # make run's own folder, apart from the committed reproduction in results/paper/
 OUT    ?= results/run
 
-.PHONY: venv run test test-slow test-all lint reproduce bench bench-frontend clean
+.PHONY: venv run test test-slow test-all lint typecheck reproduce bench bench-frontend clean
 
 venv: $(STAMP)
 
@@ -35,8 +35,12 @@ test-all: test test-slow
 lint: $(STAMP)
 	$(BIN)/ruff check asvtraj tests
 
+# mypy in strict mode on the package, as configured in pyproject.toml ([tool.mypy]).
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache
+	rm -rf $(VENV) build *.egg-info .pytest_cache .mypy_cache
 
 bench-frontend: $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,bench]'
