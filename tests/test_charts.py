@@ -29,7 +29,7 @@ from asvtraj.scenario.charts import (
 )
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.loader import load_scenario
-from asvtraj.scenario.osm_water import _sea_faces
+from asvtraj.scenario.osm_water import sea_faces
 
 from .conftest import ROOT
 
@@ -230,15 +230,15 @@ def test_osm_coastline_sides_land_left_sea_right() -> None:
     def geodetic(x: float, y: float) -> tuple[float, float]:
         return (60.0 + y / 111_000, 25.0 + x / 55_000)
 
-    sea = _sea_faces([east], clip, "f", geodetic)
+    sea = sea_faces([east], clip, "f", geodetic)
     assert sea.contains(shapely.Point(50, 10)) and not sea.contains(shapely.Point(50, 90))
-    sea = _sea_faces([shapely.LineString(east.coords[::-1])], clip, "f", geodetic)
+    sea = sea_faces([shapely.LineString(east.coords[::-1])], clip, "f", geodetic)
     assert sea.contains(shapely.Point(50, 90)) and not sea.contains(shapely.Point(50, 10))
     island = shapely.LineString([(40, 20), (60, 20), (60, 35), (40, 35), (40, 20)])
-    sea = _sea_faces([east, island], clip, "f", geodetic)
+    sea = sea_faces([east, island], clip, "f", geodetic)
     assert not sea.contains(shapely.Point(50, 28)) and sea.contains(shapely.Point(50, 10))
     with pytest.raises(ScenarioError, match="a coastline ends inside the area at lat 60.0"):
-        _sea_faces([shapely.LineString([(-10, 50), (50, 50)])], clip, "f", geodetic)
+        sea_faces([shapely.LineString([(-10, 50), (50, 50)])], clip, "f", geodetic)
 
 
 def _helsinki() -> Path:

@@ -28,7 +28,8 @@ from asvtraj.scenario.gdal_layers import read_layer
 OSM_LAYERS = ("points", "lines", "multilinestrings", "multipolygons", "other_relations")
 STRUCTURES = ("pier", "breakwater", "groyne", "quay")
 # (lat, lon) in degrees of local (x, y) in metres (asvtraj.scenario.geo.LocalFrame.to_geodetic)
-ToGeodetic = Callable[[float, float], tuple[NDArray[np.float64], NDArray[np.float64]]]
+ToGeodetic = Callable[[float, float], tuple[float | NDArray[np.float64],
+                                            float | NDArray[np.float64]]]
 WATER_TAGS = ('"natural"=>"water"', '"waterway"=>"riverbank"', '"natural"=>"bay"')
 
 
@@ -49,8 +50,8 @@ def _tags(other: object) -> str:
     return other if isinstance(other, str) else ""
 
 
-def _sea_faces(coast: list[shapely.Geometry], clip: shapely.Geometry, file: str,
-               to_geodetic: ToGeodetic) -> shapely.Geometry:
+def sea_faces(coast: list[shapely.Geometry], clip: shapely.Geometry, file: str,
+              to_geodetic: ToGeodetic) -> shapely.Geometry:
     """The pieces of ``clip`` on the water side (right) of the coastline ways."""
     lines = [part for c in coast for part in shapely.get_parts(shapely.intersection(c, clip))
              if shapely.get_type_id(part) == 1 and part.length > 0]
@@ -100,7 +101,7 @@ def read_osm(path: Path, bbox: tuple[float, float, float, float],
              if n == "water" or any(tag in _tags(o) for tag in WATER_TAGS)]
     built_areas = [shapely.make_valid(to_local(g))
                    for g, m in zip(areas, area_made, strict=True) if m in STRUCTURES]
-    sea = _sea_faces(coast, clip, file, to_geodetic)
+    sea = sea_faces(coast, clip, file, to_geodetic)
     wet = shapely.intersection(shapely.union_all([sea, *water]), clip)
     if wet.is_empty:
         raise ScenarioError.one(file, "", "no water is mapped in the area (no coastline "
