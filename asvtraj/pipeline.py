@@ -12,6 +12,7 @@ import math
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -184,6 +185,7 @@ def check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World
     traffic = None
     if scenario.traffic and front.traffic is not None:
         plan_ = front.traffic
+        assert plan_.nominal_route is not None  # planned with traffic
         traffic = check_traffic(back.trajectory, scenario.vessel, scenario.traffic,
                                 plan_.encounters, plan_.domains, plan_.nominal_route,
                                 problem.cruise_speed, rules=rules, planned=plan_.actions,
@@ -240,6 +242,7 @@ def _with_trials(results: list[PlanResult], world: World, count: int,
                 out.append(r)
                 continue
             started = time.perf_counter()
+            assert r.back is not None  # an experiment ran on the back-end's plan
             trials = run_trials(r.back.trajectory, r.scenario, world, count, r.seed, executor,
                                 _domains(r.front))
             timings = {**r.timings, "trials_s": time.perf_counter() - started}
@@ -310,22 +313,25 @@ def plan(scenario: Scenario, objectives: tuple[str, ...] | None = None, seed: in
         outcomes = solve_objectives(problems, objectives, mode, executor=executor)
         solved = [o for o in outcomes if o.back is not None]
         if executor is not None and len(solved) > 1:
-            futures = [executor.submit(check, o.back, problems[o.objective], scenario, world,
-                                       front, simulate, rules) for o in solved]
+            futures = [executor.submit(check, cast(BackEnd, o.back), problems[o.objective],
+                                       scenario, world, front, simulate, rules) for o in solved]
             checked = {o.objective: f.result() for o, f in zip(solved, futures, strict=True)}
         else:
-            checked = {o.objective: check(o.back, problems[o.objective], scenario, world,
-                                           front, simulate, rules) for o in solved}
+            checked = {o.objective: check(cast(BackEnd, o.back), problems[o.objective],
+                                          scenario, world, front, simulate, rules)
+                       for o in solved}  # (solved: o.back is set)
     results = []
     for outcome in outcomes:
+        reason: str | None  # why not ok (None: ok)
         timings = {"frontend_s": front.elapsed_s, "backend_s": outcome.elapsed_s}
         if outcome.back is None:
-            exc = outcome.failure
-            reason = exc.reason + (_what_to_change(scenario) if exc.status is Status.INFEASIBLE
-                                   else "")
+            failure = outcome.failure
+            assert failure is not None  # no answer: a failure
+            reason = failure.reason + (_what_to_change(scenario)
+                                       if failure.status is Status.INFEASIBLE else "")
             timings.update(verify_s=0.0, total_s=front.elapsed_s + outcome.elapsed_s)
-            results.append(failed(outcome.objective, PlanningFailed(exc.status, reason,
-                                                                    exc.segment),
+            results.append(failed(outcome.objective, PlanningFailed(failure.status, reason,
+                                                                    failure.segment),
                                   front, timings))
             continue
         results.append(answered(scenario, outcome.objective, mode, seed, front,

@@ -37,9 +37,9 @@ def test_the_readme_example_runs(tmp_path, monkeypatch) -> None:
 
 
 def test_public_names_are_few_and_import_light() -> None:
-    assert set(asvtraj.__all__) == {"load", "plan", "write_run", "Result", "Scenario",
-                                    "ScenarioError", "Status", "TrajectoryColumns",
-                                    "__version__"}
+    assert set(asvtraj.__all__) == {"load", "plan", "replan", "write_run", "Result",
+                                    "ReplanSettings", "Scenario", "ScenarioError", "Status",
+                                    "TrajectoryColumns", "__version__"}
     for name in asvtraj.__all__:
         assert getattr(asvtraj, name) is not None
     code = ("import sys, asvtraj; heavy = [m for m in ('casadi', 'fcl', 'matplotlib', "

@@ -256,6 +256,8 @@ def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX,  # noqa: N80
             list(shape.traffic_knots[i])
         if not near:
             continue
+        cx: float | ca.SX
+        cy: float | ca.SX
         if term.parametric:  # constant velocity, its numbers parameters
             assert p is not None
             x0, y0, t0, vx, vy, cx, cy, speed = (p[f"vessel_{i}"][j] for j in range(8))

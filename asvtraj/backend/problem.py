@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -135,7 +136,7 @@ class RouteProblem:
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,
                 start_heading: float, goal_heading: float, limits: Limits, vessel: Vessel,
-                **options: object) -> RouteProblem:
+                **options: Any) -> RouteProblem:  # RouteProblem's own fields, checked there
         """The problem of sailing the polyline ``points`` ((S + 1, 2)), one corridor per leg,
         every point fixed (the paper's waypoints)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)

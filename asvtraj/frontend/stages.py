@@ -37,6 +37,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -195,7 +196,7 @@ class _Stage:
         return distance / self.cruise
 
     def front(self, route: Array, segments: list[SegmentPlan], started: float,
-              **found: object) -> FrontEnd:
+              **found: Any) -> FrontEnd:  # FrontEnd's own fields, checked there
         return FrontEnd(route=route, segments=tuple(segments), safety_radius=self.radius,
                         route_radius=self.space.radius, corridor_limits=self.limits,
                         elapsed_s=time.perf_counter() - started, margins=self.margins,
@@ -213,8 +214,7 @@ class _Ends:
 
     @property
     def approach(self) -> Approach | None:
-        return self.arrival if self.arrival is not None and self.arrival.kind == "approach" \
-            else None
+        return self.arrival if isinstance(self.arrival, Approach) else None
 
 
 def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins: Margins,
@@ -244,6 +244,7 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     traffic = plan_traffic(scenario, stage.space, info.points, t0, stage.cruise,
                            _step(stage, settings), np.random.default_rng(settings.seed), rules)
     if traffic.searched:
+        assert traffic.schedule is not None  # a search gives a schedule
         info = replace(info, points=traffic.schedule.points)
     route, segments = _route_segments(stage, ends, info.points)
     return stage.front(route, segments, started, rrt=rrt, route_info=info,
@@ -377,6 +378,7 @@ def _route_segments(stage: _Stage, ends: _Ends, points: Array
         segments = segments + approach_segments(a, _leg_time(scenario), cap)
         route = np.vstack([route, a.inner, scenario.goal.xy])
     elif ends.arrival is not None:
+        assert isinstance(ends.arrival, Berth)  # not an approach
         b = ends.arrival
         arrival = berth_segments(b, _leg_time(scenario, b.astern), time_max, cap)
         segments = segments + [*arrival[:-1], replace(arrival[-1], end_fixed=True)]
@@ -398,6 +400,7 @@ def _given(scenario: Scenario, route: Array, world: World, radius: float, limits
             hits = world.box_hits(Box.around(np.vstack([a, b])), radius)
             what = (f"meets obstacles[{hits[0]}] grown by {radius:.2f} m" if hits
                     else "leaves the area")
+            assert scenario.waypoints is not None  # corridors alone need no check
             key = f"waypoints[{min(i, len(scenario.waypoints) - 1)}]"
             raise scenario.error(key, f"no sailing corridor can hold the leg ({a[0]:g}, "
                                  f"{a[1]:g}) -> ({b[0]:g}, {b[1]:g}): it {what}; move the "

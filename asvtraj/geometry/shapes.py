@@ -20,6 +20,7 @@ these are :mod:`asvtraj.geometry.distance`.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TypeAlias
 
@@ -27,6 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 Array: TypeAlias = NDArray[np.float64]
+# One point (x, y, ...), read by its coordinates: a tuple, a list or a row of an array.
+PointLike: TypeAlias = Sequence[float] | NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -95,13 +98,15 @@ def rectangle_corners(center: ArrayLike, size: ArrayLike, yaw: float) -> Array:
     """(4, 2) corners of a ``size`` rectangle centred on ``center`` and turned by ``yaw``."""
     hx, hy = 0.5 * np.asarray(size, dtype=float)
     local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    return np.asarray(center, dtype=float) + local @ rotation(yaw).T
+    corners: Array = np.asarray(center, dtype=float) + local @ rotation(yaw).T
+    return corners
 
 
 def wrap_angle(angle: ArrayLike) -> Array:
     """Angles mapped to ``[-pi, pi)``."""
     a = np.asarray(angle, dtype=float)
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
+    wrapped: Array = (a + np.pi) % (2.0 * np.pi) - np.pi
+    return wrapped
 
 
 def box_corners(box: Box) -> Array:
@@ -146,7 +151,7 @@ class Strip:
         return Strip(angle, (along[0], along[1]), (across - half_width, across + half_width))
 
 
-def segment_box(a: ArrayLike, b: ArrayLike) -> Box:
+def segment_box(a: PointLike, b: PointLike) -> Box:
     """The bounding box of the segment ``a``-``b``."""
     ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
     return Box(min(ax, bx), max(ax, bx), min(ay, by), max(ay, by))

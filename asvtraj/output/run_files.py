@@ -35,6 +35,8 @@ from asvtraj.output.trials_plots import trials_figure
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.simulate.replans import REPLANS_HEADER, ReplanRecord
+from asvtraj.simulate.sailing import Run
+from asvtraj.simulate.trials import Trials
 from asvtraj.tolerances import PRINTED_ZERO
 
 CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", "r_dot",
@@ -44,7 +46,8 @@ CSV_HEADER = ("segment", "t", "x", "y", "psi", "u", "v", "r", "u_dot", "v_dot", 
 GEO_COLUMNS = ("lat", "lon")  # appended when the scenario has an origin
 
 
-def write_rows(rows: list[list[object]], path: Path, frame: LocalFrame | None = None) -> None:
+def write_rows(rows: Sequence[Sequence[float]], path: Path,
+               frame: LocalFrame | None = None) -> None:
     """Rows of :data:`CSV_HEADER` (segment, then floats) to ``path``, 10 significant digits;
     with a ``frame``, each row's position also as WGS84 lat, lon (degrees, 1e-9)."""
     header = CSV_HEADER + (GEO_COLUMNS if frame is not None else ())
@@ -83,7 +86,7 @@ EXPERIMENT_HEADER = ("t", "x", "y", "psi", "u", "v", "r", "F1_cmd", "F2_cmd", "F
                      "heading_error", "hull_clearance")
 
 
-def write_experiment_csv(run, path: Path) -> None:
+def write_experiment_csv(run: Run, path: Path) -> None:
     """A simulated run, one row per controller step (u, v over ground, in the body frame)."""
     hull = np.where(np.isfinite(run.hull_clearance), run.hull_clearance, np.nan)
     columns = np.column_stack([run.t, run.state, run.thrust_cmd, run.thrust, run.reference,
@@ -105,7 +108,7 @@ def write_replans_csv(records: Sequence[ReplanRecord], path: Path) -> None:
                              for k, v in r.row().items()})
 
 
-def write_trials_csv(trials, path: Path) -> None:
+def write_trials_csv(trials: Trials, path: Path) -> None:
     """One row per Monte-Carlo trial: what was drawn, and how the run went."""
     rows = [t.row for t in trials.runs]
     with path.open("w", newline="", encoding="utf-8") as fh:
@@ -127,10 +130,10 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
     mapping when the caller has it already; ``detail`` is what ``map.png`` shows
     (:func:`~asvtraj.output.maps.map_figure`); ``animate`` adds ``animation.gif`` (with a
     progress bar on stderr when ``progress``)."""
-    folder = Path(out) / (folder or result.scenario.name)
-    final = folder / result.objective
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / f".{result.objective}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    parent = Path(out) / (folder or result.scenario.name)
+    final = parent / result.objective
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = parent / f".{result.objective}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
     try:
         if result.back is not None:
@@ -165,7 +168,7 @@ def write_run(result: PlanResult, out: Path, folder: str | None = None,
             finish(tmp)
         old = None
         if final.exists():
-            old = folder / f".{result.objective}.old-{uuid.uuid4().hex[:8]}"
+            old = parent / f".{result.objective}.old-{uuid.uuid4().hex[:8]}"
             os.replace(final, old)
         os.replace(tmp, final)
         if old is not None:

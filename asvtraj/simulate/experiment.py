@@ -66,12 +66,13 @@ class Experiment:
     plans: tuple[Trajectory, ...] = ()
 
     def as_dict(self) -> dict[str, object]:
-        out = {"boat": self.boat.as_dict(),
-               "controller": "nonlinear MPC on the plan, with a current estimate"
-               + ("; the plan re-made as the vessels are observed" if self.replans is not None
-                  else ""),
-               "closed_loop": self.closed.metrics.as_dict(),
-               "open_loop": self.open.metrics.as_dict()}
+        out: dict[str, object] = {
+            "boat": self.boat.as_dict(),
+            "controller": "nonlinear MPC on the plan, with a current estimate"
+            + ("; the plan re-made as the vessels are observed" if self.replans is not None
+               else ""),
+            "closed_loop": self.closed.metrics.as_dict(),
+            "open_loop": self.open.metrics.as_dict()}
         if self.replans is not None:
             out["replans"] = replan_summary(self.replans)
         if self.trials is not None:
