@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from functools import cached_property
 
 import fcl
 import numpy as np
@@ -54,6 +55,7 @@ from asvtraj.geometry.hull import hull_area_margin, hull_corners
 from asvtraj.geometry.obstacles import Obstacle
 from asvtraj.geometry.shapes import Box, box_corners
 from asvtraj.scenario.records import Scenario
+from asvtraj.world.clearances import Clearances
 
 _EPS = 1e-7  # m; broad-phase queries are grown by this, so FCL's tolerance hides no contact
 _POINT_RADIUS = 1e-9  # m; FCL has no point shape, a tiny sphere is one
@@ -221,10 +223,15 @@ class World:
         """Signed distance (m) from ``point`` to the nearest obstacle surface; inf if none."""
         return self.nearest(point)[1]
 
+    @cached_property
+    def _many(self) -> Clearances:
+        """The obstacles in one STRtree, for the dense questions (made on first use)."""
+        return Clearances(self.obstacles)
+
     def clearances(self, points: ArrayLike) -> np.ndarray:
-        """:meth:`clearance` of each of ``points`` ((N, 2)): shape (N,)."""
-        p = np.asarray(points, dtype=float).reshape(-1, 2)
-        return np.array([self.clearance(q) for q in p])
+        """:meth:`clearance` of each of ``points`` ((N, 2)), all at once
+        (:mod:`asvtraj.world.clearances`): shape (N,)."""
+        return self._many.points(points, self.nearest)[1]
 
     def hull_nearest(self, pose: ArrayLike, length: float, width: float) -> tuple[int, float]:
         """``(obstacle index, signed distance)`` of the obstacle nearest the hull at ``pose``."""
@@ -243,10 +250,16 @@ class World:
         """Signed distance (m) from the hull footprint at ``pose`` (x, y, psi) to the obstacles."""
         return self.hull_nearest(pose, length, width)[1]
 
+    def hulls_nearest(self, poses: ArrayLike, length: float, width: float
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`hull_nearest` of each of ``poses`` ((N, 3)), all at once
+        (:mod:`asvtraj.world.clearances`): obstacle indices (N,) and signed distances (N,)."""
+        return self._many.hulls(poses, length, width,
+                                lambda pose: self.hull_nearest(pose, length, width))
+
     def hull_clearances(self, poses: ArrayLike, length: float, width: float) -> np.ndarray:
         """:meth:`hull_clearance` of each of ``poses`` ((N, 3)): shape (N,)."""
-        p = np.asarray(poses, dtype=float).reshape(-1, 3)
-        return np.array([self.hull_clearance(q, length, width) for q in p])
+        return self.hulls_nearest(poses, length, width)[1]
 
     def hull_in_area(self, pose: ArrayLike, length: float, width: float) -> float:
         """Signed margin (m) by which the hull at ``pose`` stays inside the area."""

@@ -147,11 +147,12 @@ class Margins:
         sampled) keeps from the real obstacles and the area's edges, capped at the wanted
         margin, and where and why it is less."""
         best = Kept(self.wanted, None, None, None)
-        for pose in poses:
-            i, clearance = world.hull_nearest(pose, length, width)
-            if clearance < best.least:
-                key = f"obstacles[{i}]"
-                best = Kept(float(clearance), key, (float(pose[0]), float(pose[1])),
+        if len(poses):
+            index, clearance = world.hulls_nearest(poses, length, width)
+            k = int(np.argmin(clearance))  # the first of the least, as a scan finds it
+            if clearance[k] < best.least:
+                key = f"obstacles[{index[k]}]"
+                best = Kept(float(clearance[k]), key, (float(poses[k, 0]), float(poses[k, 1])),
                             self._why(key))
         sides = _side_margins_many(poses, length, width, world.area)
         for side in range(4):
