@@ -11,14 +11,15 @@ import pytest
 from asvtraj.errors import PlanningFailed, ScenarioError
 from asvtraj.frontend.berth import holds_hull
 from asvtraj.frontend.corridors import Polyline
+from asvtraj.frontend.no_path import no_path_reason
 from asvtraj.frontend.reference import shortest_path
-from asvtraj.frontend.rrtstar import STRETCH_PER_OBSTACLE
+from asvtraj.frontend.rrtstar import STRETCH_PER_OBSTACLE, plan_path
 from asvtraj.frontend.stages import ROUTE_SLACK, front_end
 from asvtraj.geometry.distance import footprint_signed_distance
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 from asvtraj.world.collision import build_world
-from asvtraj.world.space import edge_radius
+from asvtraj.world.space import DiscSpace, edge_radius
 
 from .conftest import BASE, PAPER, PAPER_FIXED
 
@@ -224,13 +225,27 @@ obstacles:
     assert "stopped:" not in reason and "Raise planner.iterations" not in reason
 
 
-def test_a_reachable_goal_the_search_missed_says_to_search_longer(write) -> None:
-    """A wall with a 3 m doorway: the goal can be reached, 5 iterations do not find it."""
+def test_a_reachable_goal_the_search_missed_takes_the_channel(write) -> None:
+    """A wall with a 3 m doorway: the goal can be reached, 5 iterations do not find it. The
+    route is the free water's channel through the doorway (asvtraj.frontend.water), and the
+    front-end says why; what it would have said without one still reads as a path that a
+    longer search finds."""
     text = BASE + """planner: {iterations: 5}
 obstacles:
   - {type: cuboid, center: [4.5, 10], size: [9, 1]}
   - {type: cuboid, center: [16, 10], size: [8, 1]}
 """
-    reason = _no_path(write(text))
+    s = load_scenario(write(text))
+    world = build_world(s)
+    front = front_end(s, world)
+    assert not front.rrt.status.ok and "did not reach the goal" in front.fallback
+    crossing = [(a, b) for a, b in zip(front.route[:-1], front.route[1:], strict=True)
+                if (a[1] - 10) * (b[1] - 10) < 0]
+    (a, b), = crossing  # the route crosses the wall's line once, in the doorway
+    x = a[0] + (10 - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+    assert 9.0 < x < 12.0
+    space = DiscSpace(world, front.route_radius, edge_radius(s.vessel, 0.0))
+    rrt = plan_path(space, s.start.xy, s.goal.xy, s.planner, np.random.default_rng(0))
+    reason = no_path_reason(rrt, space, world, np.array(s.start.xy), np.array(s.goal.xy), 0)
     assert "A path exists for the planner's disc" in reason
     assert "not reachable" not in reason and "Raise planner.iterations" in reason

@@ -25,19 +25,34 @@ STOPPED = {  # RrtResult.stopped, in words
 }
 
 
+def _search_words(rrt: RrtResult, goal: Array, seed: int) -> str:
+    """How the search ran and ended, and how near its tree came to the goal."""
+    nearest = float(np.min(np.linalg.norm(rrt.nodes - goal, axis=1))) if len(rrt.nodes) \
+        else math.inf
+    how = STOPPED.get(rrt.stopped, "stopped ({stopped})").format(
+        cap=rrt.cap, iterations=rrt.iterations, stopped=rrt.stopped)
+    return (f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s; its tree of "
+            f"{len(rrt.nodes):,} nodes came within {nearest:.2f} m of the goal")
+
+
+def channel_fallback(rrt: RrtResult, channel: Array, goal: Array, seed: int) -> str:
+    """Why the route is the free water's ``channel`` ((K, 2)), not the RRT*'s path
+    (``frontend.fallback`` in summary.json)."""
+    length = float(np.hypot(*np.diff(channel, axis=0).T).sum())
+    found = (f"its path ({rrt.cost:.1f} m) is longer than the channel" if rrt.status.ok
+             else "it did not reach the goal")
+    return (f"{_search_words(rrt, goal, seed)}: {found} through the free water "
+            f"({length:.1f} m, asvtraj.frontend.water), which the route follows, pulled taut")
+
+
 def no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array,
                     goal: Array, seed: int) -> str:
     """What the search measured when it found no path: whether any path exists for the
     planner's disc (and, if not, which obstacles close the goal off), the search's budget and
     how it ended, how near its tree came to the goal, and the gaps the disc cannot pass."""
-    nearest = float(np.min(np.linalg.norm(rrt.nodes - goal, axis=1))) if len(rrt.nodes) \
-        else math.inf
     needed = 2.0 * space.radius
     walled = enclosure(space, start, goal)
-    how = STOPPED.get(rrt.stopped, "stopped ({stopped})").format(
-        cap=rrt.cap, iterations=rrt.iterations, stopped=rrt.stopped)
-    search = (f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s; its tree of "
-              f"{len(rrt.nodes):,} nodes came within {nearest:.2f} m of the goal. ")
+    search = f"{_search_words(rrt, goal, seed)}. "
     gaps = world.gaps(needed, space.radius + space.edge)
     if walled is not None:
         inside = [g for g in gaps if g[1] in walled.obstacles and

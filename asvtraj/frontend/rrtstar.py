@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.errors import Status
-from asvtraj.frontend.sampling import NeighbourIndex, Sampler
+from asvtraj.frontend.sampling import NeighbourIndex, Sampler, WaterRegion, WaterSampler
 from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import PlannerSettings
 
@@ -96,6 +96,7 @@ class RrtResult:
     stopped: str = "iterations"  # why: straight line | settled | iterations | cap | time budget
     cap: int = 0  # the most iterations it was allowed
     step: float = 0.0  # m, the longest edge it grew
+    sampling: str = "area"  # where it sampled: the bounds ("area") or the "free water"
 
     @property
     def edges(self) -> NDArray[np.float64]:
@@ -231,7 +232,7 @@ class _Search:
         """One sample: steer, choose the parent, insert, rewire (Karaman & Frazzoli, Alg. 6)."""
         tree, g = self.tree, self.goal
         # Sample: the goal (goal bias, until a path exists), the informed set, or uniform.
-        bias, x_rand = self.sampler.uniform()
+        bias, x_rand = self.sampler.uniform(searching=self.goal_node < 0)
         if self.goal_node < 0 and bias < self.settings.goal_bias:
             x_rand = g
         elif self.goal_node >= 0 and self.settings.variant == "informed":
@@ -293,17 +294,23 @@ class _Search:
 
 def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: PlannerSettings,
               rng: np.random.Generator, stop_at_cost: float | None = None,
-              cap: int = CAP_MIN, step: float | None = None, obstacles: int = 0) -> RrtResult:
+              cap: int = CAP_MIN, step: float | None = None, obstacles: int = 0,
+              water: WaterRegion | None = None, channel_share: float = 0.0) -> RrtResult:
     """Run RRT* from ``start`` to ``goal`` (see the module docstring for when it stops;
     ``cap`` bounds the automatic rule, ``stop_at_cost`` stops at a path that cheap, as OMPL's
     cost threshold does; ``obstacles``, the map's obstacle count, lengthens its stretch).
-    ``step`` (or ``settings.step``, or :func:`default_step`) is the longest edge.
-    Deterministic for a given ``rng`` state when no time budget is set."""
+    ``step`` (or ``settings.step``, or :func:`default_step`) is the longest edge. With
+    ``water``, samples are drawn uniformly in it rather than in the bounds, ``channel_share``
+    of them in its channel until a path is found (:class:`~asvtraj.frontend.sampling.WaterSampler`),
+    and mu(X_free) is its area. Deterministic for a given ``rng`` state when no time budget
+    is set."""
     started = time.perf_counter()
     s = np.asarray(start, dtype=float)[:2].copy()
     g = np.asarray(goal, dtype=float)[:2].copy()
     bounds = space.bounds
-    gamma = rewire_gamma(estimate_free_area(space), settings.rewire_factor)
+    free_area = estimate_free_area(space) if water is None else water.area
+    gamma = rewire_gamma(free_area, settings.rewire_factor)
+    sampling = "area" if water is None else "free water"
     step = step if step is not None else (settings.step if settings.step is not None
                                           else default_step(bounds))
 
@@ -314,7 +321,8 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
         return RrtResult(status=status, path=path, cost=cost, nodes=nodes, parents=parents,
                          iterations=0, best_costs=np.empty(0), first_solution_iteration=None,
                          elapsed_s=time.perf_counter() - started, gamma=gamma, stopped=stopped,
-                         cap=0, step=step, edge_checks=1 if len(path) else 0)
+                         cap=0, step=step, edge_checks=1 if len(path) else 0,
+                         sampling=sampling)
 
     if not space.is_free(s):
         return done(Status.INVALID_START, np.empty((0, 2)), "invalid start", np.empty((0, 2)),
@@ -330,7 +338,9 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
     tree = _Tree(capacity=budget + 2)
     tree.add(s, -1, 0.0)
     search = _Search(space=space, goal=g, settings=settings,
-                     sampler=Sampler(bounds, s, g, rng), step=step, gamma=gamma, tree=tree,
+                     sampler=Sampler(bounds, s, g, rng) if water is None else
+                     WaterSampler(bounds, s, g, rng, water, channel_share), step=step,
+                     gamma=gamma, tree=tree,
                      index=NeighbourIndex(tree.points))
     best_costs = np.full(budget, math.inf)
     stamps = np.zeros(budget)
@@ -364,4 +374,5 @@ def plan_path(space: FreeSpace, start: ArrayLike, goal: ArrayLike, settings: Pla
         iterations=done_iterations, best_costs=best_costs[:done_iterations],
         first_solution_iteration=search.first_solution,
         elapsed_s=time.perf_counter() - started, gamma=gamma, edge_checks=search.checks,
-        iteration_s=stamps[:done_iterations], stopped=stopped, cap=budget, step=step)
+        iteration_s=stamps[:done_iterations], stopped=stopped, cap=budget, step=step,
+        sampling=sampling)

@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from asvtraj.errors import PlanningFailed, ScenarioError, Status
 from asvtraj.frontend.berth import Approach, Berth, find_approach, find_berth
 from asvtraj.frontend.corridors import corridor_chain
-from asvtraj.frontend.no_path import no_path_reason
+from asvtraj.frontend.no_path import channel_fallback, no_path_reason
 from asvtraj.frontend.route import Route, extract_route, min_leg_time
 from asvtraj.frontend.rrtstar import RrtResult, default_step, iteration_cap, plan_path
 from asvtraj.frontend.segments import (
@@ -54,7 +54,8 @@ from asvtraj.frontend.segments import (
     with_pivots,
 )
 from asvtraj.frontend.timing import TrafficPlan, plan_traffic
-from asvtraj.geometry.shapes import Box
+from asvtraj.frontend.water import CHANNEL_SHARE, find_water, mostly_obstacles
+from asvtraj.geometry.shapes import Box, polyline_length
 from asvtraj.scenario.records import PlannerSettings, Scenario
 from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook
@@ -95,6 +96,9 @@ class FrontEnd:
     margins: Margins | None = None  # the clearance kept beyond the hull (asvtraj.world.margins)
     area: Box | None = None  # where the hull keeps to: the area, less the edges' margins
     traffic: TrafficPlan | None = None  # the route's timing among other vessels (timing.py)
+    # Why the route is not the RRT*'s (it found none; the free water's channel is taken,
+    # asvtraj.frontend.water); None: it is.
+    fallback: str | None = None
 
     @property
     def waypoints(self) -> Array:
@@ -228,7 +232,7 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
                            traffic=traffic)
     ends = _ends(stage)
     settings = scenario.planner if seed is None else replace(scenario.planner, seed=seed)
-    rrt, info, ends = _searched(stage, ends, settings)
+    rrt, info, ends, fallback = _searched(stage, ends, settings)
     # With traffic, a timing clear of every vessel, and the route that timing needs.
     rrt_start = _rrt_start(scenario, ends)
     t0 = _leg_time(scenario, ends.departure.astern)(float(np.hypot(
@@ -239,7 +243,8 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
         info = replace(info, points=traffic.schedule.points)
     route, segments = _route_segments(stage, ends, info.points)
     return stage.front(route, segments, started, rrt=rrt, route_info=info,
-                       departure=ends.departure, arrival=ends.arrival, traffic=traffic)
+                       departure=ends.departure, arrival=ends.arrival, traffic=traffic,
+                       fallback=fallback)
 
 
 def _ends(stage: _Stage) -> _Ends:
@@ -291,32 +296,48 @@ def _step(stage: _Stage, settings: PlannerSettings) -> float:
 
 
 def _searched(stage: _Stage, ends: _Ends, settings: PlannerSettings
-              ) -> tuple[RrtResult, Route, _Ends]:
+              ) -> tuple[RrtResult, Route, _Ends, str | None]:
     """The RRT*'s path from the start (or the end of its berth leg) to the goal (or the
     start of its approach), pulled taut; a final approach that would need a U-turn onto it
-    is dropped and the route searched again to the goal itself."""
+    is dropped and the route searched again to the goal itself. On a map that is mostly
+    obstacles the RRT* samples the free water (:mod:`asvtraj.frontend.water`), and the route
+    is the channel's through it where that is shorter than the RRT*'s path; on any map,
+    where the RRT* finds no path and the channel joins the two, the route is the channel's.
+    The last value says why it is (None: the route is the RRT*'s)."""
     scenario, space = stage.scenario, stage.space
     rrt_start, step = _rrt_start(scenario, ends), _step(stage, settings)
+    mostly_land = mostly_obstacles(space)
 
-    def search(goal: Array) -> tuple[RrtResult, Route]:
+    def search(goal: Array) -> tuple[RrtResult, Route, str | None]:
+        water = find_water(space, rrt_start, goal) if mostly_land else None
         rrt = plan_path(space, rrt_start, goal, settings, np.random.default_rng(settings.seed),
                         cap=iteration_cap(stage.limits, step, len(scenario.obstacles)),
-                        step=step, obstacles=len(scenario.obstacles))
+                        step=step, obstacles=len(scenario.obstacles), water=water,
+                        channel_share=CHANNEL_SHARE)
+        path, fallback = rrt.path, None
         if not rrt.status.ok:
-            raise PlanningFailed(Status.NO_PATH, no_path_reason(rrt, space, stage.world,
-                                                                 rrt_start, goal,
-                                                                 settings.seed))
-        return rrt, extract_route(rrt.path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step))
+            water = water or find_water(space, rrt_start, goal)
+            if water is None or water.route is None:
+                raise PlanningFailed(Status.NO_PATH, no_path_reason(rrt, space, stage.world,
+                                                                     rrt_start, goal,
+                                                                     settings.seed))
+        if water is not None and water.route is not None and \
+                polyline_length(water.route) < rrt.cost:
+            path, fallback = water.route, channel_fallback(rrt, water.route, goal,
+                                                           settings.seed)
+        return rrt, extract_route(path, space, tighten_step=min(TIGHTEN_STEP, 0.5 * step)), \
+            fallback
 
-    rrt, info = search(ends.arrival.point if ends.arrival else np.array(scenario.goal.xy))
+    rrt, info, fallback = search(ends.arrival.point if ends.arrival
+                                 else np.array(scenario.goal.xy))
     approach = ends.approach
     if approach is not None and _turn_onto(info.points, approach.pose.heading) > \
             APPROACH_TURN_MAX:
         # The route would run past the goal and turn back onto its approach: a U-turn in
         # the last metres is what the approach was to spare; the boat turns at the goal.
         ends = replace(ends, arrival=None)
-        rrt, info = search(np.array(scenario.goal.xy))
-    return rrt, info, ends
+        rrt, info, fallback = search(np.array(scenario.goal.xy))
+    return rrt, info, ends, fallback
 
 
 def _route_segments(stage: _Stage, ends: _Ends, points: Array

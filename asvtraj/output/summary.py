@@ -108,7 +108,7 @@ def summary(result: PlanResult) -> dict[str, object]:
                 "iteration_cap": r.cap, "step": r.step, "rrt_cost": r.cost,
                 "first_solution_iteration": r.first_solution_iteration,
                 "tree_nodes": int(len(r.nodes)), "edge_checks": r.edge_checks,
-                "gamma": r.gamma})
+                "gamma": r.gamma, "sampling": r.sampling, "fallback": front.fallback})
         if front.margins is not None:
             kept = result.margin_kept
             out["frontend"]["margins"] = {

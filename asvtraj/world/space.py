@@ -121,16 +121,33 @@ def _ranges(indices: tuple[int, ...]) -> str:
     return "obstacles" + ", ".join(parts) if parts else "no obstacle"
 
 
+def _grown(space: DiscSpace, pad: float = 0.0) -> list[shapely.Geometry]:
+    return [o.footprint().buffer(space.radius + pad, quad_segs=16)
+            for o in space.world.obstacles]
+
+
+def free_water(space: DiscSpace, pad: float = 0.0,
+               grown: list[shapely.Geometry] | None = None) -> shapely.Geometry:
+    """Where the centre of the disc of ``space`` may be, kept ``pad`` further off (m): its
+    bounds (shrunk by ``pad``) less every obstacle grown by the radius plus ``pad`` (shapely's
+    buffer, 16 chords a quarter circle, which lie inside the exact grown shape: the polygon
+    holds every free point, and reaches past the free space by at most 0.12 % of the radius
+    at a rounded corner). A polygon, or several (the pockets of water), with holes."""
+    grown = _grown(space, pad) if grown is None else grown
+    b = space.bounds.shrunk(pad)
+    water = shapely.box(b.x_min, b.y_min, b.x_max, b.y_max)
+    return water.difference(shapely.union_all(grown)) if grown else water
+
+
 def enclosure(space: DiscSpace, start: ArrayLike, goal: ArrayLike) -> Enclosure | None:
     """The obstacles that wall ``goal`` off from ``start`` for the disc of ``space`` (its
     radius from the obstacles, its edge from the area's edge), or None when they lie in one
     pocket of free water: the free region is the area shrunk by the edge less every
     obstacle grown by the radius (shapely's exact buffer), and a pocket is one of its parts."""
-    world = space.world
-    grown = [o.footprint().buffer(space.radius, quad_segs=16) for o in world.obstacles]
+    grown = _grown(space)
     b = space.bounds
     water = shapely.box(b.x_min, b.y_min, b.x_max, b.y_max)
-    free = water.difference(shapely.union_all(grown)) if grown else water
+    free = free_water(space, grown=grown)
     pockets = list(getattr(free, "geoms", [free]))
     a, g = shapely.Point(*map(float, start[:2])), shapely.Point(*map(float, goal[:2]))
 
