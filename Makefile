@@ -51,6 +51,8 @@ bench: bench-frontend
 	$(BIN)/python bench/safety.py
 	$(BIN)/python bench/drag.py
 	$(BIN)/python bench/traffic.py
+	$(BIN)/python bench/verify.py
+	$(BIN)/python bench/frontend_water.py
 
 reproduce: $(STAMP)
 	rm -rf results/paper

@@ -238,7 +238,7 @@ obstacles:
     s = load_scenario(write(text))
     world = build_world(s)
     front = front_end(s, world)
-    assert not front.rrt.status.ok and "did not reach the goal" in front.fallback
+    assert not front.rrt.status.ok and "did not reach it" in front.fallback
     crossing = [(a, b) for a, b in zip(front.route[:-1], front.route[1:], strict=True)
                 if (a[1] - 10) * (b[1] - 10) < 0]
     (a, b), = crossing  # the route crosses the wall's line once, in the doorway

@@ -146,7 +146,7 @@ def test_a_winding_channel_through_land_plans() -> None:
     assert shapely.LineString(front.route).within(channel)
     assert front.rrt.status.ok and front.rrt.iterations < rectangle.iterations
     assert shapely.LineString(front.route).length < shapely.LineString(BENDS).length
-    assert front.fallback is None or "longer than the channel" in front.fallback
+    assert front.fallback is None or "is shorter" in front.fallback
 
 
 def test_the_channel_is_the_route_when_the_rrt_finds_none() -> None:
@@ -154,7 +154,7 @@ def test_the_channel_is_the_route_when_the_rrt_finds_none() -> None:
     for the disc, and the run says why (on the paper map too, which samples its rectangle)."""
     scenario, channel = _channel_scenario(iterations=10)
     front = front_end(scenario, build_world(scenario), 0)
-    assert not front.rrt.status.ok and "did not reach the goal" in front.fallback
+    assert not front.rrt.status.ok and "did not reach it" in front.fallback
     assert shapely.LineString(front.route).within(channel)
     paper = asvtraj.load(PAPER)
     result = asvtraj.plan(replace(paper, planner=replace(paper.planner, iterations=3)),
@@ -162,7 +162,7 @@ def test_the_channel_is_the_route_when_the_rrt_finds_none() -> None:
     assert result.ok, result.reason
     record = result.summary["frontend"]
     assert record["sampling"] == "area" and record["rrt_cost"] is None
-    assert "did not reach the goal" in record["fallback"]
+    assert "did not reach it" in record["fallback"]
     assert result.summary["min_hull_clearance"] > 0.0
     assert asvtraj.plan(paper, "min_control").summary["frontend"]["fallback"] is None
 

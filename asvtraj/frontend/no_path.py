@@ -29,20 +29,26 @@ def _search_words(rrt: RrtResult, goal: Array, seed: int) -> str:
     """How the search ran and ended, and how near its tree came to the goal."""
     nearest = float(np.min(np.linalg.norm(rrt.nodes - goal, axis=1))) if len(rrt.nodes) \
         else math.inf
+    return (f"{_how(rrt, seed)}; its tree of {len(rrt.nodes):,} nodes came within "
+            f"{nearest:.2f} m of the goal")
+
+
+def _how(rrt: RrtResult, seed: int) -> str:
     how = STOPPED.get(rrt.stopped, "stopped ({stopped})").format(
         cap=rrt.cap, iterations=rrt.iterations, stopped=rrt.stopped)
-    return (f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s; its tree of "
-            f"{len(rrt.nodes):,} nodes came within {nearest:.2f} m of the goal")
+    return f"RRT* (seed {seed}) {how} in {rrt.elapsed_s:.1f} s"
 
 
 def channel_fallback(rrt: RrtResult, channel: Array, goal: Array, seed: int) -> str:
     """Why the route is the free water's ``channel`` ((K, 2)), not the RRT*'s path
     (``frontend.fallback`` in summary.json)."""
     length = float(np.hypot(*np.diff(channel, axis=0).T).sum())
-    found = (f"its path ({rrt.cost:.1f} m) is longer than the channel" if rrt.status.ok
-             else "it did not reach the goal")
-    return (f"{_search_words(rrt, goal, seed)}: {found} through the free water "
-            f"({length:.1f} m, asvtraj.frontend.water), which the route follows, pulled taut")
+    through = f"the channel through the free water ({length:.1f} m, asvtraj.frontend.water)"
+    if rrt.status.ok:
+        return (f"{_how(rrt, seed)} with a path of {rrt.cost:.1f} m; {through} is shorter, "
+                "and the route follows it, pulled taut")
+    return (f"{_search_words(rrt, goal, seed)} but did not reach it; the route follows "
+            f"{through}, pulled taut")
 
 
 def no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array,

@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from asvtraj.frontend.corridors import Polyline
 from asvtraj.frontend.route import route_free
 from asvtraj.world.space import DiscSpace, free_water
 
@@ -38,7 +39,7 @@ Array = NDArray[np.float64]
 # The RRT* samples the free water instead of its bounds where the free water is less than this
 # share of the bounds (most of the rectangle is obstacle: land, shallows). Above it, uniform
 # samples of the rectangle fall in the water often enough, and every map that plans today
-# keeps its samples: the paper map 0.68, the random maps 0.67-1, the harbour scenarios 0.6-0.75,
+# keeps its samples: the paper map 0.67, the random maps 0.67-1, the harbour scenarios 0.6-0.75,
 # scenarios/helsinki.yaml 0.38 (results/bench/frontend_water.md).
 FREE_SHARE_MAX = 1.0 / 3.0
 # Before the first path, this share of the samples falls in the channel (the rest uniform in
@@ -92,26 +93,14 @@ class Triangles:
 
 
 @dataclass(frozen=True)
-class Polyline:
-    """Points along a polyline, uniform by arc length: ``points`` (K, 2), ``lengths`` (K,)
-    the arc length at each vertex."""
+class Along:
+    """Points along a polyline, uniform by arc length (what the channel's samples are)."""
 
-    points: Array
-    lengths: Array
-
-    @staticmethod
-    def of(points: Array) -> Polyline:
-        legs = np.hypot(*np.diff(points, axis=0).T)
-        return Polyline(points, np.r_[0.0, np.cumsum(legs)])
+    line: Polyline
 
     def point(self, u: ArrayLike) -> Array:
         """The point at the share ``u[0]`` of the length."""
-        s = float(u[0]) * float(self.lengths[-1])
-        k = min(max(int(np.searchsorted(self.lengths, s, side="right")) - 1, 0),
-                len(self.points) - 2)
-        leg = self.lengths[k + 1] - self.lengths[k]
-        f = 0.0 if leg <= 0.0 else (s - self.lengths[k]) / leg
-        return self.points[k] + f * (self.points[k + 1] - self.points[k])
+        return self.line.at(float(u[0]) * self.line.length)
 
 
 def _triangles(region: shapely.Geometry) -> Triangles:
@@ -123,8 +112,8 @@ def _triangles(region: shapely.Geometry) -> Triangles:
 @dataclass(frozen=True)
 class Water:
     """The start's pocket of free water (``region``, a shapely polygon with holes, and its
-    ``triangles``), the share of the bounds that is free water, and the channel to the goal
-    (its triangles and route; None where the padded water does not join the two)."""
+    ``triangles``), the share of the bounds that is free water, and the channel's route to
+    the goal (None where the padded water does not join the two)."""
 
     region: shapely.Geometry
     triangles: Triangles
@@ -132,9 +121,9 @@ class Water:
     route: Array | None  # (K, 2) start -> goal through the channel, every move free
 
     @cached_property
-    def channel(self) -> Polyline | None:
+    def channel(self) -> Along | None:
         """The channel's route, to sample along (None: no channel)."""
-        return None if self.route is None else Polyline.of(self.route)
+        return None if self.route is None else Along(Polyline(self.route))
 
     @property
     def area(self) -> float:

@@ -99,7 +99,8 @@ class Clearances:
                                                                          Array]:
         """(nearest obstacle (N,), signed distance (N,)) of each of ``points`` ((N, 2))."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        return self._nearest(shapely.points(p), p, p, exact_one)
+        queries = shapely.points(p)
+        return self._nearest(queries, lambda: queries, p, exact_one)
 
     def hulls(self, poses: ArrayLike, length: float, width: float,
               exact_one: Callable[[Array], tuple[int, float]]) -> tuple[NDArray[np.int64],
@@ -108,9 +109,11 @@ class Clearances:
         each of ``poses`` ((N, 3) of x, y, psi)."""
         p = np.asarray(poses, dtype=float).reshape(-1, 3)
         corners = hull_corners(p, length, width)
-        return self._nearest(shapely.polygons(corners), p[:, :2], p, exact_one)
+        return self._nearest(shapely.polygons(corners), lambda: shapely.points(p[:, :2]), p,
+                             exact_one)
 
-    def _nearest(self, queries: NDArray[np.object_], centres: Array, rows: Array,
+    def _nearest(self, queries: NDArray[np.object_],
+                 centres: Callable[[], NDArray[np.object_]], rows: Array,
                  exact_one: Callable[[Array], tuple[int, float]]
                  ) -> tuple[NDArray[np.int64], Array]:
         n = len(queries)
@@ -136,7 +139,7 @@ class Clearances:
             distance[qi[first][better]] = d[first][better]
         inside = np.zeros(n, dtype=bool)
         if len(self._region_owner):
-            held, _ = self._regions.query(shapely.points(centres), predicate="intersects")
+            held, _ = self._regions.query(centres(), predicate="intersects")
             inside[held] = True
         for k in np.nonzero(inside | (distance <= EXACT_BELOW))[0]:
             index[k], distance[k] = exact_one(rows[k])
