@@ -13,9 +13,10 @@ through the portal's midpoint to the next centroid), and its *route* the shortes
 inside that chain: the funnel algorithm (Lee & Preparata 1984, as Mononen's "simple stupid
 funnel" writes it), whose corners are the chain's corners.
 
-The channel is found in the free water kept :data:`CHANNEL_PAD` further from every obstacle,
-so its route, whose corners touch that water's edge, stays clear of the real one; it is
-checked move by move through the planner's own space all the same.
+The channel is found in the free water kept :data:`CHANNEL_PAD` further from every obstacle
+(a coarser polygon, its pad grown by the chords' error), so its route, whose corners touch
+that water's edge, stays clear of the real one; it is checked move by move through the
+planner's own space all the same.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ FREE_SHARE_MAX = 1.0 / 3.0
 CHANNEL_SHARE = 0.2
 CHANNEL_PAD = 0.05  # m: the channel keeps this much further off the obstacles than the disc
 _ON = 1e-6  # m: a point this near a pocket is in it
+_QUAD_SEGS = 4  # chords a quarter circle in the channel's water (few vertices to triangulate)
 
 
 @dataclass(frozen=True)
@@ -116,9 +118,13 @@ class Water:
     the goal (None where the padded water does not join the two)."""
 
     region: shapely.Geometry
-    triangles: Triangles
     share: float
     route: Array | None  # (K, 2) start -> goal through the channel, every move free
+
+    @cached_property
+    def triangles(self) -> Triangles:
+        """The pocket's triangles (made on first use: a fallback needs only the route)."""
+        return _triangles(self.region)
 
     @cached_property
     def channel(self) -> Along | None:
@@ -148,7 +154,7 @@ def mostly_obstacles(space: DiscSpace, share: float = FREE_SHARE_MAX) -> bool:
                   for o in space.world.obstacles)
     if covered <= (1.0 - share) * total:
         return False
-    return free_water(space).area < share * total
+    return space.water.area < share * total
 
 
 def _pocket(free: shapely.Geometry, point: ArrayLike) -> shapely.Geometry | None:
@@ -162,7 +168,7 @@ def _pocket(free: shapely.Geometry, point: ArrayLike) -> shapely.Geometry | None
 def find_water(space: DiscSpace, start: ArrayLike, goal: ArrayLike) -> Water | None:
     """The start's pocket of free water and the channel through it to ``goal`` (None when
     the start is in no pocket: then it is not free)."""
-    free = free_water(space)
+    free = space.water
     pocket = _pocket(free, start)
     if pocket is None:
         return None
@@ -171,14 +177,21 @@ def find_water(space: DiscSpace, start: ArrayLike, goal: ArrayLike) -> Water | N
     shapely.prepare(pocket)
     route = _channel(space, np.asarray(start, dtype=float)[:2],
                      np.asarray(goal, dtype=float)[:2])
-    return Water(pocket, _triangles(pocket), share, route)
+    return Water(pocket, share, route)
 
 
 def _channel(space: DiscSpace, start: Array, goal: Array) -> Array | None:
     """The channel's route, start -> goal, found in the water kept :data:`CHANNEL_PAD`
     further off (None where that water does not join them, or the route is not free for the
     disc)."""
-    padded = free_water(space, CHANNEL_PAD)
+    # The obstacles grown by the disc and a pad that keeps the chords of a coarse buffer
+    # (4 a quarter circle: chords at cos(pi / 16) of its radius) CHANNEL_PAD off the disc.
+    pad = (space.radius + CHANNEL_PAD) / math.cos(math.pi / (4 * _QUAD_SEGS)) - space.radius
+    grown = [shapely.Point(o.disc[0]).buffer(o.disc[1] + space.radius + pad,
+                                             quad_segs=_QUAD_SEGS) if o.disc is not None
+             else o.footprint().buffer(space.radius + pad, quad_segs=_QUAD_SEGS)
+             for o in space.world.obstacles]
+    padded = free_water(space, pad, grown=grown)
     if padded.is_empty:
         return None
     # the ends themselves, or their nearest points of the padded water

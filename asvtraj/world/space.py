@@ -62,6 +62,11 @@ class DiscSpace:
         return (self._inside(a) and self._inside(b)
                 and self.world.capsule_free(a, b, self.radius))
 
+    @cached_property
+    def water(self) -> shapely.Geometry:
+        """Where the disc's centre may be, as polygons (:func:`free_water`; made on first use)."""
+        return free_water(self)
+
 
 def check_endpoints(scenario: Scenario, world: World) -> None:
     """Refuse a start or goal whose hull footprint leaves the area or touches an obstacle."""
