@@ -146,15 +146,17 @@ def plan(scenario: Scenario | str | Path, objective: None = None, *,
          seed: int | None = ..., mode: str | None = ..., iterations: int | None = ...,
          time_budget_s: float | None = ..., simulate: bool = ..., trials: int = ...,
          workers: int | None = ..., executor: Executor | None = ...,
-         constraints: Sequence[ConstraintFamily] = ..., rules: Rulebook | None = ...
-         ) -> Result: ...
+         constraints: Sequence[ConstraintFamily] = ..., rules: Rulebook | None = ...,
+         replan: ReplanSettings | bool = ..., start_state: ArrayLike | None = ...,
+         start_time: float | None = ...) -> Result: ...
 @overload
 def plan(scenario: Scenario | str | Path, objective: str | None, *,
          seed: int | None = ..., mode: str | None = ..., iterations: int | None = ...,
          time_budget_s: float | None = ..., simulate: bool = ..., trials: int = ...,
          workers: int | None = ..., executor: Executor | None = ...,
-         constraints: Sequence[ConstraintFamily] = ..., rules: Rulebook | None = ...
-         ) -> Result | dict[str, Result]: ...
+         constraints: Sequence[ConstraintFamily] = ..., rules: Rulebook | None = ...,
+         replan: ReplanSettings | bool = ..., start_state: ArrayLike | None = ...,
+         start_time: float | None = ...) -> Result | dict[str, Result]: ...
 
 
 def plan(scenario: Scenario | str | Path, objective: str | None = None, *,

@@ -113,10 +113,9 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str,
     constraint families of the caller's own, :mod:`asvtraj.backend.families`)."""
     o = scenario.optimizer
     weight = o.lambda_control if objective == "min_control" else o.lambda_acceleration
-    extra = {} if o.thrust_weight is None else {"thrust_weight": o.thrust_weight}
     env = scenario.environment
     known = (*env.current, *env.wind)
-    return RouteProblem(start=scenario.start, goal=scenario.goal, segments=front.segments,
+    problem = RouteProblem(start=scenario.start, goal=scenario.goal, segments=front.segments,
                         area=front.area or scenario.area, limits=scenario.limits,
                         vessel=scenario.vessel, model=o.model, objective=objective,
                         time_weight=weight, intervals=o.intervals, formulation=o.formulation,
@@ -131,8 +130,8 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str,
                         actions=() if front.traffic is None or not scenario.colregs.rules
                         else front.traffic.actions,
                         extra_constraints=tuple(constraints),
-                        start_velocity=scenario.start_velocity, start_time=scenario.start_time,
-                        **extra)
+                        start_velocity=scenario.start_velocity, start_time=scenario.start_time)
+    return problem if o.thrust_weight is None else replace(problem, thrust_weight=o.thrust_weight)
 
 
 def _what_to_change(scenario: Scenario) -> str:

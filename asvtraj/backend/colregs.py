@@ -189,7 +189,8 @@ def segment_arcs(problem: RouteProblem) -> Array:
     the path, in order)."""
     path = problem.path
     cum = arc_lengths(path)
-    out, leg = [], 0
+    out: list[float] = []
+    leg = 0
     for seg in problem.segments:
         best = (math.inf, 0.0, leg)
         for i in range(leg, len(path) - 1):

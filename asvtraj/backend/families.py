@@ -40,7 +40,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from asvtraj.backend.layout import Parameter, Rows, Shape, Window
+from asvtraj.backend.layout import Parameter, Rows, Shape, Weights, Window
 from asvtraj.backend.transcript import Transcript
 from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.records import Limits
@@ -217,10 +217,17 @@ def _segment_clock(nlp: Transcript) -> Sequence[Rows]:
                  _equal_to_zero(S - 1), tuple(nlp.first[1:S])),)
 
 
+def _vessel_values(i: int) -> Callable[[Window, Weights], Sequence[float]]:
+    """The numbers of the ``i``-th vessel's block (its position, time, velocity, heading and
+    speed, Window.traffic_values)."""
+    def values(window: Window, weights: Weights) -> Sequence[float]:
+        return window.traffic_values[i]
+    return values
+
+
 def _traffic_parameters(shape: Shape) -> Sequence[Parameter]:
     """A vessel at constant velocity: its numbers (Window.traffic_values), a block each."""
-    return tuple(Parameter(f"vessel_{i}", 8, lambda window, weights, i=i:
-                           window.traffic_values[i])
+    return tuple(Parameter(f"vessel_{i}", 8, _vessel_values(i))
                  for i, term in enumerate(shape.traffic) if term.parametric)
 
 
@@ -258,6 +265,7 @@ def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX,  # noqa: N80
             continue
         cx: float | ca.SX
         cy: float | ca.SX
+        speed: float | ca.SX
         if term.parametric:  # constant velocity, its numbers parameters
             assert p is not None
             x0, y0, t0, vx, vy, cx, cy, speed = (p[f"vessel_{i}"][j] for j in range(8))

@@ -268,7 +268,7 @@ class RouteProblem:
                 angle = math.atan2(w[1], w[0]) if math.hypot(*w) >= STILL_SPEED else v.heading
                 directions.append((math.cos(angle), math.sin(angle)))
             fastest = max(math.hypot(*w) for w in velocities(v, times))
-            out.append(TrafficTerm(tuple(tuple(map(float, k)) for k in v.track),
+            out.append(TrafficTerm(tuple((float(t), float(x), float(y)) for t, x, y in v.track),
                                    tuple(directions), half, own + radius + dom.least,
                                    float(fastest), offset))
         return tuple(out)

@@ -161,7 +161,8 @@ def start_thrust(problem: RouteProblem) -> Array:
     drift = np.asarray(drift, dtype=float).ravel()
     tau_u, tau_r = -h.m11 * drift[0], -h.m33 * drift[2]
     low, high = problem.thrust_bounds
-    return np.clip(np.asarray(tau_to_thrust(tau_u, tau_r, h.b), dtype=float), low, high)
+    out: Array = np.clip(np.asarray(tau_to_thrust(tau_u, tau_r, h.b), dtype=float), low, high)
+    return out
 
 
 def start_of(problem: RouteProblem) -> tuple[Array, Array, float]:

@@ -59,7 +59,7 @@ def no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array,
     needed = 2.0 * space.radius
     walled = enclosure(space, start, goal)
     search = f"{_search_words(rrt, goal, seed)}. "
-    gaps = world.gaps(needed, space.radius + space.edge)
+    gaps = world.gaps(needed, space.radius + space.edge_distance)
     if walled is not None:
         inside = [g for g in gaps if g[1] in walled.obstacles and
                   (g[2] in walled.obstacles or (g[2] < 0 and walled.edge))]
@@ -72,8 +72,8 @@ def no_path_reason(rrt: RrtResult, space: DiscSpace, world: World, start: Array,
                       "disc: a hull could pass it only held along it, which the planner does "
                       "not. ")
         return (f"{walled.describe()} for the planner's disc ({space.radius:.2f} m from "
-                f"obstacles, {space.edge:.2f} m from the area's edge, so the hull may turn "
-                f"anywhere): no path exists, however long the search. {narrow}{search}Open a "
+                f"obstacles, {space.edge_distance:.2f} m from the area's edge, so the hull may "
+                f"turn anywhere): no path exists, however long the search. {narrow}{search}Open a "
                 f"gap of at least {needed:.2f} m in that wall, or move the goal.")
     reason = f"A path exists for the planner's disc, but {search}"
     if gaps:

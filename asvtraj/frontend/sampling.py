@@ -10,10 +10,10 @@ import math
 from typing import Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from asvtraj.geometry.shapes import Box
+from asvtraj.geometry.shapes import Box, PointLike
 
 
 class NeighbourIndex:
@@ -55,24 +55,26 @@ class NeighbourIndex:
 
 
 class Region(Protocol):
-    """A region to sample uniformly (:class:`asvtraj.frontend.water.Triangles`)."""
+    """Where uniform samples fall: a point for each row of uniform numbers in [0, 1)
+    (:class:`asvtraj.frontend.water.Triangles`, the channel's
+    :class:`asvtraj.frontend.water.Along`)."""
 
-    @property
-    def area(self) -> float: ...
-
-    def point(self, u: ArrayLike) -> NDArray[np.float64]:
-        """The point of three uniform numbers in [0, 1)."""
+    def point(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The point of the uniform numbers ``u``."""
         ...
 
 
 class WaterRegion(Region, Protocol):
-    """The free water the tree may grow in, and the channel to the goal through it
-    (:class:`asvtraj.frontend.water.Water`)."""
+    """The free water the tree may grow in, its area (mu(X_free)), and the channel to the
+    goal through it (:class:`asvtraj.frontend.water.Water`)."""
+
+    @property
+    def area(self) -> float: ...
 
     @property
     def channel(self) -> Region | None: ...
 
-    def contains(self, point: ArrayLike) -> bool: ...
+    def contains(self, point: PointLike) -> bool: ...
 
 
 class Sampler:
@@ -121,7 +123,8 @@ class Sampler:
         """The point of ``u[1]``, ``u[2]`` uniform in the ellipse."""
         radius, theta = math.sqrt(u[1]), 2.0 * math.pi * u[2]
         local = np.array([r1 * radius * math.cos(theta), r2 * radius * math.sin(theta)])
-        return self.centre + self.rot @ local
+        x: NDArray[np.float64] = self.centre + self.rot @ local
+        return x
 
     def informed(self, c_best: float) -> NDArray[np.float64]:
         """A uniform sample of {x : |x - start| + |x - goal| <= c_best} within the bounds."""
@@ -154,7 +157,10 @@ class WaterSampler(Sampler):
 
     def uniform(self, searching: bool = True) -> tuple[float, NDArray[np.float64]]:
         u = self._next()
-        region = self.water.channel if searching and u[1] < self.channel_share else self.water
+        channel = self.water.channel
+        region: Region = self.water
+        if channel is not None and searching and u[1] < self.channel_share:
+            region = channel
         return float(u[0]), region.point(u[2:])
 
     def informed(self, c_best: float) -> NDArray[np.float64]:

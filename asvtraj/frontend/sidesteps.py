@@ -112,7 +112,7 @@ def slowed_free(route: Array, t0: float, cruise: float, space: DiscSpace,
     """The cheapest readily apparent slowing of ``route`` (:func:`slowed`, the shares and
     leads of :data:`SLOW_SHARES` and :data:`SLOW_LEADS`) that the static ``space`` and the
     ``traffic`` allow; None when none is free (or the route meets no vessel at cruise)."""
-    options = []
+    options: list[tuple[float, int, Schedule]] = []
     stretch = met_stretch(route, cruise, t0, traffic)
     if stretch is None:
         return None

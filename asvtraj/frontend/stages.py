@@ -277,8 +277,8 @@ def _ends(stage: _Stage) -> _Ends:
                 Status.INVALID_START if name == "start" else Status.INVALID_GOAL,
                 f"the {name} ({point[0]:g}, {point[1]:g}) is {near}; the planner keeps "
                 f"{space.radius:.2f} m (hull circumscribed radius + margin) from obstacles and "
-                f"{space.edge:.2f} m from the area's edge so the hull may turn freely, and "
-                f"no straight leg along its heading (ahead or astern) leads there with the "
+                f"{space.edge_distance:.2f} m from the area's edge so the hull may turn freely, "
+                f"and no straight leg along its heading (ahead or astern) leads there with the "
                 f"hull clear. Move the {name}, turn its heading, or give waypoints and "
                 "corridors.")
         found[name] = berth
@@ -314,7 +314,7 @@ def _lead(stage: _Stage) -> Array | None:
     p0 = np.array(scenario.start.xy)
     ahead = np.array([math.cos(scenario.start.heading), math.sin(scenario.start.heading)])
     for share in (1.0, 0.5, 0.25):
-        point = p0 + share * distance * ahead
+        point: Array = p0 + share * distance * ahead
         if stage.space.is_free(point) and stage.space.segment_free(p0, point):
             return point
     return None

@@ -181,7 +181,7 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
                                clearance, route).with_actions(vessels, space, rules, cruise)
         found = plan_timed(space, traffic, route[0], route[-1], speeds, cruise, rng, step,
                            iterations=ITERATIONS, t0=t0, drag=own.surge_drag)
-        if found.status.ok:
+        if found.status.ok and found.schedule is not None:
             # The search's route, slowed readily apparently where that is free (Rule 8)
             # rather than at the search's own gentler pace.
             schedule = slowed_free(found.schedule.points, t0, cruise, space, traffic,

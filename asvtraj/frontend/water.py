@@ -33,6 +33,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from asvtraj.frontend.corridors import Polyline
 from asvtraj.frontend.route import route_free
+from asvtraj.geometry.shapes import PointLike
 from asvtraj.world.space import DiscSpace, free_water
 
 Array = NDArray[np.float64]
@@ -69,22 +70,25 @@ class Triangles:
         total = float(areas.sum())
         return Triangles(corners, np.cumsum(areas) / max(total, 1e-300), total)
 
-    def point(self, u: ArrayLike) -> Array:
+    def point(self, u: Array) -> Array:
         """The point of three uniform numbers ``u`` in [0, 1): a triangle by the first (in
         proportion to its area), a point in it by the other two (P = (1 - sqrt u1) A +
         sqrt u1 (1 - u2) B + sqrt u1 u2 C)."""
         k = min(int(np.searchsorted(self.cdf, u[0], side="right")), len(self.corners) - 1)
         a, b, c = self.corners[k]
         r = math.sqrt(u[1])
-        return (1.0 - r) * a + r * (1.0 - u[2]) * b + r * u[2] * c
+        p: Array = (1.0 - r) * a + r * (1.0 - u[2]) * b + r * u[2] * c
+        return p
 
-    def holding(self, point: ArrayLike) -> int | None:
+    def holding(self, point: PointLike) -> int | None:
         """The triangle that holds ``point`` (on its edge counts), or None."""
         p = np.asarray(point, dtype=float)[:2]
         a, b, c = self.corners[:, 0], self.corners[:, 1], self.corners[:, 2]
 
         def side(u: Array, v: Array) -> Array:
-            return (v[:, 0] - u[:, 0]) * (p[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (p[0] - u[:, 0])
+            s: Array = ((v[:, 0] - u[:, 0]) * (p[1] - u[:, 1])
+                        - (v[:, 1] - u[:, 1]) * (p[0] - u[:, 0]))
+            return s
 
         s1, s2, s3 = side(a, b), side(b, c), side(c, a)
         tol = 1e-9 * max(1.0, float(np.abs(p).max()))
@@ -100,7 +104,7 @@ class Along:
 
     line: Polyline
 
-    def point(self, u: ArrayLike) -> Array:
+    def point(self, u: Array) -> Array:
         """The point at the share ``u[0]`` of the length."""
         return self.line.at(float(u[0]) * self.line.length)
 
@@ -135,10 +139,10 @@ class Water:
     def area(self) -> float:
         return self.triangles.area
 
-    def point(self, u: ArrayLike) -> Array:
+    def point(self, u: Array) -> Array:
         return self.triangles.point(u)
 
-    def contains(self, point: ArrayLike) -> bool:
+    def contains(self, point: PointLike) -> bool:
         return bool(shapely.contains_xy(self.region, float(point[0]), float(point[1])))
 
 
@@ -154,10 +158,10 @@ def mostly_obstacles(space: DiscSpace, share: float = FREE_SHARE_MAX) -> bool:
                   for o in space.world.obstacles)
     if covered <= (1.0 - share) * total:
         return False
-    return space.water.area < share * total
+    return bool(space.water.area < share * total)
 
 
-def _pocket(free: shapely.Geometry, point: ArrayLike) -> shapely.Geometry | None:
+def _pocket(free: shapely.Geometry, point: PointLike) -> shapely.Geometry | None:
     p = shapely.Point(float(point[0]), float(point[1]))
     near = [(part.distance(p), k) for k, part in enumerate(shapely.get_parts(free))]
     if not near or min(near)[0] > _ON:
@@ -165,7 +169,7 @@ def _pocket(free: shapely.Geometry, point: ArrayLike) -> shapely.Geometry | None
     return shapely.get_parts(free)[min(near)[1]]
 
 
-def find_water(space: DiscSpace, start: ArrayLike, goal: ArrayLike) -> Water | None:
+def find_water(space: DiscSpace, start: PointLike, goal: PointLike) -> Water | None:
     """The start's pocket of free water and the channel through it to ``goal`` (None when
     the start is in no pocket: then it is not free)."""
     free = space.water

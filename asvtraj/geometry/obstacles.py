@@ -116,7 +116,8 @@ class Obstacle(ABC):
         """(N,) exact signed distance from each of ``points`` ((N, 2)) to the boundary."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         d = shapely.distance(self._boundary(), shapely.points(p))
-        return np.where(shapely.contains_xy(self.footprint(), p[:, 0], p[:, 1]), -d, d)
+        out: Array = np.where(shapely.contains_xy(self.footprint(), p[:, 0], p[:, 1]), -d, d)
+        return out
 
     def region_distance(self, geometry: shapely.Geometry, vertices: Array) -> float:
         """Signed distance to ``geometry`` (whose vertices are ``vertices``): exact when
@@ -219,7 +220,8 @@ class Cuboid(Obstacle):
         q = np.abs(local) - 0.5 * np.asarray(self.size, dtype=float)
         outside = np.hypot(np.maximum(q[:, 0], 0.0), np.maximum(q[:, 1], 0.0))
         inside = np.minimum(np.maximum(q[:, 0], q[:, 1]), 0.0)
-        return outside + inside
+        out: Array = outside + inside
+        return out
 
     def footprint_distance(self, corners: ArrayLike) -> float:
         return convex_signed_distance(np.asarray(corners, dtype=float), self.corners)
@@ -273,7 +275,8 @@ class Cylinder(Obstacle):
         k = np.arange(CIRCLE_SIDES)
         r = self.radius / math.cos(math.pi / CIRCLE_SIDES)
         theta = 2.0 * math.pi * k / CIRCLE_SIDES
-        return np.asarray(self.center) + r * np.column_stack([np.cos(theta), np.sin(theta)])
+        out: Array = np.asarray(self.center) + r * np.column_stack([np.cos(theta), np.sin(theta)])
+        return out
 
     def bounds(self) -> tuple[float, float, float, float]:
         (cx, cy), r = self.center, self.radius
@@ -288,7 +291,8 @@ class Cylinder(Obstacle):
     def point_distance(self, points: ArrayLike) -> Array:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         c = np.asarray(self.center, dtype=float)
-        return np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - self.radius
+        out: Array = np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - self.radius
+        return out
 
     def footprint_distance(self, corners: ArrayLike) -> float:
         """The signed distance from the disc's centre to the polygon, less the radius."""

@@ -237,7 +237,7 @@ def margin_line(r: PlanResult) -> str | None:
     k = r.margin_kept
     if m.dropped or k is None:
         return m.describe()
-    if k.where is None:
+    if k.where is None or k.near is None:
         return f"margin {m.wanted:.2f} m kept along the whole trajectory"
     return (f"margin {m.wanted:.2f} m kept except near ({k.near[0]:.1f}, {k.near[1]:.1f}): "
             f"{k.least:.2f} m from {k.where}, {k.because}")

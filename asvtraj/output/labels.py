@@ -16,10 +16,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from matplotlib import patheffects
+from matplotlib.axes import Axes
+from matplotlib.backend_bases import RendererBase
+from matplotlib.figure import Figure
 from matplotlib.text import Text
 from matplotlib.transforms import Bbox, offset_copy
+from numpy.typing import NDArray
 
-from asvtraj.output.style import LABEL_PT, plt
+from asvtraj.geometry.shapes import PointLike
+from asvtraj.output.style import LABEL_PT
 
 RINGS_PT = (3.0, 8.0, 14.0, 22.0, 32.0, 46.0)  # distances tried, points from the anchor
 LEADER_FROM_PT = 10.0  # a label this far out or more gets a leader line
@@ -47,17 +52,17 @@ class LabelBoard:
 
     labels: list[Label] = field(default_factory=list)
 
-    def add(self, xy, text: str, colour: str = "black", priority: int = 0,
+    def add(self, xy: PointLike, text: str, colour: str = "black", priority: int = 0,
             fontsize: float = LABEL_PT, weight: str = "normal") -> None:
         self.labels.append(Label((float(xy[0]), float(xy[1])), text, colour, priority,
                                  fontsize, weight))
 
-    def place(self, ax: plt.Axes, avoid: list[Bbox] | None = None) -> list[Text]:
+    def place(self, ax: Axes, avoid: list[Bbox] | None = None) -> list[Text]:
         """Place every label on ``ax`` (see the module docstring); return the texts drawn."""
         if not self.labels:
             return []
-        fig = ax.figure
-        renderer = fig.canvas.get_renderer()
+        fig = ax.figure.figure  # the root figure (a subfigure's too)
+        renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]  # Agg's, as saved
         frame = ax.get_window_extent(renderer)
         taken = list(avoid or []) + [t.get_window_extent(renderer) for t in ax.texts
                                      if t.get_visible() and t.get_text()]
@@ -86,15 +91,16 @@ class LabelBoard:
         return placed
 
 
-def _free_spot(text: Text, label: Label, fig, ax, renderer, frame: Bbox, taken: list[Bbox],
+def _free_spot(text: Text, label: Label, fig: Figure, ax: Axes,
+               renderer: RendererBase, frame: Bbox, taken: list[Bbox],
                rings: tuple[float, ...]) -> tuple[Bbox, float] | None:
     for distance in rings:
         for dx, dy in DIRECTIONS:
             norm = math.hypot(dx, dy)
             text.set_transform(offset_copy(ax.transData, fig, x=distance * dx / norm,
                                            y=distance * dy / norm, units="points"))
-            text.set_ha("left" if dx > 0 else "right" if dx < 0 else "center")
-            text.set_va("bottom" if dy > 0 else "top" if dy < 0 else "center")
+            text.set_horizontalalignment("left" if dx > 0 else "right" if dx < 0 else "center")
+            text.set_verticalalignment("bottom" if dy > 0 else "top" if dy < 0 else "center")
             box = Text.get_window_extent(text, renderer)
             padded = box.padded(PAD_PX)
             if frame.contains(box.x0, box.y0) and frame.contains(box.x1, box.y1) and \
@@ -103,7 +109,7 @@ def _free_spot(text: Text, label: Label, fig, ax, renderer, frame: Bbox, taken: 
     return None
 
 
-def _leader(ax: plt.Axes, anchor: np.ndarray, box: Bbox, colour: str) -> None:
+def _leader(ax: Axes, anchor: NDArray[np.float64], box: Bbox, colour: str) -> None:
     """A thin line from ``anchor`` (display) to the nearest point of the label's ``box``."""
     end = np.array([min(max(anchor[0], box.x0), box.x1), min(max(anchor[1], box.y0), box.y1)])
     xy = ax.transData.inverted().transform(np.vstack([anchor, end]))

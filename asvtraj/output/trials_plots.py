@@ -6,8 +6,13 @@ trial's cross-track error against time under it.
 
 from __future__ import annotations
 
+from typing import Any
+
+import matplotlib.pyplot as plt
 import numpy as np
 import shapely
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 from matplotlib.patches import PathPatch
 
 from asvtraj.geometry.hull import hull_corners
@@ -18,33 +23,52 @@ from asvtraj.output.maps import (
     Layer,
     MapView,
     finish_map,
-    frame_area,
     obstacles,
 )
-from asvtraj.output.style import PLANNED, SAILED, START, casing, plt, polygon_path, styled
+from asvtraj.output.style import (
+    PLANNED,
+    SAILED,
+    START,
+    casing,
+    frame_area,
+    polygon_path,
+    styled,
+)
 from asvtraj.pipeline import PlanResult
+from asvtraj.simulate.trials import Trials
 
 
-def trial_envelope(ax: plt.Axes, view: MapView) -> None:
+def _trials(result: PlanResult) -> Trials:
+    """The plan's Monte-Carlo trials (the figure is drawn only where there are some)."""
+    e = result.experiment
+    if e is None or e.trials is None:
+        raise ValueError("trials.png needs a plan simulated with trials (plan --trials N)")
+    return e.trials
+
+
+def trial_envelope(ax: Axes, view: MapView) -> None:
     """Every trial's sailed hulls (every footprint of every trial, shaded) and paths,
     collided trials in red."""
-    s, e = view.scenario, view.result.experiment
+    s, trials = view.scenario, _trials(view.result)
     v = s.vessel
-    footprints = [hull_corners(run.path, v.length, v.width) for run in e.trials.runs]
+    footprints = [hull_corners(run.path, v.length, v.width) for run in trials.runs]
     envelope = shapely.union_all(shapely.polygons(np.concatenate(footprints)))
     ax.add_patch(PathPatch(polygon_path(envelope), facecolor=SAILED, alpha=0.25,
                            edgecolor=SAILED, linewidth=0.5, zorder=4,
                            label="sailed hulls, every trial"))
-    for run in e.trials.runs:
+    for run in trials.runs:
         bad = run.unsafe is not None
         ax.plot(run.path[:, 0], run.path[:, 1], color=START if bad else SAILED,
                 linewidth=0.9 if bad else 0.4, alpha=0.9 if bad else 0.5, zorder=4,
                 label="collided" if bad else "sailed paths")
 
 
-def planned_line(ax: plt.Axes, view: MapView) -> None:
+def planned_line(ax: Axes, view: MapView) -> None:
     """The planned trajectory as a thin line (under the trials' envelope)."""
-    _, x, _, _ = view.result.back.trajectory.dense(8)
+    plan = view.result.trajectory
+    if plan is None:
+        return
+    _, x, _, _ = plan.dense(8)
     ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=1.2, zorder=5,
             path_effects=casing(1.2), label="planned trajectory")
 
@@ -55,12 +79,12 @@ TRIAL_LAYERS: tuple[Layer, ...] = (uncharted_water, depth_areas, obstacles, char
 
 
 @styled
-def trials_figure(result: PlanResult) -> plt.Figure:
+def trials_figure(result: PlanResult) -> Figure:
     """The Monte-Carlo trials: on the map, the envelope of the sailed hulls and paths, the
     planned trajectory, collided trials in red, and with traffic each trial's closest
     approach to a vessel (red where inside the safety distance); under it, every trial's
     cross-track error against time, with the margin the plan wanted."""
-    s, e = result.scenario, result.experiment
+    s, trials = result.scenario, _trials(result)
     view = MapView(result, "clean", 1.0)
     area = s.area
     h = MAP_LONG_SIDE_IN * min(area.height / area.width, 1.0)
@@ -69,10 +93,10 @@ def trials_figure(result: PlanResult) -> plt.Figure:
     for layer in TRIAL_LAYERS:
         layer(ax, view)
     frame_area(ax, area)
-    d = e.trials.as_dict()
+    d: dict[str, Any] = trials.as_dict()
     cross, hull = d["max_cross_track_m"], d["min_hull_clearance_m"]
     title = (f"{s.name} - {result.objective}: {d['runs']} Monte-Carlo trials (seed "
-             f"{e.trials.seed}), {d['collided']} collided\nmax cross-track p95 "
+             f"{trials.seed}), {d['collided']} collided\nmax cross-track p95 "
              f"{cross['p95']:.2f} m, max {cross['max']:.2f} m")
     if hull["min"] is not None:
         title += f"; least hull clearance {hull['min']:.2f} m"
@@ -84,10 +108,10 @@ def trials_figure(result: PlanResult) -> plt.Figure:
     return fig
 
 
-def _cross_track(err: plt.Axes, result: PlanResult) -> None:
+def _cross_track(err: Axes, result: PlanResult) -> None:
     """Every trial's distance from the planned path against time, the margin wanted
     dashed; the axis holds every curve whole."""
-    runs = result.experiment.trials.runs
+    runs = _trials(result).runs
     top = 0.0
     for run in runs:
         bad = run.unsafe is not None

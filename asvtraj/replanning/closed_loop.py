@@ -38,6 +38,7 @@ from asvtraj.simulate.boat import SimBoat
 from asvtraj.simulate.replans import ReplanRecord
 from asvtraj.simulate.sailing import Run, sail
 from asvtraj.simulate.tracker import Tracker
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.world.collision import World
 
 Array = NDArray[np.float64]
@@ -144,19 +145,19 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
     records: list[ReplanRecord] = []
     followed: list[tuple[float, Trajectory]] = [(run.trajectory.t_start, run.trajectory)]
     conflicts: list[tuple[float, str]] = []
-    pending: dict[str, object] = {}
+    pending: list[tuple[float, Trajectory]] = []  # (when, plan): the plan to switch to
     clock = {"next": run.trajectory.t_start + settings.every_s,
              "look": run.trajectory.t_start}
 
     def hook(t: float, state: Array, tracker: Tracker) -> None:
         nonlocal current, sides
-        if pending and t + 1e-9 >= pending["at"]:
-            plan = pending.pop("plan")
-            pending.clear()
+        if pending and t + 1e-9 >= pending[0][0]:
+            _, plan = pending.pop()
             tracker.follow(plan, t)
             followed.append((t, plan))
-        if pending or t + 1e-9 < clock["look"] or \
-                t > current.trajectory.t_end - max(END_S, 2.0 * settings.every_s):
+        now = current.trajectory
+        if pending or t + 1e-9 < clock["look"] or now is None or \
+                t > now.t_end - max(END_S, 2.0 * settings.every_s):
             return
         clock["look"] = t + settings.check_s
         seen = observe(targets, t, settings, rng)
@@ -170,16 +171,14 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
         ready = t + (info.solve_s if settings.realtime else 0.0)
         if result.ok and result.trajectory is not None:
             current, sides = result, dict(info.sides)
-            pending.update(plan=result.trajectory, at=ready)
+            pending.append((ready, result.trajectory))
             basis = info.basis
         else:
             conflicts.append((t, result.reason or str(result.status)))
-            pending.update(plan=stop_plan(state, ready), at=ready)
+            pending.append((ready, stop_plan(state, ready)))
             basis = "stop"
         records.append(ReplanRecord(t, trigger, info.solve_s,
-                                    "ok" if result.ok else str(Status.TRAFFIC_CONFLICT
-                                                               if not result.ok else
-                                                               result.status),
+                                    "ok" if result.ok else str(Status.TRAFFIC_CONFLICT),
                                     info.sides, basis,
                                     tuple(f"{v}:{a}->{b}" for v, a, b, _ in info.switched),
                                     info.note))
@@ -192,7 +191,7 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
     return ClosedLoop(sailed, tuple(records), tuple(p for _, p in followed), tuple(conflicts))
 
 
-def _domains(run: PlanResult) -> tuple:
+def _domains(run: PlanResult) -> tuple[ShipDomain, ...]:
     front = run.front
     return () if front is None or front.traffic is None else front.traffic.domains
 

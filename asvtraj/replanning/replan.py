@@ -157,7 +157,7 @@ def _warm(run: PlanResult, here: Scenario, world: World, x: Array, t: float) -> 
     domains = tuple(known.get(v.name) or nominal_domain(here.colregs, here.vessel, v, t_nom,
                                                         path) for v in here.traffic)
     new = replace(problem, start=here.start, start_velocity=here.start_velocity,
-                  start_thrust=tuple(float(f) for f in fs[0]), start_time=t,
+                  start_thrust=(float(fs[0][0]), float(fs[0][1])), start_time=t,
                   segments=segments, route=path, traffic=here.traffic, domains=domains,
                   zones=zones, actions=tuple(a for a in problem.actions if a.t >= t),
                   schedule=schedule_from(problem, path, t), replanning=True)

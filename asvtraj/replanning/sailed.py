@@ -26,8 +26,9 @@ from asvtraj.replanning.closed_loop import (
 from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import positions
 from asvtraj.simulate.deviations import deviated
-from asvtraj.simulate.sailing import unsafe
+from asvtraj.simulate.sailing import Run, unsafe
 from asvtraj.simulate.trials import Trial, TrialRun, Trials, draw_trials
+from asvtraj.traffic.clearance import hull_to_domain, hull_to_hull
 from asvtraj.world.collision import World
 
 Array = NDArray[np.float64]
@@ -134,13 +135,14 @@ def sail_trial_replanning(run: PlanResult, world: World, trial: Trial,
     loop = sail_replanning(run, world, boat, targets, settings,
                            np.random.default_rng([seed, trial.index]),
                            start_error=trial.start_error)
-    m = loop.run.metrics
+    metrics = loop.run.metrics
     times = [r.solve_s for r in loop.replans]
     row: dict[str, object] = {
-        **trial.row(), "max_cross_track": m.max_cross_track,
-        "max_along_track_error": m.max_along_track_error, "final_error": m.final_position_error,
-        "min_hull_clearance": m.min_hull_clearance, "min_area_margin": m.min_area_margin,
-        "collided": m.collided}
+        **trial.row(), "max_cross_track": metrics.max_cross_track,
+        "max_along_track_error": metrics.max_along_track_error,
+        "final_error": metrics.final_position_error,
+        "min_hull_clearance": metrics.min_hull_clearance,
+        "min_area_margin": metrics.min_area_margin, "collided": metrics.collided}
     if scenario.traffic:
         truths = tuple(t.vessel for t in targets)
         near = _least(loop.run, run, truths)
@@ -159,12 +161,10 @@ def sail_trial_replanning(run: PlanResult, world: World, trial: Trial,
                     loop.run.cross_track[::step].copy())
 
 
-def _least(sailed, run: PlanResult, truths: tuple[TrafficVessel, ...]
+def _least(sailed: Run, run: PlanResult, truths: tuple[TrafficVessel, ...]
            ) -> tuple[float, str | None, bool]:
     """The least hull-to-hull distance to the vessels as they really sailed, which, and
     whether the boat came inside that vessel's domain."""
-    from asvtraj.traffic.clearance import hull_to_domain, hull_to_hull
-
     v = run.scenario.vessel
     front = run.front
     domains = () if front is None or front.traffic is None else front.traffic.domains

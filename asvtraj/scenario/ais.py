@@ -217,7 +217,8 @@ def _static(rec: Recording, message: object, mmsi: int) -> None:
     dims: list[Any] = [getattr(message, k, None)  # pyais's messages are untyped
                        for k in ("to_bow", "to_stern", "to_port", "to_starboard")]
     if all(d is not None for d in dims) and sum(dims) > 0:
-        old = Static(mmsi, old.name, *map(float, dims), old.draught)
+        bow, stern, port, starboard = (float(d) for d in dims)
+        old = Static(mmsi, old.name, bow, stern, port, starboard, old.draught)
     draught = getattr(message, "draught", None) or old.draught  # type 5 only; 0: not sent
     rec.statics[mmsi] = Static(mmsi, (name or "").strip() or None, old.to_bow, old.to_stern,
                                old.to_port, old.to_starboard, draught)

@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import shapely
@@ -73,7 +74,7 @@ class ChartWater:
     reach: float
 
     @classmethod
-    def of(cls, record: Mapping[str, object] | None, land: shapely.Geometry | None,
+    def of(cls, record: Mapping[str, Any] | None, land: shapely.Geometry | None,
            depths: tuple[tuple[shapely.Geometry, float], ...]) -> ChartWater | None:
         """From the charts' ``summary.json`` record and depth areas (``Scenario.charts``,
         ``chart_land``, ``chart_depths``); None without charts."""
@@ -210,8 +211,8 @@ def stretches(vessel: TrafficVessel, found: tuple[Hazard, ...],
             continue
         change = np.flatnonzero(np.diff(row.astype(np.int8)))  # row[k] != row[k + 1]
         starts = [0] if row[0] else []
-        starts += [k + 1 for k in change if row[k + 1]]
-        ends = [k for k in change if row[k]] + ([len(t) - 1] if row[-1] else [])
+        starts += [int(k) + 1 for k in change if row[k + 1]]
+        ends = [int(k) for k in change if row[k]] + ([len(t) - 1] if row[-1] else [])
         for a, b in zip(starts, ends, strict=True):
             t0 = float(t[a]) if a == 0 else _edge(vessel, h.region, float(t[a - 1]),
                                                    float(t[a]))

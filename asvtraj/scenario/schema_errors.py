@@ -159,8 +159,8 @@ def _message(err: dict[str, Any], loc: tuple[str | int, ...]) -> str:
     if kind == "tuple_type":
         return f"expected a list, got {value_kind(value)} {_show(value)}"
     if kind in ("too_short", "too_long"):
-        want = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
-        return f"expected {want} values, got {ctx.get('actual_length', '?')}: {_show(value)}"
+        count = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
+        return f"expected {count} values, got {ctx.get('actual_length', '?')}: {_show(value)}"
     if kind == "string_pattern_mismatch":
         return f"{_show(value)} must use only lower-case letters, digits, '_' and '-'"
     if kind == "string_type":
@@ -169,12 +169,12 @@ def _message(err: dict[str, Any], loc: tuple[str | int, ...]) -> str:
         return f"{_show(value)} is not allowed; use one of: {ctx.get('expected', '')}"
     if kind == "model_type" or kind == "model_attributes_type" or kind == "dict_type":
         return f"expected a mapping of keys, got {value_kind(value)} {_show(value)}"
-    return err["msg"]
+    return str(err["msg"])
 
 
 def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
     out: list[tuple[str, str]] = []
-    seen: set[str] = set()
+    seen: set[tuple[str, str]] = set()
     errors = exc.errors()
     # `vessel` is `str | mapping`: report the branch the user chose, not both.
     for err in errors:
@@ -188,10 +188,10 @@ def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
             if branch_is_str != isinstance(data.get("vessel"), str):
                 continue
             loc = ("vessel", *loc[2:])
-        loc = _chosen_branch(loc, data)
-        if loc is None:
+        chosen = _chosen_branch(loc, data)
+        if chosen is None:
             continue
-        loc = _display_loc(loc, data)
+        loc = _display_loc(chosen, data)
         key = key_path(loc)
         text = _message({**err, "loc": tuple(err["loc"])}, loc)
         if (key, text) not in seen:
@@ -200,7 +200,7 @@ def schema_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
     return _merge_misspelt(out)
 
 
-def _chosen_branch(loc: tuple, data: Any) -> tuple | None:
+def _chosen_branch(loc: tuple[str | int, ...], data: Any) -> tuple[str | int, ...] | None:
     """A position is ``[x, y]`` or ``{lat, lon}``: report only the branch the user wrote
     (None: this error is the other branch's), without pydantic's branch name in the key."""
     for i, part in enumerate(loc):

@@ -135,6 +135,6 @@ def read_traffic(specs: tuple[TrafficSpec, ...], files: tuple[str, ...],
 
 
 def colregs_settings(spec: ColregsSpec) -> ColregsSettings:
-    given = spec.safety_distance
+    given: float | str | None = spec.safety_distance  # its default, "auto", is not validated
     return ColregsSettings(rules=spec.rules,
                            safety_distance=None if given in (None, "auto") else float(given))

@@ -55,7 +55,8 @@ def hull_to_domain(own: ArrayLike, t: ArrayLike, length: float, width: float,
     d = shapely.distance(shapely.polygons(mine), shapely.polygons(inner))
     for i in np.nonzero(d <= 0.0)[0]:  # rare: the penetration depth, exactly
         d[i] = convex_signed_distance(mine[i], inner[i])
-    return np.asarray(d, dtype=float) - domain.least
+    out: Array = np.asarray(d, dtype=float) - domain.least
+    return out
 
 
 def point_to_footprint(points: ArrayLike, t: ArrayLike, vessel: TrafficVessel,

@@ -26,6 +26,7 @@ they are one pose at a time. Apart, the two agree to rounding (the tests hold th
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import shapely
@@ -71,13 +72,17 @@ class Clearances:
 
     def __init__(self, obstacles: Sequence[Obstacle]):
         self.known = all(o.disc is not None or _answers_from_footprint(o) for o in obstacles)
-        pieces, owner, radius, regions, region_owner = [], [], [], [], []
+        pieces: list[NDArray[Any]] = []  # each obstacle's pieces, owners and disc radii
+        owner: list[NDArray[Any]] = []
+        radius: list[NDArray[Any]] = []
+        regions: list[shapely.Geometry] = []
+        region_owner: list[int] = []
         for index, obstacle in enumerate(obstacles if self.known else ()):
             if obstacle.disc is not None:
                 centre, r = obstacle.disc
                 pieces.append(shapely.points([centre]))
-                owner.append([index])
-                radius.append([float(r)])
+                owner.append(np.array([index]))
+                radius.append(np.array([float(r)]))
                 continue
             segments = _segments(obstacle)
             pieces.append(shapely.linestrings(segments))
@@ -141,6 +146,6 @@ class Clearances:
         if len(self._region_owner):
             held, _ = self._regions.query(centres(), predicate="intersects")
             inside[held] = True
-        for k in np.nonzero(inside | (distance <= EXACT_BELOW))[0]:
-            index[k], distance[k] = exact_one(rows[k])
+        for j in np.nonzero(inside | (distance <= EXACT_BELOW))[0]:
+            index[j], distance[j] = exact_one(rows[j])
         return index, distance

@@ -46,9 +46,14 @@ class DiscSpace:
     radius: float
     edge: float | None = None
 
+    @property
+    def edge_distance(self) -> float:
+        """Distance (m) the centre keeps from the area's edge."""
+        return self.radius if self.edge is None else self.edge
+
     @cached_property
     def bounds(self) -> Box:
-        return self.world.area.shrunk(self.radius if self.edge is None else self.edge)
+        return self.world.area.shrunk(self.edge_distance)
 
     def _inside(self, point: PointLike) -> bool:
         b = self.bounds
