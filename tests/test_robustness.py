@@ -57,7 +57,10 @@ obstacles:
         assert not (folder / "trajectory.csv").exists()
 
 
+@pytest.mark.slow  # about 80 s alone on 2 cores (results/bench/frontend_water.md)
 def test_five_thousand_obstacles_load_and_are_handled(tmp_path) -> None:
+    """5,000 buoys in a 200 m square: loaded, and planned through the free water's channel
+    (the RRT*'s samples mostly fall on buoys' grown discs), verified."""
     rng = np.random.default_rng(1)
     obstacles = []
     while len(obstacles) < 5000:
@@ -74,12 +77,13 @@ def test_five_thousand_obstacles_load_and_are_handled(tmp_path) -> None:
     path.write_text(yaml.safe_dump(data))
     started = time.perf_counter()
     result = _plan(path, "--out", tmp_path / "out")
-    assert time.perf_counter() - started < 120.0
-    assert result.exit_code in (0, 1), result.output
+    assert time.perf_counter() - started < 900.0  # a guard against a hang, not a speed test
+    assert result.exit_code == 0, result.output
     assert "Traceback" not in result.output
     summary = json.loads((tmp_path / "out" / "crowded" / "min_control" / "summary.json")
                          .read_text())
-    assert summary["status"] == "ok" or summary["status"] in STATUS_WORDS
+    assert summary["status"] == "ok", summary["reason"]
+    assert summary["verification"]["passed"] is True
 
 
 def _independent_check(folder, scenario) -> None:
