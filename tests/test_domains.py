@@ -126,3 +126,22 @@ def test_a_give_way_action_is_recorded() -> None:
     stand_on = asvtraj.plan(asvtraj.load(scenario_mapping(
         "port_crossing", colregs={"safety_distance": 2.35})), "min_control")
     assert stand_on.summary["traffic"][0]["action"] is None
+
+
+def test_the_domain_drawn_at_a_pose_is_its_boundary() -> None:
+    """The map's dashed domain (traffic_plots.domain_at): every point of the outline lies on
+    the domain's boundary (ShipDomain.distance == least, in the vessel's frame), ahead of
+    the bow by ``ahead`` and astern by ``astern`` along the vessel's heading."""
+    from asvtraj.output.traffic_plots import domain_at
+    from asvtraj.traffic.domains import ShipDomain
+
+    d = ShipDomain(ahead=30.0, astern=12.0, starboard=9.0, port=6.0, model="auto")
+    length, width, pose = 15.0, 5.0, np.array([100.0, -40.0, math.radians(120.0)])
+    ring = domain_at(d, pose, length, width)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    local = (ring - pose[:2]) @ np.array([[c, -s], [s, c]])  # back into the vessel's frame
+    assert np.allclose(d.distance(local, length, width), d.least, atol=1e-9)
+    assert local[:, 0].max() == pytest.approx(0.5 * length + d.ahead, abs=1e-6)
+    assert local[:, 0].min() == pytest.approx(-0.5 * length - d.astern, abs=1e-6)
+    assert local[:, 1].min() == pytest.approx(-0.5 * width - d.starboard, abs=1e-6)
+    assert local[:, 1].max() == pytest.approx(0.5 * width + d.port, abs=1e-6)

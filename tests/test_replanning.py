@@ -125,10 +125,16 @@ def test_the_closed_loop_replans_when_a_vessel_appears() -> None:
     assert len(loop.plans) == 1 + sum(r.status == "ok" for r in loop.replans)
 
 
-def test_simulate_replan_writes_the_replans(tmp_path) -> None:
+@pytest.fixture(scope="module")
+def replanned() -> asvtraj.Result:
     result = asvtraj.plan(asvtraj.load(TWO_VESSELS), simulate=True,
                           replan=ReplanSettings(every_s=4.0))
     assert result.ok, result.status
+    return result
+
+
+def test_simulate_replan_writes_the_replans(replanned: asvtraj.Result, tmp_path) -> None:
+    result = replanned
     folder = asvtraj.write_run(result, tmp_path, figures=False)
     with open(folder / "replans.csv", newline="") as f:
         rows = list(csv.DictReader(f))
@@ -144,3 +150,27 @@ def test_simulate_replan_writes_the_replans(tmp_path) -> None:
     assert replans["median_s"] == pytest.approx(float(np.median(solves)), abs=1e-3)
     assert replans["failed"] == sum(r["status"] != "ok" for r in rows)
     assert math.isfinite(replans["p95_s"])
+
+
+def test_the_map_draws_each_plan_as_re_made_from_when_it_was_followed(
+        replanned: asvtraj.Result) -> None:
+    """map.png's re-made plans: one faint line a re-plan, each from where the boat began to
+    follow it; Experiment.plan_at gives the plan followed at a time (the animation's)."""
+    from matplotlib.figure import Figure
+
+    from asvtraj.output import maps
+
+    run = replanned.run
+    e = run.experiment
+    assert len(e.plans) == len(e.plans_from_s) >= 3
+    assert list(e.plans_from_s) == sorted(e.plans_from_s)
+    ax = Figure().add_subplot()
+    maps.replanned(ax, maps.MapView(run, "clean"))
+    assert len(ax.lines) == len(e.plans) - 1
+    for line, plan_, t0 in zip(ax.lines, e.plans[1:], e.plans_from_s[1:], strict=True):
+        x, _, _ = plan_.sample(np.array([max(t0, plan_.t_start)]))
+        assert line.get_xdata()[0] == pytest.approx(x[0, 0])
+        assert line.get_ydata()[0] == pytest.approx(x[0, 1])
+    assert e.plan_at(e.plans_from_s[0]) is e.plans[0]
+    assert e.plan_at(e.plans_from_s[2] + 1e-6) is e.plans[2]
+    assert e.plan_at(e.plans_from_s[2] - 1e-6) is e.plans[1]

@@ -7,7 +7,10 @@ while the readout says 6 m), and a readout gives the clock and each vessel's dis
 Rendered with matplotlib's Pillow writer, the map drawn once and each frame only what moves
 on it, the zoom and the readout (:class:`MovingWriter`); a progress bar on the terminal
 while it renders. The map is :mod:`asvtraj.output.maps`' layers (:data:`ANIMATION_LAYERS`):
-no time ticks or closest approaches, which the moving hulls show."""
+no time ticks or closest approaches, which the moving hulls show.
+
+After ``simulate --replan`` own ship moves as it sailed closed loop, and a dashed line shows
+the plan it was following at that moment, re-made as the vessels were observed."""
 
 from __future__ import annotations
 
@@ -28,6 +31,7 @@ from asvtraj.output import maps
 from asvtraj.output import traffic_plots as tp
 from asvtraj.output.style import (
     OWN,
+    PLANNED,
     RC,
     credit,
     drawn_entries,
@@ -155,10 +159,27 @@ def write_animation(result: PlanResult, path: Path,
         return _write(result, path, progress)
 
 
+def _sailed(run_t: np.ndarray, state: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(N, 3) a sailed run's x, y, psi at ``times``, interpolated (psi unwrapped)."""
+    psi = np.unwrap(state[:, 2])
+    return np.column_stack([np.interp(times, run_t, state[:, 0]),
+                            np.interp(times, run_t, state[:, 1]), np.interp(times, run_t, psi)])
+
+
 def _write(result: PlanResult, path: Path, progress: Callable[[int, int], None] | None) -> int:
     s, trajectory = result.scenario, result.back.trajectory
-    times = trajectory.t_start + frame_times(trajectory.duration)
-    states, _, _ = trajectory.sample(times)
+    e = result.experiment
+    replanned = e is not None and len(e.plans) > 1
+    if e is not None and replanned:  # own ship as it sailed, re-planning
+        run = e.closed
+        times = run.t[0] + frame_times(float(run.t[-1] - run.t[0]))
+        states = _sailed(run.t, run.state, times)
+        speeds = np.hypot(np.interp(times, run.t, run.state[:, 3]),
+                          np.interp(times, run.t, run.state[:, 4]))
+    else:
+        times = trajectory.t_start + frame_times(trajectory.duration)
+        states, _, _ = trajectory.sample(times)
+        speeds = np.hypot(states[:, 3], states[:, 4])
     fig, ax, readout, zoom, size_in = _layout(result)
     # Hulls at their true size; only the start and goal marks are enlarged (and say so).
     view = maps.MapView(result, "clean", maps.enlargement(s))
@@ -174,6 +195,11 @@ def _write(result: PlanResult, path: Path, progress: Callable[[int, int], None] 
                    markeredgewidth=0.8, zorder=12.5, label="own ship (to scale in the zoom)")
     wake, = ax.plot([], [], color=OWN, linewidth=1.5, zorder=11)
     moving += [mine, dot, wake]
+    ahead, = ax.plot([], [], color=PLANNED, linewidth=1.4, linestyle="--", zorder=11.5,
+                     label="the plan being followed (re-made as vessels are observed)"
+                     if replanned else "_")
+    if replanned:
+        moving.append(ahead)
     others = []
     for i, v in enumerate(s.traffic):
         colour = tp.traffic_colour(i)
@@ -206,7 +232,13 @@ def _write(result: PlanResult, path: Path, progress: Callable[[int, int], None] 
         x, y = states[k, :2]
         zoom.set_xlim(x - half, x + half)
         zoom.set_ylim(y - half, y + half)
-        lines = [f"t = {times[k]:7.1f} s   {np.hypot(states[k, 3], states[k, 4]):.2f} m/s"]
+        if e is not None and replanned:
+            plan = e.plan_at(float(times[k]))
+            if plan is not None:
+                rest, _, _ = plan.sample(np.linspace(max(times[k], plan.t_start), plan.t_end,
+                                                     60))
+                ahead.set_data(rest[:, 0], rest[:, 1])
+        lines = [f"t = {times[k]:7.1f} s   {speeds[k]:.2f} m/s"]
         for _, prints, _, patch, marker, near in others:
             patch.set_xy(prints[k])
             near.set_xy(prints[k])

@@ -275,6 +275,20 @@ def sailed_runs(ax: plt.Axes, view: MapView) -> None:
     _boats(ax, e.closed.state[k, :3], view.boat, SAILED, zorder=5.6, alpha=0.8)
 
 
+def replanned(ax: plt.Axes, view: MapView) -> None:
+    """After ``simulate --replan``: each plan as re-made (thin, faint), from when the boat
+    began to follow it; the sailed path is :func:`sailed_runs`'."""
+    e = view.result.experiment
+    if e is None or len(e.plans) < 2:
+        return
+    starts = e.plans_from_s or tuple(p.t_start for p in e.plans)
+    for k, (plan, t0) in enumerate(zip(e.plans[1:], starts[1:], strict=True)):
+        t = np.linspace(max(t0, plan.t_start), plan.t_end, 120)
+        x, _, _ = plan.sample(t)
+        ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=0.6, alpha=0.35, zorder=5.2,
+                label=f"the plan as re-made ({len(e.plans) - 1} times)" if k == 0 else "_")
+
+
 def endpoints(ax: plt.Axes, view: MapView) -> None:
     """Start (vermilion) and goal (black) boats, filled; the legend says how much larger
     than life boats are drawn."""
@@ -307,7 +321,8 @@ def flows(ax: plt.Axes, view: MapView) -> None:
 
 MAP_LAYERS: tuple[Layer, ...] = (
     uncharted_water, depth_areas, depth_bar, obstacles, chart_features, search, corridors,
-    berth_lanes, planned_track, planned_boats, sailed_runs, waypoints, endpoints, flows,
+    berth_lanes, planned_track, planned_boats, replanned, sailed_runs, waypoints, endpoints,
+    flows,
     tp.traffic_tracks, tp.traffic_at_departure, tp.time_ticks, tp.closest_approaches,
     tp.blocked)
 

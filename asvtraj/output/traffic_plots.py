@@ -20,8 +20,9 @@ from matplotlib.patches import PathPatch, Polygon
 from asvtraj.geometry.hull import hull_corners
 from asvtraj.output.style import START, TRAFFIC_COLOURS, plt, polygon_path, styled
 from asvtraj.pipeline import PlanResult
-from asvtraj.scenario.tracks import footprints, positions
+from asvtraj.scenario.tracks import footprints, poses, positions
 from asvtraj.traffic.clearance import hull_to_hull
+from asvtraj.traffic.domains import ShipDomain
 
 if TYPE_CHECKING:
     from asvtraj.output.maps import MapView
@@ -93,9 +94,18 @@ def time_ticks(ax: plt.Axes, view: MapView) -> None:
         _tick_label(ax, view, ticks, at, traffic_colour(i), 0)
 
 
+def domain_at(domain: ShipDomain, pose: np.ndarray, length: float, width: float
+              ) -> np.ndarray:
+    """(K, 2) ``domain``'s boundary around a vessel of ``length`` x ``width`` at ``pose``
+    (x, y, heading), in the map's frame."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    return pose[:2] + domain.outline(length, width) @ np.array([[c, s], [-s, c]])
+
+
 def closest_approaches(ax: plt.Axes, view: MapView) -> None:
-    """Both hulls, to scale, at each vessel's closest approach, and the distance and time
-    (in red, with the safety distance, where it is less)."""
+    """Both hulls, to scale, at each vessel's closest approach, the vessel's ship domain
+    then (dashed), and the distance and time (in red, with the safety distance, where it
+    is less)."""
     r, s = view.result, view.scenario
     if r.traffic is None or r.back is None:
         return
@@ -108,6 +118,12 @@ def closest_approaches(ax: plt.Axes, view: MapView) -> None:
         _hull(ax, own, "white", alpha=0.9, edgecolor="black", linewidth=0.8, zorder=9,
               label="own hull at each closest approach (to scale)" if k == 0 else "_")
         _hull(ax, theirs, traffic_colour(i), linewidth=1.0, zorder=9)
+        ax.add_patch(Polygon(domain_at(p.domain, poses(p.vessel, [p.clearance_time])[0],
+                                       p.vessel.length, p.vessel.width),
+                             closed=True, fill=False, edgecolor=traffic_colour(i),
+                             linestyle="--", linewidth=0.7, alpha=0.8, zorder=8.9,
+                             label="its ship domain then (own hull keeps out)" if k == 0
+                             else "_"))
         inside = p.clearance < safety
         colour = CONFLICT if inside else "black"
         ends = np.vstack([own.mean(axis=0), theirs.mean(axis=0)])

@@ -131,6 +131,7 @@ class ClosedLoop:
     replans: tuple[ReplanRecord, ...]
     plans: tuple[Trajectory, ...]
     conflicts: tuple[tuple[float, str], ...]  # (t, why): where no safe plan existed
+    followed_s: tuple[float, ...] = ()  # when the boat began to follow each of ``plans``
 
 
 def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
@@ -188,7 +189,8 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
     sailed = sail(run.trajectory, run.scenario, world, boat, True, start_error=start_error,
                   domains=_domains(run), hook=hook, horizon_s=horizon,
                   reference=lambda: followed_reference(followed))
-    return ClosedLoop(sailed, tuple(records), tuple(p for _, p in followed), tuple(conflicts))
+    return ClosedLoop(sailed, tuple(records), tuple(p for _, p in followed), tuple(conflicts),
+                      tuple(t for t, _ in followed))
 
 
 def _domains(run: PlanResult) -> tuple[ShipDomain, ...]:

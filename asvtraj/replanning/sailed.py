@@ -102,7 +102,8 @@ def experiment_replanning(run: PlanResult, world: World, settings: ReplanSetting
     targets = [Target(v) for v in run.scenario.traffic]
     loop = sail_replanning(run, world, e.boat, targets, settings,
                            np.random.default_rng(seed))
-    experiment = replace(e, closed=loop.run, replans=loop.replans, plans=loop.plans)
+    experiment = replace(e, closed=loop.run, replans=loop.replans, plans=loop.plans,
+                         plans_from_s=loop.followed_s)
     status, reason = run.status, run.reason
     if status.ok:
         problem = unsafe(loop.run)

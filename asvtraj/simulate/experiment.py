@@ -36,6 +36,7 @@ arrives (at most :data:`LATE_SHARE` of the plan's duration longer).
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 from asvtraj.backend.trajectory import Trajectory
@@ -60,10 +61,17 @@ class Experiment:
     closed: Run
     open: Run
     trials: Trials | None = None
-    # With re-planning (simulate --replan): each re-plan of the closed loop, and the plans
-    # it followed in turn (asvtraj.replanning.closed_loop).
+    # With re-planning (simulate --replan): each re-plan of the closed loop, the plans it
+    # followed in turn, and from when each was followed (asvtraj.replanning.closed_loop).
     replans: tuple[ReplanRecord, ...] | None = None
     plans: tuple[Trajectory, ...] = ()
+    plans_from_s: tuple[float, ...] = ()
+
+    def plan_at(self, t: float) -> Trajectory | None:
+        """The plan the closed loop was following at ``t`` (None without re-planning)."""
+        if not self.plans:
+            return None
+        return self.plans[max(bisect.bisect_right(self.plans_from_s, t) - 1, 0)]
 
     def as_dict(self) -> dict[str, object]:
         out: dict[str, object] = {

@@ -37,6 +37,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from asvtraj.scenario.records import ColregsSettings, TrafficVessel
@@ -95,6 +96,13 @@ class ShipDomain:
         """(4, 2) the inner rectangle's corners in the vessel's frame, anticlockwise."""
         x0, x1, y0, y1 = self.inner(length, width)
         return np.array([[x1, y1], [x0, y1], [x0, y0], [x1, y0]])
+
+    def outline(self, length: float, width: float, quad_segs: int = 8) -> Array:
+        """(K, 2) the domain's boundary in the vessel's frame (x ahead, y to port): the
+        points :attr:`least` from its inner rectangle, a rounded rectangle (for drawing)."""
+        x0, x1, y0, y1 = self.inner(length, width)
+        ring = shapely.box(x0, y0, x1, y1).buffer(self.least, quad_segs=quad_segs).exterior
+        return np.asarray(ring.coords, dtype=float)
 
     def as_dict(self) -> dict[str, object]:
         return {"model": self.model, "ahead": self.ahead, "astern": self.astern,
