@@ -234,10 +234,12 @@ def _write(result: PlanResult, path: Path, progress: Callable[[int, int], None] 
         zoom.set_ylim(y - half, y + half)
         if e is not None and replanned:
             plan = e.plan_at(float(times[k]))
-            if plan is not None:
+            if plan is not None and times[k] < plan.t_end:
                 rest, _, _ = plan.sample(np.linspace(max(times[k], plan.t_start), plan.t_end,
                                                      60))
                 ahead.set_data(rest[:, 0], rest[:, 1])
+            else:  # sailed on past the plan's end (settling at the goal)
+                ahead.set_data([], [])
         lines = [f"t = {times[k]:7.1f} s   {speeds[k]:.2f} m/s"]
         for _, prints, _, patch, marker, near in others:
             patch.set_xy(prints[k])

@@ -15,6 +15,7 @@ from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.paths import tidy
 from asvtraj.scenario.records import Scenario, TrafficVessel
 from asvtraj.scenario.tracks import STILL_SPEED, positions
+from asvtraj.simulate.replans import replan_summary
 from asvtraj.traffic.encounters import Encounter
 
 OBSTACLES_LISTED = 10  # validate lists this many obstacles, then a count of the rest
@@ -173,6 +174,16 @@ def sailed_lines(r: PlanResult) -> list[str]:
              f"cross-track {o.max_cross_track:.3f} m, along-track "
              f"{o.max_along_track_error:.3f} m, final error "
              f"{o.final_position_error:.3f} m"]
+    if r.experiment.replans is not None:
+        p: dict[str, Any] = replan_summary(r.experiment.replans)
+        timing = "" if not p["count"] else (
+            f": median {fmt(p['median_s'])} s, p95 {fmt(p['p95_s'])} s, max "
+            f"{fmt(p['max_s'])} s")
+        failed = "" if not p["failed"] else (
+            f"; no safe plan {p['failed']} times (from t = {p['failed_at_s'][0]:.1f} s: "
+            "slowed to a stop turning to starboard)")
+        lines.append(f"{r.objective}: re-planned {p['count']} times as the vessels were "
+                     f"observed{timing}; {p['switched_sides']} passing sides switched{failed}")
     t = r.experiment.trials
     if t is not None:
         d: dict[str, Any] = t.as_dict()  # summary.json's trials record, read by key

@@ -283,6 +283,8 @@ def replanned(ax: plt.Axes, view: MapView) -> None:
         return
     starts = e.plans_from_s or tuple(p.t_start for p in e.plans)
     for k, (plan, t0) in enumerate(zip(e.plans[1:], starts[1:], strict=True)):
+        if t0 >= plan.t_end:
+            continue
         t = np.linspace(max(t0, plan.t_start), plan.t_end, 120)
         x, _, _ = plan.sample(t)
         ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=0.6, alpha=0.35, zorder=5.2,
