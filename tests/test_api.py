@@ -33,6 +33,9 @@ def test_the_readme_example_runs(tmp_path, monkeypatch) -> None:
     exec(compile(example, "README.md", "exec"), namespace)  # noqa: S102 - our own README
     assert namespace["result"].status is Status.OK
     assert set(namespace["both"]) == {"min_control", "min_acceleration"}
+    again, state = namespace["again"], namespace["state"]
+    assert again.status is Status.OK and again.trajectory.t[0] == 20.0
+    assert [again.trajectory.x[0], again.trajectory.y[0]] == pytest.approx(state[:2], abs=1e-6)
     assert (tmp_path / "paper" / "min_control" / "trajectory.csv").is_file()
 
 

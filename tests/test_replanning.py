@@ -127,8 +127,8 @@ def test_the_closed_loop_replans_when_a_vessel_appears() -> None:
 
 @pytest.fixture(scope="module")
 def replanned() -> asvtraj.Result:
-    result = asvtraj.plan(asvtraj.load(TWO_VESSELS), simulate=True,
-                          replan=ReplanSettings(every_s=4.0))
+    result = asvtraj.plan(asvtraj.load(TWO_VESSELS), simulate=True,  # not real time: the
+                          replan=ReplanSettings(every_s=4.0, realtime=False))  # same every run
     assert result.ok, result.status
     return result
 

@@ -198,8 +198,10 @@ def _write(result: PlanResult, path: Path, progress: Callable[[int, int], None] 
     ahead, = ax.plot([], [], color=PLANNED, linewidth=1.4, linestyle="--", zorder=11.5,
                      label="the plan being followed (re-made as vessels are observed)"
                      if replanned else "_")
-    if replanned:
+    if e is not None and replanned:
         moving.append(ahead)
+        first, _, _ = e.plans[0].sample(np.linspace(times[0], e.plans[0].t_end, 60))
+        ahead.set_data(first[:, 0], first[:, 1])  # drawn from the first frame (and legended)
     others = []
     for i, v in enumerate(s.traffic):
         colour = tp.traffic_colour(i)
@@ -217,7 +219,8 @@ def _write(result: PlanResult, path: Path, progress: Callable[[int, int], None] 
     clock = readout.text(0.0, 1.0, "", transform=readout.transAxes, va="top", ha="left",
                          fontsize=7.5, family="monospace")
     moving += [clock, zoom]
-    fig.suptitle(f"{s.name} - {result.objective}: the plan in time", fontsize=9)
+    what = "sailed closed loop, re-planning" if replanned else "the plan in time"
+    fig.suptitle(f"{s.name} - {result.objective}: {what}", fontsize=9)
     credit(ax, s.attribution)
     handles, names = drawn_entries([ax])
     legend_below(fig, handles, names, 4)

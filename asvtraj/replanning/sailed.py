@@ -40,10 +40,12 @@ TRACK_STEP_S = 1.0
 
 @dataclass(frozen=True)
 class Manoeuvre:
-    """One vessel's surprise in one trial: ``kind`` (towards | stops | late) from ``at`` s."""
+    """One vessel's surprise in one trial: ``kind`` (towards | stops | late | turns: a course
+    change of ``turn_deg``, anticlockwise) from ``at`` s."""
 
     kind: str
     at: float
+    turn_deg: float = 0.0
 
 
 def manoeuvres(trial: int, count: int, duration: float, seed: int) -> tuple[Manoeuvre | None,
@@ -63,8 +65,8 @@ def manoeuvres(trial: int, count: int, duration: float, seed: int) -> tuple[Mano
 def manoeuvred(vessel: TrafficVessel, m: Manoeuvre | None, own: Array, own_t: Array,
                duration: float) -> Target:
     """``vessel`` as it sails with its surprise: from ``m.at`` turned :data:`TOWARDS_DEG`
-    towards own ship (where own ship's plan, ``own`` at ``own_t``, is then), or stopped
-    there, or only seen from then on."""
+    towards own ship (where own ship's plan, ``own`` at ``own_t``, is then), or by
+    ``m.turn_deg``, or stopped there, or only seen from then on."""
     if m is None:
         return Target(vessel)
     if m.kind == "late":
@@ -76,6 +78,8 @@ def manoeuvred(vessel: TrafficVessel, m: Manoeuvre | None, own: Array, own_t: Ar
         pivot = path[k].copy()
         if m.kind == "stops":
             path[k:] = pivot
+        elif m.kind == "turns":
+            path[k:] = _turned(path[k:], pivot, math.radians(m.turn_deg))
         else:
             ahead = path[k + 1] - path[k]
             me = np.array([np.interp(m.at, own_t, own[:, 0]), np.interp(m.at, own_t, own[:, 1])])
@@ -83,12 +87,17 @@ def manoeuvred(vessel: TrafficVessel, m: Manoeuvre | None, own: Array, own_t: Ar
             angle = math.copysign(min(abs(math.remainder(towards, 2 * math.pi)),
                                       math.radians(TOWARDS_DEG)), math.remainder(towards,
                                                                                  2 * math.pi))
-            c, s = math.cos(angle), math.sin(angle)
-            d = path[k:] - pivot
-            path[k:] = pivot + np.column_stack([c * d[:, 0] - s * d[:, 1],
-                                                s * d[:, 0] + c * d[:, 1]])
+            path[k:] = _turned(path[k:], pivot, angle)
     track = tuple((float(a), float(x), float(y)) for a, (x, y) in zip(t, path, strict=True))
     return Target(replace(vessel, track=track))
+
+
+def _turned(path: Array, pivot: Array, angle: float) -> Array:
+    """``path`` ((N, 2)) turned by ``angle`` (rad, anticlockwise) about ``pivot``."""
+    c, s = math.cos(angle), math.sin(angle)
+    d = path - pivot
+    out: Array = pivot + np.column_stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]])
+    return out
 
 
 def experiment_replanning(run: PlanResult, world: World, settings: ReplanSettings,

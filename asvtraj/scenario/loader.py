@@ -158,7 +158,7 @@ def _start_velocity(spec: ScenarioSpec, limits_spec: Any, problems: Problems
     for name, value, (lo, hi) in (("surge", s.surge, limits_spec.surge),
                                   ("sway", s.sway, limits_spec.sway),
                                   ("yaw_rate_deg", s.yaw_rate_deg, limits_spec.yaw_rate_deg)):
-        if not lo <= value <= hi:
+        if value != 0.0 and not lo <= value <= hi:  # at rest: the limits' own check says
             problems.append((f"start.{name}", f"{value:g} is outside limits.{name} "
                              f"[{lo:g}, {hi:g}]; a start must be within the limits"))
     return (float(s.surge), float(s.sway), math.radians(s.yaw_rate_deg))
