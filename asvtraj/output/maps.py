@@ -282,13 +282,15 @@ def replanned(ax: plt.Axes, view: MapView) -> None:
     if e is None or len(e.plans) < 2:
         return
     starts = e.plans_from_s or tuple(p.t_start for p in e.plans)
-    for k, (plan, t0) in enumerate(zip(e.plans[1:], starts[1:], strict=True)):
+    label = f"the plan as re-made ({len(e.plans) - 1} times)"
+    for plan, t0 in zip(e.plans[1:], starts[1:], strict=True):
         if t0 >= plan.t_end:
             continue
         t = np.linspace(max(t0, plan.t_start), plan.t_end, 120)
         x, _, _ = plan.sample(t)
         ax.plot(x[:, 0], x[:, 1], color=PLANNED, linewidth=0.6, alpha=0.35, zorder=5.2,
-                label=f"the plan as re-made ({len(e.plans) - 1} times)" if k == 0 else "_")
+                label=label)
+        label = "_"  # one legend entry
 
 
 def endpoints(ax: plt.Axes, view: MapView) -> None:
