@@ -23,6 +23,7 @@ from asvtraj.backend.problem import RouteProblem
 from asvtraj.backend.strategies import BackEnd, solve_objectives
 from asvtraj.backend.trajectory import Trajectory
 from asvtraj.backend.windows import goal_pose
+from asvtraj.check.fairways import FairwayPassage, check_fairways
 from asvtraj.check.quality import Quality, quality
 from asvtraj.check.traffic import TrafficCheck, check_traffic
 from asvtraj.check.verify import Verification, verify
@@ -69,6 +70,7 @@ class PlanResult:
     mode_requested: str | None = None  # the mode asked for (None: the same as ``mode``)
     traffic: TrafficCheck | None = None  # the plan against the other vessels (with traffic)
     blocked: tuple[str, float] | None = None  # traffic_conflict: who blocked the search, when (s)
+    fairways: tuple[FairwayPassage, ...] = ()  # the plan in each fairway (Rule 9)
 
     @property
     def trajectory(self) -> Trajectory | None:
@@ -130,7 +132,8 @@ def route_problem(scenario: Scenario, front: FrontEnd, objective: str,
                         actions=() if front.traffic is None or not scenario.colregs.rules
                         else front.traffic.actions,
                         extra_constraints=tuple(constraints),
-                        start_velocity=scenario.start_velocity, start_time=scenario.start_time)
+                        start_velocity=scenario.start_velocity, start_time=scenario.start_time,
+                        fairways=scenario.colregs.fairways)
     return problem if o.thrust_weight is None else replace(problem, thrust_weight=o.thrust_weight)
 
 
@@ -173,6 +176,7 @@ class _Checked:
     simulate_s: float | None
     margin_kept: Kept | None
     traffic: TrafficCheck | None = None
+    fairways: tuple[FairwayPassage, ...] = ()
 
 
 def check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World,
@@ -191,6 +195,9 @@ def check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World
                                 no_action=plan_.no_action,
                                 judged_from=problem.start_time + RELAX_S if problem.replanning
                                 else -math.inf)
+    fairways = check_fairways(back.trajectory, scenario.colregs.fairways,
+                              scenario.vessel.width, traffic, front.fairways) \
+        if scenario.colregs.fairways else ()
     verify_s = time.perf_counter() - t1
     experiment, simulate_s = None, None
     if simulate and check.passed:
@@ -206,7 +213,7 @@ def check(back: BackEnd, problem: RouteProblem, scenario: Scenario, world: World
         _, dense, _, _ = back.trajectory.dense(4)
         kept = front.margins.kept_along(dense[:, :3], world, scenario.vessel.length,
                                         scenario.vessel.width)
-    return _Checked(check, experiment, grade, verify_s, simulate_s, kept, traffic)
+    return _Checked(check, experiment, grade, verify_s, simulate_s, kept, traffic, fairways)
 
 
 def _domains(front: FrontEnd | None) -> tuple[ShipDomain, ...]:
@@ -360,4 +367,4 @@ def answered(scenario: Scenario, objective: str, mode: str, seed: int, front: Fr
     return PlanResult(scenario, objective, back.mode, scenario.optimizer.model, seed, status,
                       reason, None, front, back, c.verification, timings, c.experiment,
                       problem, c.quality, c.margin_kept, mode_requested=mode,
-                      traffic=c.traffic)
+                      traffic=c.traffic, fairways=c.fairways)

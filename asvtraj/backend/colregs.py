@@ -21,6 +21,7 @@ from asvtraj.frontend.spacetime import Schedule
 from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.tracks import positions
 from asvtraj.traffic.actions import HELD_DEG
+from asvtraj.traffic.fairways import FairwayRow, fairway_rows, frames
 from asvtraj.traffic.rules import nearest_leg
 from asvtraj.traffic.sides import RuleRow, rule_rows
 
@@ -89,6 +90,19 @@ def window_rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow,
     if problem.start_time:  # the clock runs from the start: the vessels', from the departure
         times = times + problem.start_time
     return rule_rows(problem.zones, times, points, problem.safety_distance)
+
+
+def window_fairways(problem: RouteProblem, first: int, take: int) -> tuple[FairwayRow, ...]:
+    """Rule 9's rows of the window: the knots whose guess (spread along the problem's path,
+    as the route guess spreads them) lies in a fairway's starboard half for the course of
+    the path there (:func:`asvtraj.traffic.fairways.fairway_rows`); none without fairways."""
+    if not problem.fairways:
+        return ()
+    cum = arc_lengths(problem.path)
+    _, points = window_knots(problem, first, take, (cum, cum), segment_arcs(problem))
+    _, _, d, _ = nearest_leg(points, problem.path)
+    return fairway_rows(frames(problem.fairways), points, np.arctan2(d[:, 1], d[:, 0]),
+                        problem.vessel.width)
 
 
 def window_actions(problem: RouteProblem, first: int, take: int

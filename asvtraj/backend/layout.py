@@ -22,6 +22,7 @@ from asvtraj.backend.dynamics import Hydro
 from asvtraj.geometry.shapes import Box, Strip
 from asvtraj.scenario.records import Limits
 from asvtraj.scenario.vessel import Vessel
+from asvtraj.traffic.fairways import FairwayRow
 from asvtraj.traffic.sides import RuleRow
 
 if TYPE_CHECKING:
@@ -79,6 +80,8 @@ class Shape:
     traffic: tuple[TrafficTerm, ...] = ()  # other vessels (the window's start time a parameter)
     own_speed: float = 0.0  # m/s over ground at most: the allowance between knots with traffic
     rules: tuple[RuleRow, ...] = ()  # the COLREGs side kept at given knots (with traffic)
+    # Rule 9: knots held in a fairway's starboard half (asvtraj.traffic.fairways)
+    fairway_rows: tuple[FairwayRow, ...] = ()
     # Per traffic term, the knots that get its clearance rows: those whose corridor comes
     # within reach of the vessel's path (asvtraj.backend.colregs.near_knots); None: all.
     traffic_knots: tuple[tuple[int, ...], ...] | None = None

@@ -52,7 +52,7 @@ from asvtraj.backend.layout import ConstraintFamily, TrafficTerm, Weights
 from asvtraj.frontend.segments import SegmentPlan, given_segments
 from asvtraj.frontend.spacetime import Schedule
 from asvtraj.geometry.shapes import Box
-from asvtraj.scenario.records import Limits, Pose, TrafficVessel
+from asvtraj.scenario.records import Fairway, Limits, Pose, TrafficVessel
 from asvtraj.scenario.tracks import STILL_SPEED, velocities
 from asvtraj.scenario.vessel import Vessel
 from asvtraj.traffic.actions import PlannedAction
@@ -132,6 +132,9 @@ class RouteProblem:
     # A re-plan: the COLREGs rows of every zone at every knot, and every vessel's clearance
     # at every knot, their numbers parameters, so that re-plans share one NLP.
     replanning: bool = False
+    # Narrow channels and fairways (Rule 9): knots guessed in one's starboard half are held
+    # there (asvtraj.backend.colregs.window_fairways).
+    fairways: tuple[Fairway, ...] = ()
 
     @staticmethod
     def through(points: ArrayLike, corridors: Sequence[Box], *, area: Box,

@@ -19,6 +19,7 @@ from asvtraj.backend.colregs import (
     segment_arcs,
     start_slack,
     window_actions,
+    window_fairways,
     window_rules,
 )
 from asvtraj.backend.dynamics import (
@@ -71,6 +72,7 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   slowing=slowing if any(slowing) else None, traffic=problem.traffic_terms,
                   own_speed=problem.own_speed_max if problem.traffic_terms else 0.0,
                   rules=() if problem.replanning else window_rules(problem, first, take),
+                  fairway_rows=window_fairways(problem, first, take),
                   rule_zones=len(problem.zones) if problem.replanning and problem.traffic
                   else 0,
                   traffic_knots=None if problem.replanning else

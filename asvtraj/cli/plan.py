@@ -206,6 +206,7 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
         from asvtraj import api
         from asvtraj.output.console import (
             failure_line,
+            fairways_line,
             headline_table,
             margin_line,
             mode_line,
@@ -232,7 +233,8 @@ def _run_plan(ctx: typer.Context, scenario: Path, run: _Run, debug: bool) -> Non
                                     else [planned])]
         typer.echo(headline_table(results, run.out))
         for r in results:
-            for line in (margin_line(r) if r.ok else None, mode_line(r), traffic_line(r)):
+            for line in (margin_line(r) if r.ok else None, mode_line(r), traffic_line(r),
+                         fairways_line(r)):
                 if line:
                     typer.echo(f"{r.objective}: {line}")
         for r in results:

@@ -60,6 +60,7 @@ from asvtraj.frontend.timing import TrafficPlan, plan_traffic
 from asvtraj.frontend.water import CHANNEL_SHARE, find_water, mostly_obstacles
 from asvtraj.geometry.shapes import Box, polyline_length
 from asvtraj.scenario.records import PlannerSettings, Scenario
+from asvtraj.traffic.fairways import RouteNote, frames, keep_to_starboard, square_crossings
 from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook
 from asvtraj.world.collision import World
@@ -102,6 +103,8 @@ class FrontEnd:
     # Why the route is not the RRT*'s (it found none; the free water's channel is taken,
     # asvtraj.frontend.water); None: it is.
     fallback: str | None = None
+    # What the route did for each fairway (Rule 9: moved to starboard, crossings squared).
+    fairways: tuple[RouteNote, ...] = ()
 
     @property
     def waypoints(self) -> Array:
@@ -238,6 +241,10 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
         ends = replace(ends, lead=_lead(stage))
     settings = scenario.planner if seed is None else replace(scenario.planner, seed=seed)
     rrt, info, ends, fallback = _searched(stage, ends, settings)
+    fairway_notes: tuple[RouteNote, ...] = ()
+    if scenario.colregs.fairways:  # Rule 9: the starboard side along, square across
+        points, fairway_notes = _by_fairways(stage, info.points)
+        info = replace(info, points=points)
     # With traffic, a timing clear of every vessel, and the route that timing needs.
     rrt_start = _rrt_start(scenario, ends)
     lead = float(np.hypot(*(rrt_start - np.array(scenario.start.xy))))
@@ -253,7 +260,17 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     route, segments = _route_segments(stage, ends, info.points)
     return stage.front(route, segments, started, rrt=rrt, route_info=info,
                        departure=ends.departure, arrival=ends.arrival, traffic=traffic,
-                       fallback=fallback)
+                       fallback=fallback, fairways=fairway_notes)
+
+
+def _by_fairways(stage: _Stage, points: Array) -> tuple[Array, tuple[RouteNote, ...]]:
+    """The searched route kept to the starboard half along each fairway and square across
+    it, where the planner's disc is free (:mod:`asvtraj.traffic.fairways`)."""
+    v = stage.scenario.vessel
+    found = frames(stage.scenario.colregs.fairways)
+    points, notes = keep_to_starboard(points, found, v.width, stage.space.segment_free)
+    return square_crossings(points, found, v.length + stage.space.radius,
+                            stage.space.segment_free, notes)
 
 
 def _ends(stage: _Stage) -> _Ends:

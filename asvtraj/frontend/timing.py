@@ -33,6 +33,7 @@ from asvtraj.scenario.records import Scenario, TrafficVessel
 from asvtraj.traffic.actions import PlannedAction, planned_actions
 from asvtraj.traffic.domains import ShipDomain, nominal_domain
 from asvtraj.traffic.encounters import Encounter, classify
+from asvtraj.traffic.fairways import fairway_role, frames, in_fairway
 from asvtraj.traffic.rulebook import RULES
 from asvtraj.traffic.rules import Rulebook, Zone, zones
 from asvtraj.world.collision import World
@@ -138,9 +139,27 @@ def encounters_before_planning(scenario: Scenario, world: World
     cruise = max(min(scenario.optimizer.cruise(v), scenario.limits.surge[1]), 1e-3)
     t, xy = nominal_passage(route, cruise)
     heading = math.atan2(*(route[1] - route[0])[::-1])
-    return basis, tuple(
+    return basis, by_fairways(scenario, tuple(
         classify(u, t, xy, heading, nominal_domain(scenario.colregs, v, u, t, xy).least,
-                 v.length) for u in scenario.traffic)
+                 v.length) for u in scenario.traffic), t, xy)
+
+
+def by_fairways(scenario: Scenario, encounters: tuple[Encounter, ...], t: Array, xy: Array,
+                at: float = 0.0) -> tuple[Encounter, ...]:
+    """The encounters with Rule 9(b)'s roles, own ship sailing the nominal passage ``t``,
+    ``xy``: own ship keeps out of the way of a larger vessel in a fairway
+    (:func:`asvtraj.traffic.fairways.fairway_role`); as they were without fairways or with
+    ``colregs.rules: false``."""
+    if not scenario.colregs.fairways or not scenario.colregs.rules:
+        return encounters
+    found = frames(scenario.colregs.fairways)
+    out = []
+    for v, e in zip(scenario.traffic, encounters, strict=True):
+        k = min(int(np.searchsorted(t, e.tcpa_s)), len(t) - 2)  # own course at the CPA
+        course = math.atan2(xy[k + 1, 1] - xy[k, 1], xy[k + 1, 0] - xy[k, 0])
+        out.append(fairway_role(e, in_fairway(v, scenario.vessel.length, e, found, course,
+                                              at)))
+    return tuple(out)
 
 
 def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
@@ -160,6 +179,7 @@ def plan_traffic(scenario: Scenario, space: DiscSpace, route: Array, t0: float,
     domains = tuple(nominal_domain(scenario.colregs, own, v, t, xy) for v in vessels)
     encounters = tuple(classify(v, t, xy, heading, d.least, own.length, scenario.start_time)
                        for v, d in zip(vessels, domains, strict=True))
+    encounters = by_fairways(scenario, encounters, t, xy, scenario.start_time)
     ruled = tuple(z for e, v, d in zip(encounters, vessels, domains, strict=True)
                   for z in zones(rules[e.kind], e, v, d, route, until=e.tcpa_s)) \
         if scenario.colregs.rules else ()

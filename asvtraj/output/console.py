@@ -10,12 +10,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
+from asvtraj.check.fairways import fairway_line
 from asvtraj.errors import Status
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.paths import tidy
-from asvtraj.scenario.records import Scenario, TrafficVessel
+from asvtraj.scenario.records import Fairway, Scenario, TrafficVessel
 from asvtraj.scenario.tracks import STILL_SPEED, positions
 from asvtraj.traffic.encounters import Encounter
+from asvtraj.traffic.fairways import FairwayFrame
 
 OBSTACLES_LISTED = 10  # validate lists this many obstacles, then a count of the rest
 
@@ -109,6 +111,8 @@ def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | Non
         names = ", ".join(Path(f["file"]).name for f in files)
         lines.append(f"  charts    {names}: {record['obstacle_polygons']} obstacle polygons; "
                      f"{record['rule']}")
+    for f in s.colregs.fairways:
+        lines.append(f"  fairway   {f.name}: {fairway_words(f)}")
     if s.traffic:
         c = s.colregs
         kept = f"safety distance {c.distance(s.vessel.length):g} m hull to hull" \
@@ -116,6 +120,19 @@ def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | Non
                                 f"least {c.distance(s.vessel.length):g} m hull to hull")
         lines.append(f"  colregs   {'rules kept' if c.rules else 'safety alone'}, {kept}")
     return lines
+
+
+def fairway_words(f: Fairway) -> str:
+    """A fairway as ``validate`` describes it: its size, axis and what own ship keeps in it."""
+    shape = FairwayFrame.of(f)
+    x0, y0, x1, y1 = shape.shape.bounds
+    axis = math.degrees(f.axis)
+    return (f"{len(f.polygon)} vertices in x [{x0:.1f}, {x1:.1f}], y [{y0:.1f}, {y1:.1f}] m, "
+            f"{shape.shape.area:.0f} m^2 ({f.source}); axis {axis:.0f} deg "
+            f"({'given' if f.axis_given else 'its long axis'})"
+            + (", one-way" if f.one_way else "") + ": own ship keeps to its starboard side "
+            "along it, crosses it square and keeps out of the way of larger vessels in it "
+            "(Rule 9)")
 
 
 def _motion(v: TrafficVessel) -> str:
@@ -227,6 +244,11 @@ def traffic_line(r: PlanResult) -> str | None:
             f"(safety distance {near.safety_distance:.2f} m) to {near.vessel.name} at "
             f"t = {near.clearance_time:.1f} s; {rules}" + (f" ({note})" if note else "")
             + seen)
+
+
+def fairways_line(r: PlanResult) -> str | None:
+    """One line on the plan in the fairways (Rule 9; None: none, or no plan)."""
+    return fairway_line(r.fairways)
 
 
 def margin_line(r: PlanResult) -> str | None:

@@ -18,6 +18,7 @@ from asvtraj.check.traffic import summary_records, vessel_record
 from asvtraj.output.console import margin_line
 from asvtraj.pipeline import PlanResult
 from asvtraj.tolerances import DISCRETISATION_ALLOWANCE, PRINTED_ZERO
+from asvtraj.traffic.fairways import RouteNote
 
 SIGNIFICANT_DIGITS = 10  # of every number in summary.json, as in trajectory.csv
 
@@ -143,6 +144,12 @@ def summary(result: PlanResult) -> dict[str, object]:
         out.update(_traffic(result))
     elif s.departure is not None:  # when t = 0 is, for the exports' times
         out["departure"] = s.departure
+    if s.colregs.fairways:
+        colregs = cast("dict[str, object]", out.setdefault("colregs", {"rules": s.colregs.rules}))
+        colregs["fairways"] = [p.as_dict() for p in result.fairways] if result.fairways else \
+            [{**f.as_dict(), "verdict": "no plan to judge", **(
+                {"frontend": n.as_dict()} if (n := _note(result, f.name)) else {})}
+             for f in s.colregs.fairways]
     if s.charts is not None:
         out["charts"] = dict(s.charts)
     if result.quality is not None:
@@ -155,6 +162,12 @@ def summary(result: PlanResult) -> dict[str, object]:
     out = cast("dict[str, object]", _clean(out))  # a dict stays a dict
     out["timings"] = timings
     return {k: out[k] for k in _ORDER(out)}
+
+
+def _note(result: PlanResult, name: str) -> RouteNote | None:
+    """What the front-end did for the fairway ``name`` (None: nothing, or no front-end)."""
+    notes = () if result.front is None else result.front.fairways
+    return next((n for n in notes if n.fairway == name), None)
 
 
 def _traffic(result: PlanResult) -> dict[str, object]:

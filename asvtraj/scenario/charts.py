@@ -404,3 +404,57 @@ def chart_layers(path: Path) -> tuple[str, tuple[LayerInfo, ...]]:
         out.append(LayerInfo(name, int(info["features"]), info["geometry_type"], bounds,
                              depth_field, depth_range))
     return _chart_kind(names), tuple(out)
+
+
+@dataclass(frozen=True)
+class ChartArea:
+    """One polygon of a chart layer in local metres (``colregs.fairways``' ``chart_layer``),
+    with the attributes a fairway reads: its name (S-57 ``OBJNAM``), its orientation
+    (``ORIENT``, degrees clockwise from true north) and its traffic flow (``TRAFIC``: 1
+    inbound, 2 outbound, 3 one-way, 4 two-way), None where the layer has none."""
+
+    polygon: shapely.Polygon
+    name: str | None
+    orient_deg: float | None
+    traffic: int | None
+    file: str
+
+
+def chart_areas(paths: list[Path], layer: str, frame: LocalFrame, area: Box
+                ) -> tuple[tuple[ChartArea, ...], tuple[str, ...]]:
+    """Every polygon of ``layer`` in the charts ``paths``, reprojected into the local frame
+    and clipped to the area (each part of a multipolygon on its own), and the layers the
+    files hold (for the message when ``layer`` is in none of them)."""
+    clip = shapely.box(area.x_min, area.y_min, area.x_max, area.y_max)
+    found: list[ChartArea] = []
+    names: list[str] = []
+    for path in paths:
+        layers = layer_names(path)
+        names += [n for n in layers if n not in names]
+        if layer not in layers:
+            continue
+        info = layer_info(path, layer)
+        if not info["features"] or info["geometry_type"] is None:
+            continue
+        fields = [str(f) for f in info["fields"]]
+        columns = [c for c in ("OBJNAM", "ORIENT", "TRAFIC") if c in fields]
+        to_wgs = transformer_to_wgs84(info["crs"], str(path))
+        geoms, values = read_layer(path, layer, columns, _area_in(to_wgs, frame, area))
+        column = dict(zip(columns, values, strict=True))
+        orient = _number(column["ORIENT"]) if "ORIENT" in column else np.full(len(geoms),
+                                                                               np.nan)
+        trafic = _number(column["TRAFIC"]) if "TRAFIC" in column else np.full(len(geoms),
+                                                                               np.nan)
+        for k, geom in enumerate(geoms):
+            if shapely.get_type_id(geom) not in (3, 6):
+                continue  # a fairway is an area
+            local = shapely.intersection(shapely.make_valid(_to_local(geom, to_wgs, frame)),
+                                         clip)
+            name = column["OBJNAM"][k] if "OBJNAM" in column else None
+            for part in shapely.get_parts(local):
+                if shapely.get_type_id(part) == 3 and part.area > 0.0:
+                    found.append(ChartArea(
+                        shapely.Polygon(part.exterior), str(name) if name else None,
+                        float(orient[k]) if math.isfinite(orient[k]) else None,
+                        int(trafic[k]) if math.isfinite(trafic[k]) else None, str(path)))
+    return tuple(found), tuple(names)

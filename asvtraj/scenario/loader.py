@@ -39,6 +39,7 @@ from asvtraj.geometry.obstacles import (
 from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.attribution import unique_credits
 from asvtraj.scenario.charts import ChartSettings, chart_path, read_charts
+from asvtraj.scenario.fairway_reader import read_fairways
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.geojson import read_geojson
 from asvtraj.scenario.grounding import ChartWater, keep_afloat
@@ -287,14 +288,16 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
             obstacles.extend(geojson.obstacles)
             credits.append(geojson.attribution)
     chart = None
+    charts: list[Path] | None = [] if spec.charts_from else None  # for the fairways' layers
     if spec.charts_from and frame is None:
         problems.append(("charts_from", "charts are placed in lat/lon: add origin: {lat: .., "
                          "lon: ..} at the top level"))
     elif spec.charts_from and not problems and vessel is not None:
         here = Path(file).parent
         assert frame is not None  # refused above
-        chart = read_charts([chart_path(name, here) for name in spec.charts_from], frame, area,
-                            vessel.draught, ChartSettings(**spec.charts.model_dump()))
+        charts = [chart_path(name, here) for name in spec.charts_from]
+        chart = read_charts(charts, frame, area, vessel.draught,
+                            ChartSettings(**spec.charts.model_dump()))
         obstacles.extend(chart.obstacles)
         credits.extend(chart.attribution)
 
@@ -305,6 +308,8 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
     traffic, traffic_sources, traffic_notes = read_traffic(
         spec.traffic, spec.traffic_from, spec.departure, file, frame, area, start, vessel,
         problems, lambda k: line_of(lines, k))
+    fairways = read_fairways(spec.colregs.fairways, places.position, area, frame, charts,
+                             problems)
     if problems:
         raise ScenarioError(file, [Problem(k, m, line_of(lines, k)) for k, m in problems])
     assert vessel is not None
@@ -317,7 +322,7 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
                     objective=spec.objective, waypoints=waypoints,
                     corridors=corridors, environment=_environment(spec),
                     simulation=_settings(SimulationSettings, spec.simulation),
-                    origin=frame, traffic=traffic, colregs=colregs_settings(spec.colregs),
+                    origin=frame, traffic=traffic, colregs=colregs_settings(spec.colregs, fairways),
                     departure=spec.departure, traffic_sources=traffic_sources,
                     charts=None if chart is None else chart.record,
                     chart_depths=() if chart is None else chart.depths,

@@ -206,14 +206,38 @@ TRACKING_ALLOWANCE = 1.0
 
 
 @dataclass(frozen=True)
+class Fairway:
+    """A narrow channel or fairway (``colregs.fairways``, COLREGs Rule 9): its outline
+    (local metres, a simple polygon), its axis (rad anticlockwise from +x: the given
+    ``direction_deg``, or the long axis of its minimum rotated rectangle), whether it is
+    one-way (traffic in it sails along the axis only), its name in reports and where it came
+    from (the scenario, or a chart's layer). What own ship keeps in it is
+    :mod:`asvtraj.traffic.fairways`'."""
+
+    name: str
+    polygon: tuple[tuple[float, float], ...]
+    axis: float
+    one_way: bool = False
+    axis_given: bool = False  # direction_deg was given (else the rectangle's long axis)
+    source: str = "scenario"
+
+    def as_dict(self) -> dict[str, object]:
+        return {"name": self.name, "polygon": [list(p) for p in self.polygon],
+                "direction_deg": math.degrees(self.axis), "direction_given": self.axis_given,
+                "one_way": self.one_way, "source": self.source}
+
+
+@dataclass(frozen=True)
 class ColregsSettings:
     """``colregs:``: whether the planner keeps the COLREGs (Rules 8, 13-17) as well as each
     vessel's domain (hull to hull, at every instant): ``safety_distance`` m all round, or
     (None: ``auto``) a ship domain that grows with the vessel
-    (:mod:`asvtraj.traffic.domains`)."""
+    (:mod:`asvtraj.traffic.domains`); and the fairways whose starboard side own ship keeps
+    (Rule 9, :mod:`asvtraj.traffic.fairways`)."""
 
     rules: bool = True
     safety_distance: float | None = None  # None: auto, a ship domain per vessel
+    fairways: tuple[Fairway, ...] = ()  # narrow channels and fairways (Rule 9)
 
     @property
     def auto(self) -> bool:

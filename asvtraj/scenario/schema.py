@@ -253,11 +253,31 @@ class TrafficSpec(_Spec):
         None = _key(None, "Timed positions: linear between them, at constant velocity beyond.")
 
 
+class FairwaySpec(_Spec):
+    """A narrow channel or fairway (Rule 9): an outline of its own (``polygon``) or every
+    polygon of a layer of the scenario's charts (``chart_layer``); the loader insists on
+    exactly one of the two."""
+
+    name: Annotated[str, Field(min_length=1, max_length=100)] | None = _key(
+        None, "Its name in reports; null: fairways[i] (a chart feature's OBJNAM if it has one).")
+    polygon: Annotated[tuple[Position, ...], Field(min_length=3, max_length=100_000)] | None = \
+        _key(None, "Its outline, [x, y] or {lat, lon}; it may not cross or touch itself.")
+    chart_layer: Annotated[str, Field(min_length=1, max_length=100)] | None = _key(
+        None, "Or: every polygon of this layer of charts_from (S-57 FAIRWY, DWRTCL, TSSLPT ...).")
+    direction_deg: AngleDeg | None = _key(
+        None, "Its axis, deg anticlockwise from east; null: its minimum rectangle's long axis.")
+    one_way: bool = _key(False, "true: traffic in it sails along direction_deg only (needs it).")
+
+
 class ColregsSpec(_Spec):
     rules: bool = _key(True, "true: keep Rules 13-17 and the distance; false: the distance alone.")
     safety_distance: Annotated[float, Field(ge=0.0, le=1.0e4)] | None = _key(
         "auto", "Hull-to-hull distance kept, m all round; auto (or null): a ship domain per "
         f"vessel, from its length and speed, at least own length + {TRACKING_ALLOWANCE:g} m.")
+
+    fairways: tuple[FairwaySpec, ...] = _key(
+        (), "Narrow channels or fairways (Rule 9): own ship keeps to their starboard side, "
+        "crosses them square and does not impede larger vessels in them.")
 
     @field_validator("safety_distance", mode="before")
     @classmethod

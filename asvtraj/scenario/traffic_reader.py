@@ -23,7 +23,7 @@ from asvtraj.geometry.shapes import Box
 from asvtraj.scenario.ais import departure_time, read, vessels_at
 from asvtraj.scenario.geo import LocalFrame
 from asvtraj.scenario.paths import tidy
-from asvtraj.scenario.records import ColregsSettings, Pose, TrafficVessel
+from asvtraj.scenario.records import ColregsSettings, Fairway, Pose, TrafficVessel
 from asvtraj.scenario.schema import ColregsSpec, TrafficSpec
 from asvtraj.scenario.tracks import footprints
 from asvtraj.scenario.vessel import Vessel
@@ -134,7 +134,10 @@ def read_traffic(specs: tuple[TrafficSpec, ...], files: tuple[str, ...],
     return tuple(vessels), sources, notes
 
 
-def colregs_settings(spec: ColregsSpec) -> ColregsSettings:
+def colregs_settings(spec: ColregsSpec, fairways: tuple[Fairway, ...] = ()) -> ColregsSettings:
+    """``colregs:`` as a record, with its fairways as read
+    (:func:`asvtraj.scenario.fairway_reader.read_fairways`)."""
     given: float | str | None = spec.safety_distance  # its default, "auto", is not validated
     return ColregsSettings(rules=spec.rules,
-                           safety_distance=None if given in (None, "auto") else float(given))
+                           safety_distance=None if given in (None, "auto") else float(given),
+                           fairways=fairways)

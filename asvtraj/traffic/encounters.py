@@ -67,12 +67,21 @@ class Encounter:
     course_difference_deg: float  # its course less own ship's
     cpa_m: float  # the least centre distance if neither altered (own ship on its nominal route)
     tcpa_s: float  # and when
+    # Rule 9(b): the fairway in which the vessel is one own ship shall not impede (then
+    # ``kind`` is the role own ship plans by, and ``kind_by_rules`` the one of Rules 13-17;
+    # asvtraj.traffic.fairways.fairway_role); None: in none.
+    fairway: str | None = None
+    kind_by_rules: EncounterKind | None = None
 
     def as_dict(self) -> dict[str, object]:
         return {"encounter": self.kind, "bearing_deg": self.bearing_deg,
                 "aspect_deg": self.aspect_deg,
                 "course_difference_deg": self.course_difference_deg,
-                "nominal_cpa_m": self.cpa_m, "nominal_tcpa_s": self.tcpa_s}
+                "nominal_cpa_m": self.cpa_m, "nominal_tcpa_s": self.tcpa_s,
+                **({"fairway": self.fairway, "encounter_by_rules_13_17": self.kind_by_rules,
+                    "rule_9": f"in fairway {self.fairway!r} and longer than own ship: own "
+                    "ship shall not impede it (Rule 9(b)) and keeps out of its way"}
+                   if self.fairway is not None else {})}
 
 
 def encounter_range(safety_distance: float, own_length: float, vessel: TrafficVessel) -> float:
