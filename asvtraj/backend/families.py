@@ -19,8 +19,9 @@ named rows (:class:`~asvtraj.backend.layout.Rows`), registered in one list,
 * *COLREGs side*: the side of each vessel the front-end's timing kept
   (:mod:`asvtraj.backend.colregs`); a re-plan's, every zone at every knot, their numbers
   parameters, so re-plans share one NLP;
-* *fairway starboard side* (Rule 9): the knots whose guess lies in a fairway's starboard
-  half held there by the hull's half beam (:mod:`asvtraj.traffic.fairways`).
+* *fairway starboard side* and *fairway crossing* (Rule 9): the knots whose guess lies in a
+  fairway's starboard half held there by the hull's half beam, and those whose guess crosses
+  a fairway square held near the guess along its axis (:mod:`asvtraj.traffic.fairways`).
 
 Bounds on the variables themselves (speeds, thrusts, the corridor on the centre at every
 knot, a berth leg's heading, the fixed start, segment ends and goal) are Ipopt's variable
@@ -319,20 +320,23 @@ def _colregs_side(nlp: Transcript) -> Sequence[Rows]:
                  tuple(rule.knot for rule in rules)),)
 
 
-def _fairway_side(nlp: Transcript) -> Sequence[Rows]:
-    """Rule 9: own centre in a fairway's starboard half, ``normal . (centre - q) <= bound``
-    at each knot the window holds there (:func:`asvtraj.traffic.fairways.fairway_rows`)."""
-    held = nlp.shape.fairway_rows
-    if not held:
-        return ()
-    X = nlp.X  # noqa: N806
-    sides = ca.vertcat(*[row.normal[0] * (X[0, row.knot] - row.q[0]) +
-                         row.normal[1] * (X[1, row.knot] - row.q[1]) - row.bound
-                         for row in held])
-    return (Rows("fairway starboard side", sides.T, 1,
-                 lambda e, lim, area: (np.full(sides.numel(), -np.inf),
-                                       np.zeros(sides.numel())),
-                 tuple(row.knot for row in held)),)
+def _fairway_rows(name: str, kind: str) -> Callable[[Transcript], Sequence[Rows]]:
+    """Rule 9's rows of one ``kind`` (:func:`asvtraj.traffic.fairways.fairway_rows`):
+    ``normal . (centre - q) <= bound`` at each knot the window holds: own centre in a
+    fairway's starboard half (``starboard``), or a crossing held square (``square``)."""
+    def build(nlp: Transcript) -> Sequence[Rows]:
+        held = [row for row in nlp.shape.fairway_rows if row.kind == kind]
+        if not held:
+            return ()
+        X = nlp.X  # noqa: N806
+        sides = ca.vertcat(*[row.normal[0] * (X[0, row.knot] - row.q[0]) +
+                             row.normal[1] * (X[1, row.knot] - row.q[1]) - row.bound
+                             for row in held])
+        return (Rows(name, sides.T, 1,
+                     lambda e, lim, area: (np.full(sides.numel(), -np.inf),
+                                           np.zeros(sides.numel())),
+                     tuple(row.knot for row in held)),)
+    return build
 
 
 RULE_NUMBERS = 7  # per zone and knot: normal (2), q (2), w (2), t_ref
@@ -390,5 +394,6 @@ CONSTRAINT_FAMILIES: tuple[Family, ...] = (
     Family("traffic clearance", _traffic, _traffic_parameters),
     Family("COLREGs side", _colregs_side),
     Family("COLREGs side (re-plan)", _replan_sides, _rule_parameters),
-    Family("fairway starboard side", _fairway_side),
+    Family("fairway starboard side", _fairway_rows("fairway starboard side", "starboard")),
+    Family("fairway crossing", _fairway_rows("fairway crossing", "square")),
 )

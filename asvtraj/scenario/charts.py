@@ -224,8 +224,10 @@ def _chart_kind(layers: list[str]) -> str:
 
 
 def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
-                settings: ChartSettings) -> ChartWorld:
-    """The obstacles and depth areas of ``paths`` (see the module docstring)."""
+                settings: ChartSettings, areas_only: tuple[str, ...] = ()) -> ChartWorld:
+    """The obstacles and depth areas of ``paths`` (see the module docstring); in a file of
+    no known kind, the layers ``areas_only`` (the fairways' ``chart_layer``) are areas
+    marked for navigation, not obstacles."""
     need = draught + settings.under_keel_clearance
     clip = shapely.box(area.x_min, area.y_min, area.x_max, area.y_max)
     unsafe: list[shapely.Geometry] = []
@@ -266,7 +268,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
             info = layer_info(path, layer)
             fields = [str(f) for f in info["fields"]]
             rule = _layer_rule(layer, fields, need, settings.water_level, settings)
-            if rule is None and kind != "vector":
+            if rule is None and (kind != "vector" or layer in areas_only):
                 continue
             if rule is None:
                 rule = ("feature", None, settings.line_width, settings.rock_radius)

@@ -297,7 +297,9 @@ def _build(spec: ScenarioSpec, file: str, lines: dict[str, int]) -> Scenario:
         assert frame is not None  # refused above
         charts = [chart_path(name, here) for name in spec.charts_from]
         chart = read_charts(charts, frame, area, vessel.draught,
-                            ChartSettings(**spec.charts.model_dump()))
+                            ChartSettings(**spec.charts.model_dump()),
+                            tuple(f.chart_layer for f in spec.colregs.fairways
+                                  if f.chart_layer is not None))
         obstacles.extend(chart.obstacles)
         credits.extend(chart.attribution)
 

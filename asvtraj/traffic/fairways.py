@@ -46,6 +46,9 @@ RAMP_DEG = 30.0  # the route moves over to the starboard half at this angle to i
 # m: a knot is held no deeper into the starboard half than its guess less this (see
 # fairway_rows), the room the optimiser keeps to smooth the route's corners
 GUESS_SLACK = 1.0
+# m: a knot whose guess crosses a fairway square to its axis stays within this of the guess
+# along the axis, so the optimiser does not cut the crossing oblique again
+CROSSING_BAND = 1.0
 SAMPLE_M = 0.25  # m between the route's samples when finding its stretches in a fairway
 # A vessel counts as in a fairway (Rule 9(b)) when its centre is inside it at the start or at
 # the nominal closest approach; and as larger when it is longer than own ship by this share.
@@ -312,6 +315,7 @@ class FairwayRow:
     q: tuple[float, float]
     bound: float
     fairway: str
+    kind: str = "starboard"  # starboard (Rule 9(a)) | square (a crossing held across)
 
 
 def fairway_rows(fairway_frames: Sequence[FairwayFrame], knot_points: Array,
@@ -322,14 +326,25 @@ def fairway_rows(fairway_frames: Sequence[FairwayFrame], knot_points: Array,
     into it: the centre held half the beam into the starboard half, or (on the ramps onto
     it, where the guess is less than :data:`GUESS_SLACK` + half the beam in) the guess's
     own depth less GUESS_SLACK, so that a boat leaving a berth on the centreline from rest
-    is not held to a sway it cannot make; nothing where the guess is shallower still."""
+    is not held to a sway it cannot make; nothing where the guess is shallower still. A knot
+    whose guess crosses a fairway within :data:`SQUARE_DEG` of square is held within
+    :data:`CROSSING_BAND` of its guess along the axis (two rows)."""
     rows: list[FairwayRow] = []
     for frame in fairway_frames:
         lateral, half = frame.sections(knot_points)
         sense = frame.sense(knot_courses)
         along = frame.along(knot_courses)
         n = np.asarray(frame.normal)
+        square = np.abs(np.sin(knot_courses - frame.fairway.axis)) >= \
+            math.sin(math.radians(SQUARE_DEG))
         for k in range(len(knot_points)):
+            if np.isfinite(half[k]) and square[k]:  # a square crossing: held across
+                a = np.asarray(frame.axis)
+                g = (float(knot_points[k, 0]), float(knot_points[k, 1]))
+                rows += [FairwayRow(k, (float(sign * a[0]), float(sign * a[1])), g,
+                                    CROSSING_BAND, frame.name, "square")
+                         for sign in (1.0, -1.0)]
+                continue
             if not (np.isfinite(half[k]) and along[k]) or not half_beam_room(half[k], beam).all():
                 continue
             into = min(0.5 * beam, -sense[k] * lateral[k] - GUESS_SLACK)
