@@ -1,6 +1,7 @@
 """Nautical charts (``charts_from``): any vector file GDAL reads, through pyogrio, reprojected
 from its own CRS (pyproj) into the local frame, clipped to the area, and reduced to the few
-polygons the boat must keep out of.
+polygons the boat must keep out of. (This module is longer than 400 lines: every kind of
+chart it reads shares its reprojection, clipping and layer rules; they read best together.)
 
 What becomes an obstacle, with ``need`` = ``vessel.draught`` + ``charts.under_keel_clearance``
 and the charted depths read above ``charts.water_level`` (m above chart datum; 0, the datum
@@ -23,7 +24,9 @@ itself, is the conservative default):
 
 The unsafe shapes are merged (a union) and simplified outward only: buffered by
 ``simplify`` then simplified within it, so an obstacle may grow by up to twice that but never
-shrinks; a harbour cell's thousands of features become a few polygons.
+shrinks; a harbour cell's thousands of features become a few polygons. A layer can also be
+read as areas (``colregs.fairways``' ``chart_layer``, :func:`chart_areas`) rather than
+obstacles.
 """
 
 from __future__ import annotations
