@@ -94,12 +94,16 @@ def _surroundings(s: Scenario, encounters: tuple[str, Sequence[Encounter]] | Non
     lines.append("  wind      " + (_vector(*env.wind, "N") + ", planned for"
                                    if any(env.wind) else "none"))
     lines.append(f"  traffic   {len(s.traffic)} vessels" if s.traffic else "  traffic   none")
-    kinds = {} if encounters is None else {e.name: e.kind for e in encounters[1]}
+    found = {} if encounters is None else {e.name: e for e in encounters[1]}
     for v in s.traffic[:OBSTACLES_LISTED]:
         lines.append(f"    {v.name}: {v.length:g} x {v.width:g} m, {_motion(v)} ({v.source})")
-        if v.name in kinds:
-            assert encounters is not None  # kinds come from them
-            lines.append(f"      encounter {kinds[v.name]} ({encounters[0]}, at t = 0)")
+        if v.name in found:
+            assert encounters is not None  # found in them
+            e = found[v.name]
+            rule_9 = "" if e.fairway is None else (
+                f"; Rule 9(b): larger and in fairway {e.fairway!r}, own ship gives way "
+                f"({e.kind_by_rules} by Rules 13-17)")
+            lines.append(f"      encounter {e.kind} ({encounters[0]}, at t = 0){rule_9}")
     if s.traffic and encounters is None:
         lines.append("    encounters: judged on the planned route (the straight line to the "
                      "goal is blocked)")
