@@ -1,6 +1,7 @@
 """Nautical charts (``charts_from``): any vector file GDAL reads, through pyogrio, reprojected
 from its own CRS (pyproj) into the local frame, clipped to the area, and reduced to the few
-polygons the boat must keep out of.
+polygons the boat must keep out of. (This module is longer than 400 lines: every kind of
+chart it reads shares its reprojection, clipping and layer rules; they read best together.)
 
 What becomes an obstacle, with ``need`` = ``vessel.draught`` + ``charts.under_keel_clearance``
 and the charted depths read above ``charts.water_level`` (m above chart datum; 0, the datum
@@ -23,7 +24,9 @@ itself, is the conservative default):
 
 The unsafe shapes are merged (a union) and simplified outward only: buffered by
 ``simplify`` then simplified within it, so an obstacle may grow by up to twice that but never
-shrinks; a harbour cell's thousands of features become a few polygons.
+shrinks; a harbour cell's thousands of features become a few polygons. A layer can also be
+read as areas (``colregs.fairways``' ``chart_layer``, :func:`chart_areas`) rather than
+obstacles.
 """
 
 from __future__ import annotations
@@ -224,8 +227,10 @@ def _chart_kind(layers: list[str]) -> str:
 
 
 def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
-                settings: ChartSettings) -> ChartWorld:
-    """The obstacles and depth areas of ``paths`` (see the module docstring)."""
+                settings: ChartSettings, areas_only: tuple[str, ...] = ()) -> ChartWorld:
+    """The obstacles and depth areas of ``paths`` (see the module docstring); in a file of
+    no known kind, the layers ``areas_only`` (the fairways' ``chart_layer``) are areas
+    marked for navigation, not obstacles."""
     need = draught + settings.under_keel_clearance
     clip = shapely.box(area.x_min, area.y_min, area.x_max, area.y_max)
     unsafe: list[shapely.Geometry] = []
@@ -266,7 +271,7 @@ def read_charts(paths: list[Path], frame: LocalFrame, area: Box, draught: float,
             info = layer_info(path, layer)
             fields = [str(f) for f in info["fields"]]
             rule = _layer_rule(layer, fields, need, settings.water_level, settings)
-            if rule is None and kind != "vector":
+            if rule is None and (kind != "vector" or layer in areas_only):
                 continue
             if rule is None:
                 rule = ("feature", None, settings.line_width, settings.rock_radius)
@@ -404,3 +409,57 @@ def chart_layers(path: Path) -> tuple[str, tuple[LayerInfo, ...]]:
         out.append(LayerInfo(name, int(info["features"]), info["geometry_type"], bounds,
                              depth_field, depth_range))
     return _chart_kind(names), tuple(out)
+
+
+@dataclass(frozen=True)
+class ChartArea:
+    """One polygon of a chart layer in local metres (``colregs.fairways``' ``chart_layer``),
+    with the attributes a fairway reads: its name (S-57 ``OBJNAM``), its orientation
+    (``ORIENT``, degrees clockwise from true north) and its traffic flow (``TRAFIC``: 1
+    inbound, 2 outbound, 3 one-way, 4 two-way), None where the layer has none."""
+
+    polygon: shapely.Polygon
+    name: str | None
+    orient_deg: float | None
+    traffic: int | None
+    file: str
+
+
+def chart_areas(paths: list[Path], layer: str, frame: LocalFrame, area: Box
+                ) -> tuple[tuple[ChartArea, ...], tuple[str, ...]]:
+    """Every polygon of ``layer`` in the charts ``paths``, reprojected into the local frame
+    and clipped to the area (each part of a multipolygon on its own), and the layers the
+    files hold (for the message when ``layer`` is in none of them)."""
+    clip = shapely.box(area.x_min, area.y_min, area.x_max, area.y_max)
+    found: list[ChartArea] = []
+    names: list[str] = []
+    for path in paths:
+        layers = layer_names(path)
+        names += [n for n in layers if n not in names]
+        if layer not in layers:
+            continue
+        info = layer_info(path, layer)
+        if not info["features"] or info["geometry_type"] is None:
+            continue
+        fields = [str(f) for f in info["fields"]]
+        columns = [c for c in ("OBJNAM", "ORIENT", "TRAFIC") if c in fields]
+        to_wgs = transformer_to_wgs84(info["crs"], str(path))
+        geoms, values = read_layer(path, layer, columns, _area_in(to_wgs, frame, area))
+        column = dict(zip(columns, values, strict=True))
+        orient = _number(column["ORIENT"]) if "ORIENT" in column else np.full(len(geoms),
+                                                                               np.nan)
+        trafic = _number(column["TRAFIC"]) if "TRAFIC" in column else np.full(len(geoms),
+                                                                               np.nan)
+        for k, geom in enumerate(geoms):
+            if shapely.get_type_id(geom) not in (3, 6):
+                continue  # a fairway is an area
+            local = shapely.intersection(shapely.make_valid(_to_local(geom, to_wgs, frame)),
+                                         clip)
+            name = column["OBJNAM"][k] if "OBJNAM" in column else None
+            for part in shapely.get_parts(local):
+                if shapely.get_type_id(part) == 3 and part.area > 0.0:
+                    found.append(ChartArea(
+                        shapely.Polygon(part.exterior), str(name) if name else None,
+                        float(orient[k]) if math.isfinite(orient[k]) else None,
+                        int(trafic[k]) if math.isfinite(trafic[k]) else None, str(path)))
+    return tuple(found), tuple(names)
