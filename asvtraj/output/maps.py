@@ -154,20 +154,6 @@ def obstacles(ax: plt.Axes, view: MapView) -> None:
             ax.add_patch(halo)
 
 
-FAIRWAY = "#3b75af"  # the fairways' outline and faint fill (Rule 9)
-
-
-def fairways(ax: plt.Axes, view: MapView) -> None:
-    """The fairways (``colregs.fairways``), faintly: a light fill, a dashed outline."""
-    for k, f in enumerate(view.scenario.colregs.fairways):
-        shape = shapely.Polygon(f.polygon)
-        ax.add_patch(PathPatch(polygon_path(shape), facecolor=FAIRWAY, alpha=0.07,
-                               edgecolor="none", zorder=0.9))
-        ax.add_patch(PathPatch(polygon_path(shape), fill=False, edgecolor=FAIRWAY,
-                               linestyle="--", linewidth=0.8, alpha=0.7, zorder=0.95,
-                               label="fairway (Rule 9)" if k == 0 else None))
-
-
 def search(ax: plt.Axes, view: MapView) -> None:
     """With ``detail`` full: the RRT* tree (thinned past :data:`TREE_EDGES_DRAWN` edges) and
     its path; a tree that is only its path is not drawn twice."""
@@ -338,7 +324,7 @@ def flows(ax: plt.Axes, view: MapView) -> None:
 
 
 MAP_LAYERS: tuple[Layer, ...] = (
-    uncharted_water, depth_areas, depth_bar, obstacles, chart_features, fairways, search,
+    uncharted_water, depth_areas, depth_bar, obstacles, chart_features, tp.fairways, search,
     corridors, berth_lanes, planned_track, planned_boats, replanned, sailed_runs, waypoints,
     endpoints, flows,
     tp.traffic_tracks, tp.traffic_at_departure, tp.time_ticks, tp.closest_approaches,

@@ -94,6 +94,20 @@ def time_ticks(ax: plt.Axes, view: MapView) -> None:
         _tick_label(ax, view, ticks, at, traffic_colour(i), 0)
 
 
+FAIRWAY = "#3b75af"  # the fairways' outline and faint fill (Rule 9)
+
+
+def fairways(ax: plt.Axes, view: MapView) -> None:
+    """The fairways (``colregs.fairways``), faintly: a light fill, a dashed outline."""
+    for k, f in enumerate(view.scenario.colregs.fairways):
+        shape = shapely.Polygon(f.polygon)
+        ax.add_patch(PathPatch(polygon_path(shape), facecolor=FAIRWAY, alpha=0.07,
+                               edgecolor="none", zorder=0.9))
+        ax.add_patch(PathPatch(polygon_path(shape), fill=False, edgecolor=FAIRWAY,
+                               linestyle="--", linewidth=0.8, alpha=0.7, zorder=0.95,
+                               label="fairway (Rule 9)" if k == 0 else None))
+
+
 def domain_at(domain: ShipDomain, pose: np.ndarray, length: float, width: float
               ) -> np.ndarray:
     """(K, 2) ``domain``'s boundary around a vessel of ``length`` x ``width`` at ``pose``
