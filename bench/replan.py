@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import math
 import multiprocessing
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -198,8 +199,10 @@ def main() -> None:
         "latency 1 s; `bench/replan.py`, its docstring for the modes). Least clearance is "
         "hull to hull against the targets as they really sailed; inside s is the time own "
         "hull spent inside a target's ship domain; re-plan s is the wall time (median / "
-        "p99, two cases at a time on 2 cores); lost is the last plan's arrival against a "
-        "plan made in hindsight for the true tracks."))
+        f"p99, {args.workers} case(s) at a time on {os.cpu_count()} cores); contact is any "
+        "contact of the sailed run (an obstacle, the area's edge or a vessel: least clearance "
+        "says which it was not); lost is the last plan's arrival against a plan made in "
+        "hindsight for the true tracks."))
     table = ["| case | targets | contact | least clearance m | inside s | re-plans | "
              "re-plan s (median / p99) | no safe plan | lost % |", "|" + "---|" * 9]
     done: dict[str, dict] = {}
