@@ -379,9 +379,14 @@ def test_trials_sail_among_deviating_vessels(tmp_path, cli) -> None:
     with (folder / "trials.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     trials = json.loads((folder / "summary.json").read_text())["experiment"]["trials"]
+    # Each vessel's domain keeps at least the least safety distance: a trial nearer than that
+    # is inside a domain; one farther may still be (a domain reaches further ahead).
     distance = json.loads((folder / "summary.json").read_text())["colregs"]["safety_distance"]
-    within = sum(float(r["min_traffic_clearance"]) < distance for r in rows)
-    assert trials["within_safety_distance"] == within
+    inside = [r["within_safety_distance"].lower() in ("true", "1") for r in rows]
+    assert trials["within_safety_distance"] == sum(inside)
+    for r, flagged in zip(rows, inside, strict=True):
+        if float(r["min_traffic_clearance"]) < distance:
+            assert flagged, r
     assert trials["min_traffic_clearance_m"]["min"] == pytest.approx(
         min(float(r["min_traffic_clearance"]) for r in rows), abs=1e-6)
     assert len({r["vessel_deviations"] for r in rows}) == len(rows)
