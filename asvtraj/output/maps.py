@@ -281,9 +281,8 @@ def replanned(ax: plt.Axes, view: MapView) -> None:
     e = view.result.experiment
     if e is None or len(e.plans) < 2:
         return
-    starts = e.plans_from_s or tuple(p.t_start for p in e.plans)
     label = f"the plan as re-made ({len(e.plans) - 1} times)"
-    for plan, t0 in zip(e.plans[1:], starts[1:], strict=True):
+    for plan, t0 in zip(e.plans[1:], e.plans_from_s[1:], strict=True):
         if t0 >= plan.t_end:
             continue
         t = np.linspace(max(t0, plan.t_start), plan.t_end, 120)

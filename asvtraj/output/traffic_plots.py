@@ -18,6 +18,7 @@ import shapely
 from matplotlib.patches import PathPatch, Polygon
 
 from asvtraj.geometry.hull import hull_corners
+from asvtraj.geometry.shapes import rotation
 from asvtraj.output.style import START, TRAFFIC_COLOURS, plt, polygon_path, styled
 from asvtraj.pipeline import PlanResult
 from asvtraj.scenario.tracks import footprints, poses, positions
@@ -112,8 +113,7 @@ def domain_at(domain: ShipDomain, pose: np.ndarray, length: float, width: float
               ) -> np.ndarray:
     """(K, 2) ``domain``'s boundary around a vessel of ``length`` x ``width`` at ``pose``
     (x, y, heading), in the map's frame."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    return pose[:2] + domain.outline(length, width) @ np.array([[c, s], [-s, c]])
+    return pose[:2] + domain.outline(length, width) @ rotation(pose[2]).T
 
 
 def closest_approaches(ax: plt.Axes, view: MapView) -> None:
