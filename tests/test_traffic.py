@@ -462,17 +462,75 @@ def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
     term, vessel = problem.traffic_terms[0], problem.traffic[0]
     values = problem.traffic_values[0]
     first = np.cumsum([0] + [len(s.t) - 1 for s in segs])
-    step = np.append(h, h[-1])  # each knot's longer neighbouring interval
-    for k in first[1:-1]:
-        step[k] = max(h[k - 1], h[k])
+    # Each knot's row holds the interval after it (the last knot's, the one before); a
+    # junction's second row, after the knots' rows, the interval before it.
+    after = np.append(h, h[-1])
+    seen: set[int] = set()
+    step = []
+    for k in knots:
+        step.append(h[k - 1] if k in seen else after[k])
+        seen.add(int(k))
+    step = np.array(step)
+    held, counts = np.unique(knots, return_counts=True)
+    assert list(held[counts == 2]) == list(first[1:-1]) and counts.max() == 2
     (c, s) = values[5:7]  # constant velocity: its direction is a parameter
     ox, oy = term.offset  # the domain's stadium: ahead of and to port of the vessel
     rel = X[knots, :2] - positions(vessel, t[knots]) - [ox * c - oy * s, ox * s + oy * c]
     along = np.clip(rel @ [c, s], -term.half_length, term.half_length)
-    expected = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach - \
-        0.5 * step[knots] * (problem.own_speed_max + values[7])
+    distance = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach
+    expected = distance - 0.5 * step * (problem.own_speed_max + values[7])
     assert np.allclose(g[rows.start:rows.stop], expected, atol=1e-5)
     assert expected.min() > -1e-5  # and the solution keeps them
+    # Together a junction's two rows hold the longer of its two intervals.
+    got = g[rows.start:rows.stop]
+    for k in first[1:-1]:
+        pair = np.nonzero(knots == k)[0]
+        longer = distance[pair[0]] - 0.5 * max(h[k - 1], h[k]) * (problem.own_speed_max
+                                                                   + values[7])
+        assert min(got[pair]) == pytest.approx(longer, abs=1e-5)
+
+
+def test_a_vessel_s_stadium_turns_with_its_track_continuously_and_conservatively() -> None:
+    """A vessel on a timed track turns at a knot of it, and its domain's stadium with it (the
+    verification's model). The NLP's row (asvtraj.backend.clearance.turned_clearance) is the
+    distance to the stadium of the leg in force, exactly, more than TURN_BLEND_S from the
+    turn; never more than that distance (so never more lenient than the verification);
+    and continuous in time across the turn, where the leg's distance jumps by metres."""
+    import casadi as ca
+
+    from asvtraj.backend.clearance import TURN_BLEND_S, turned_clearance
+    from asvtraj.backend.problem import RouteProblem
+    from asvtraj.traffic.domains import ShipDomain
+
+    # Chelsea Piers' tug and its domain there
+    tug = TrafficVessel("tug", 25.0, 8.0, ((0.0, 170.0, 620.0), (250.0, 170.0, 245.0),
+                                           (322.0, 130.0, 145.0)))
+    domain = ShipDomain(64.3, 39.5, 21.9, 17.2, "auto")
+    s = _scenario([])
+    problem = RouteProblem(start=s.start, goal=s.goal, segments=(), area=s.area,
+                           limits=s.limits, vessel=s.vessel, traffic=(tug,),
+                           domains=(domain,))
+    (term,) = problem.traffic_terms
+    assert len(set(term.directions)) == 2
+    x, y, tk, px, py = (ca.SX.sym(name) for name in ("x", "y", "t", "px", "py"))
+    row = ca.Function("row", [x, y, px, py, tk], [turned_clearance(term, x, y, px, py, tk)])
+    here = np.array([203.3, 286.8])  # where the Chelsea plan passes the tug's stern
+    ts = np.linspace(250.0 - 2.0 * TURN_BLEND_S, 250.0 + 2.0 * TURN_BLEND_S, 4001)
+    centre = positions(tug, ts)
+    got = np.array([float(row(*here, *c, t)) for c, t in zip(centre, ts, strict=True)])
+    # the distance to the stadium of the leg in force (the verification's), by numpy
+    ox, oy = term.offset
+    legs = np.where(ts < 250.0, 0, 1)
+    d = np.array(term.directions)[legs]
+    mid = centre + np.column_stack([ox * d[:, 0] - oy * d[:, 1], ox * d[:, 1] + oy * d[:, 0]])
+    rel = here - mid
+    along = np.clip((rel * d).sum(axis=1), -term.half_length, term.half_length)
+    exact = np.hypot(*(rel - along[:, None] * d).T)
+    far = np.abs(ts - 250.0) > TURN_BLEND_S
+    assert np.allclose(got[far], exact[far], atol=1e-3)
+    assert np.all(got <= exact + 1e-3)
+    assert np.abs(np.diff(exact)).max() > 5.0  # the leg's distance jumps at the turn
+    assert np.abs(np.diff(got)).max() < 0.2  # the row does not
 
 
 @pytest.mark.slow

@@ -40,6 +40,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from asvtraj.backend.clearance import traffic_clearance
 from asvtraj.backend.layout import Parameter, Rows, Shape, Window
 from asvtraj.backend.transcript import Transcript
 from asvtraj.geometry.shapes import Box
@@ -228,7 +229,7 @@ def _traffic(nlp: Transcript) -> Sequence[Rows]:
     if not nlp.shape.traffic:
         return ()
     tk, hk = nlp.knot_times()
-    rows, at = traffic_clearance(nlp.shape, nlp.X, tk, hk, nlp.p)
+    rows, at = traffic_clearance(nlp.shape, nlp.X, tk, hk, nlp.p, nlp.junction_steps())
     knots = np.asarray(at, dtype=int)
 
     def bounds(e: Window, lim: Limits, area: Box) -> tuple[Array, Array]:
@@ -237,56 +238,6 @@ def _traffic(nlp: Transcript) -> Sequence[Rows]:
         return low, np.full(rows.numel(), np.inf)
 
     return (Rows("traffic clearance", rows, 1, bounds, at),)
-
-
-def traffic_clearance(shape: Shape, X: ca.SX, tk: ca.SX, hk: ca.SX,  # noqa: N803
-                      p: dict[str, ca.SX] | None = None) -> tuple[ca.SX, tuple[int, ...]]:
-    """(1, rows) and each row's knot: at every knot near a vessel (all knots, or
-    ``shape.traffic_knots``), own centre's distance to the centre line of the stadium
-    covering each vessel's footprint at the knot's time (one row: the distance to a segment
-    is smooth outside it), less the term's reach and half the most the two can close
-    in the longer of the knot's intervals, (own speed + the vessel's) h / 2: then the
-    distance holds between knots too, since it changes no faster than that
-    (:class:`~asvtraj.backend.layout.TrafficTerm`). Knot times follow the segment times, so
-    the boat may pass later or sooner; a track's position is piecewise linear in time, written
-    as ramps (exact, continuous), its direction changing at the track's knots."""
-    rows, at = [], []
-    for i, term in enumerate(shape.traffic):
-        near = list(range(X.size2())) if shape.traffic_knots is None else \
-            list(shape.traffic_knots[i])
-        if not near:
-            continue
-        cx: float | ca.SX
-        cy: float | ca.SX
-        if term.parametric:  # constant velocity, its numbers parameters
-            assert p is not None
-            x0, y0, t0, vx, vy, cx, cy, speed = (p[f"vessel_{i}"][j] for j in range(8))
-            px, py = x0 + vx * (tk - t0), y0 + vy * (tk - t0)
-        else:
-            k = np.asarray(term.knots, dtype=float)
-            legs = np.diff(k[:, 1:], axis=0) / np.diff(k[:, 0])[:, None]
-            px = k[0, 1] + legs[0, 0] * (tk - k[0, 0])
-            py = k[0, 2] + legs[0, 1] * (tk - k[0, 0])
-            cx, cy = term.directions[0]
-            for j in range(1, len(legs)):
-                ramp = ca.fmax(tk - k[j, 0], 0.0)
-                px, py = px + (legs[j, 0] - legs[j - 1, 0]) * ramp, \
-                    py + (legs[j, 1] - legs[j - 1, 1]) * ramp
-                after = tk >= k[j, 0]
-                cx = ca.if_else(after, term.directions[j][0], cx)
-                cy = ca.if_else(after, term.directions[j][1], cy)
-            speed = term.speed
-        allowance = 0.5 * hk * (shape.own_speed + speed)
-        if term.offset != (0.0, 0.0):  # the domain's stadium, ahead of and to port of it
-            ox, oy = term.offset
-            px, py = px + ox * cx - oy * cy, py + ox * cy + oy * cx
-        cx, cy = (c[near] if isinstance(c, ca.SX) and c.numel() > 1 else c for c in (cx, cy))
-        rx, ry = X[0, near] - px[near], X[1, near] - py[near]
-        along = ca.fmin(ca.fmax(rx * cx + ry * cy, -term.half_length), term.half_length)
-        dx, dy = rx - along * cx, ry - along * cy
-        rows.append(ca.sqrt(dx * dx + dy * dy + 1e-6) - term.reach - allowance[near])
-        at += near
-    return (ca.horzcat(*rows) if rows else ca.SX(1, 0)), tuple(at)
 
 
 def _colregs_side(nlp: Transcript) -> Sequence[Rows]:

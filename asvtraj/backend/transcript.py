@@ -63,12 +63,24 @@ class Transcript:
     def knot_times(self) -> tuple[ca.SX, ca.SX]:
         """(1, K) each: every knot's time from the departure (the window's start time, a
         parameter, then following the free segment times: segment s's clock ``C[s - 1]``
-        plus its elapsed share of ``T[s]``), and the longer of the intervals beside it.
+        plus its elapsed share of ``T[s]``), and the length of the interval after it (the
+        last knot: before it). A junction's interval before it is :meth:`junction_steps`'.
         Built on first use and shared (the traffic rows and the COLREGs rows read the same
         times)."""
         if self._knot_times is None:
             self._knot_times = _knot_times(self.shape, self.T, self.C, self.p["start_time"])
         return self._knot_times
+
+    def junction_steps(self) -> tuple[tuple[int, ...], ca.SX]:
+        """The knots where two segments meet (the first of each segment after the first),
+        and (1, S - 1) the length of the interval before each: the last of the segment
+        that ends there. (A row that needs the longer of a junction's two intervals holds
+        one row for each rather than their maximum, which is not smooth where the two are
+        equal: Ipopt then wanders about the kink.)"""
+        n = self.shape.intervals
+        knots = tuple(self.layout.offsets[1:self.shape.segments])
+        steps = [self.T[s - 1] / n[s - 1] for s in range(1, self.shape.segments)]
+        return knots, (ca.horzcat(*steps) if steps else ca.SX(1, 0))
 
 
 def _knot_times(shape: Shape, T: ca.SX, C: ca.SX, t_start: ca.SX  # noqa: N803
@@ -80,7 +92,7 @@ def _knot_times(shape: Shape, T: ca.SX, C: ca.SX, t_start: ca.SX  # noqa: N803
         h = T[s] / n[s]
         for j in range(n[s]):
             times.append(clock + h * j)
-            steps.append(ca.fmax(h, T[s - 1] / n[s - 1]) if j == 0 and s > 0 else h)
+            steps.append(h)
     times.append(t_start + (C[S - 2] if S > 1 else 0.0) + T[S - 1])
     steps.append(T[S - 1] / n[S - 1])
     return ca.horzcat(*times), ca.horzcat(*steps)
