@@ -58,3 +58,44 @@ def test_a_slow_vessel_ahead_is_overtaken_not_followed() -> None:
     ahead = x[-1, 0] - (14 + 0.37 * t[-1])
     assert ahead > 0, "own ship should arrive ahead of the launch"
     assert r.verification.total_time <= 1.15 * empty.verification.total_time
+
+
+def test_two_vessels_met_far_apart_are_each_slowed_for_on_their_own() -> None:
+    """A launch crosses the route early, a barge late: one slowing from the first
+    meeting to the last (what a single stretch gives) sails the whole way between them
+    slowly; the staged slowing slows before each and cruises between, clear of both in
+    space and time, and arrives sooner than any single slowing that is free."""
+    from asvtraj.frontend.sidesteps import (
+        SLOW_LEADS,
+        SLOW_SHARES,
+        met_stretch,
+        met_stretches,
+        slowed,
+        staged_slowing,
+    )
+    from asvtraj.frontend.spacetime import Schedule, TrafficSpace
+    from asvtraj.geometry.shapes import arc_lengths
+    from asvtraj.scenario.records import TrafficVessel
+    from asvtraj.traffic.domains import ShipDomain
+
+    cruise = 0.74
+    route = np.array([[0.0, 0.0], [400.0, 0.0]])
+    launch = TrafficVessel("launch", 10.0, 3.0, ((0.0, 100.0, -135.0), (135.0, 100.0, 0.0)))
+    barge = TrafficVessel("barge", 10.0, 3.0, ((0.0, 300.0, -168.0), (420.0, 300.0, 0.0)))
+    traffic = TrafficSpace((launch, barge), 0.9, (), (ShipDomain.round(2.35),) * 2)
+    cruising = Schedule(route, arc_lengths(route) / cruise)
+    meetings = met_stretches(cruising, cruise, traffic, traffic.clearance)
+    assert len(meetings) == 2  # at cruise the route meets both, far apart
+    staged = staged_slowing(route, 0.0, cruise, traffic)
+    assert staged is not None and traffic.schedule_conflict(staged) is None
+    speeds = np.diff(arc_lengths(staged.points)) / np.diff(staged.times)
+    middle = 0.5 * (staged.points[:-1, 0] + staged.points[1:, 0])
+    slow = speeds < 0.99 * cruise
+    assert slow.any() and np.all(speeds >= 0.33 * cruise - 1e-9)
+    # it slows before the launch and before the barge, and cruises in between
+    assert slow[middle < 110.0].any() and slow[(middle > 150.0) & (middle < 310.0)].any()
+    assert not slow[(middle > 120.0) & (middle < 150.0)].any()
+    single = [slowed(route, met_stretch(route, cruise, 0.0, traffic), lead * traffic.clearance,
+                     share, cruise, 0.0) for share in SLOW_SHARES for lead in SLOW_LEADS]
+    free = [s.times[-1] for s in single if traffic.schedule_conflict(s) is None]
+    assert free and staged.times[-1] < min(free)

@@ -2,9 +2,11 @@
 cruise speed or faster (one of the search's speeds), straight or with one sidestep round
 the stretch where it meets the other vessels, to either side; or at the cruise speed but
 slowed to half of it or a third over that stretch (a readily apparent slowing, Rule 8),
-from a little before it. A whole route sailed slowly is left to the search, which slows
+from a little before it; where it meets vessels far apart, a slowing for each in turn
+(:func:`staged_slowing`). A whole route sailed slowly is left to the search, which slows
 where it must: a whole harbour route sailed at half speed to let one ferry by was the
-cheapest "simple" passage on Chelsea Piers, and a poor guess.
+cheapest "simple" passage on Chelsea Piers, and a poor guess; so was one slowing over the
+whole 340 m from the tug at the slip's mouth to the ferry up the river.
 
 After the finite set of course offsets and speed factors of scenario-based MPC (Johansen,
 Perez & Cristofaro 2016), but each candidate is a whole passage to the goal, not a reactive
@@ -40,6 +42,7 @@ OFFSET_SHARES = (1.0, 1.5, 2.0, 3.0)  # of the clearance: how far aside a sidest
 # it, at the cruise speed elsewhere.
 SLOW_SHARES = (0.5, 0.33)
 SLOW_LEADS = (0.0, 1.0, 2.0, 4.0)
+SLOW_STAGES = 4  # vessels met one after the other that each get a slowing of their own
 RAMP_SLOPE = 1.5  # m along the route per metre aside, on the way out and back
 LONGER = (0.0, 1.0, 2.0)  # ramps' lengths the sidestep also covers either side of the stretch
 SAMPLE_S = 0.25  # s between the samples that find the stretch a route meets the vessels
@@ -106,6 +109,79 @@ def slowed(route: Array, stretch: tuple[float, float], lead: float, share: float
     return Schedule(points, t0 + np.concatenate([[0.0], np.cumsum(np.diff(arcs) / speeds)]))
 
 
+def met_stretches(schedule: Schedule, cruise: float, traffic: TrafficSpace, join: float
+                  ) -> list[tuple[float, float]]:
+    """The stretches (arc lengths, m, in order) over which ``schedule``'s route, sailed at its
+    times, is within the clearance of a footprint or inside a zone (sampled every
+    :data:`SAMPLE_S` of sailing at ``cruise``), those less than ``join`` m apart joined into
+    one: each is one meeting (with one vessel, or with several at once)."""
+    route = schedule.points
+    cum = arc_lengths(route)
+    s = np.append(np.arange(0.0, cum[-1], cruise * SAMPLE_S), cum[-1])
+    xy = np.column_stack([np.interp(s, cum, route[:, 0]), np.interp(s, cum, route[:, 1])])
+    met = np.zeros(len(s), dtype=bool)
+    for _, mask in traffic.meets(xy, schedule.time_at(s)):
+        met |= mask
+    out: list[tuple[float, float]] = []
+    for k in np.nonzero(met)[0]:
+        if out and float(s[k]) - out[-1][1] < join:
+            out[-1] = (out[-1][0], float(s[k]))
+        else:
+            out.append((float(s[k]), float(s[k])))
+    return out
+
+
+def slowed_stages(route: Array, slowings: list[tuple[float, float, float]], cruise: float,
+                  t0: float) -> Schedule:
+    """``route`` at the cruise speed but at ``share`` of it over each ``(a, b, share)`` of
+    ``slowings`` (arc lengths; where two overlap, the slower)."""
+    cum = arc_lengths(route)
+    arcs = np.union1d(cum, [x for a, b, _ in slowings for x in (a, b)])
+    points = np.column_stack([np.interp(arcs, cum, route[:, 0]),
+                              np.interp(arcs, cum, route[:, 1])])
+    speeds = np.full(len(arcs) - 1, cruise)
+    for a, b, share in slowings:
+        inside = (arcs[1:] > a + 1e-9) & (arcs[:-1] < b - 1e-9)
+        speeds = np.where(inside, np.minimum(speeds, share * cruise), speeds)
+    return Schedule(points, t0 + np.concatenate([[0.0], np.cumsum(np.diff(arcs) / speeds)]))
+
+
+def staged_slowing(route: Array, t0: float, cruise: float, traffic: TrafficSpace,
+                   drag: Callable[[float], float] | None = None) -> Schedule | None:
+    """A readily apparent slowing (Rule 8) for each vessel the route meets, one after the
+    other: where the route at the cruise speed meets two vessels far apart (a tug leaving
+    the harbour, then a ferry crossing up the river), one slowing over the whole stretch
+    between them sails it all slowly, for longer than either needs. Here the first meeting
+    is resolved by the cheapest slowing over it (the shares and leads of
+    :data:`SLOW_SHARES` and :data:`SLOW_LEADS`) after which the route is clear up to its
+    end, the boat cruises on, and the next meeting, found on the new timing, is resolved the
+    same way; at most :data:`SLOW_STAGES` of them. None where a meeting has no such slowing
+    or more remain (the caller checks the whole schedule)."""
+    slowings: list[tuple[float, float, float]] = []
+    schedule = slowed_stages(route, slowings, cruise, t0)
+    join = traffic.clearance
+    for _ in range(SLOW_STAGES):
+        stretches = met_stretches(schedule, cruise, traffic, join)
+        if not stretches:
+            return schedule
+        a, b = stretches[0]
+        options: list[tuple[float, int, list[tuple[float, float, float]], Schedule]] = []
+        for share in SLOW_SHARES:
+            for lead in SLOW_LEADS:
+                tried = [*slowings, (max(0.0, a - lead * join), max(a, b), share)]
+                candidate = slowed_stages(route, tried, cruise, t0)
+                options.append((_cost(candidate, cruise, drag), len(options), tried,
+                                candidate))
+        for _, _, tried, candidate in sorted(options, key=lambda o: o[:2]):
+            after = met_stretches(candidate, cruise, traffic, join)
+            if not after or after[0][0] > b:
+                slowings, schedule = tried, candidate
+                break
+        else:
+            return None
+    return schedule if not met_stretches(schedule, cruise, traffic, join) else None
+
+
 def slowed_free(route: Array, t0: float, cruise: float, space: DiscSpace,
                 traffic: TrafficSpace, drag: Callable[[float], float] | None = None
                 ) -> Schedule | None:
@@ -156,6 +232,12 @@ def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float
             for lead in SLOW_LEADS:
                 schedule = slowed(route, stretch, lead * traffic.clearance, share, cruise, t0)
                 options.append((_cost(schedule, cruise, drag), len(options), schedule))
+        # or for each vessel met in turn, where the route meets them far apart
+        cruising = Schedule(route, t0 + arc_lengths(route) / cruise)
+        if len(met_stretches(cruising, cruise, traffic, traffic.clearance)) > 1:
+            staged = staged_slowing(route, t0, cruise, traffic, drag)
+            if staged is not None:
+                options.append((_cost(staged, cruise, drag), len(options), staged))
     for checked, (_, _, schedule) in enumerate(sorted(options, key=lambda o: o[:2]),
                                                start=1):
         if traffic.schedule_free(schedule, space):
