@@ -400,3 +400,24 @@ def test_a_segment_that_strays_is_refined_until_it_does_not() -> None:
     assert max(len(seg.t) - 1 for seg in fine.trajectory.segments) > 4
     assert max(forward_drift(seg, Hydro.of(KINGFISHER), "fossen")[0]
                for seg in fine.trajectory.segments) < max(drift)
+
+
+def test_a_large_nlp_is_stopped_by_its_iterations_not_the_small_maps_clock() -> None:
+    """The CPU and wall-clock limits stay the options' own for an NLP whose iteration limit
+    fits in them at CPU_S_PER_KNOT_ITERATION, and grow with the knots beyond that, the wall
+    clock in proportion (Chelsea Piers' joint NLP, 1,691 knots, ran out of its 60 s at 201
+    of its 400 iterations)."""
+    from asvtraj.backend.solve import CPU_S_PER_KNOT_ITERATION, DEFAULT_SETTINGS
+
+    settings = DEFAULT_SETTINGS
+    cpu = settings.options["ipopt.max_cpu_time"]
+    wall = settings.options["ipopt.max_wall_time"]
+    assert settings.for_segments(1, 201)["ipopt.max_cpu_time"] == cpu
+    small = settings.for_segments(8, 113)
+    assert (small["ipopt.max_cpu_time"], small["ipopt.max_wall_time"]) == (cpu, wall)
+    large = settings.for_segments(233, 1691)
+    need = settings.max_iter_multi * 1691 * CPU_S_PER_KNOT_ITERATION
+    assert large["ipopt.max_iter"] == settings.max_iter_multi
+    assert large["ipopt.max_cpu_time"] == pytest.approx(need) and need > cpu
+    assert large["ipopt.max_wall_time"] == pytest.approx(need * wall / cpu)
+    assert settings.options["ipopt.max_cpu_time"] == cpu  # the settings themselves unchanged

@@ -36,7 +36,7 @@ IPOPT_OPTIONS: Mapping[str, Option] = MappingProxyType({
     "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
     # A solve is given up after 60 s of its own CPU time, and 300 s on the clock: on a busy
     # machine a wall-clock minute ran out on a harbour solve that needs 25 s alone
-    # (results/bench/settings.md).
+    # (results/bench/settings.md); more for a large NLP (CPU_S_PER_KNOT_ITERATION).
     "ipopt.max_cpu_time": 60.0, "ipopt.max_wall_time": 300.0,
     # MUMPS' default column permutation (MC64) makes hard segments pathological: once Ipopt
     # regularises the KKT matrix heavily, the permuted factorisation runs out of workspace and
@@ -44,6 +44,13 @@ IPOPT_OPTIONS: Mapping[str, Option] = MappingProxyType({
     # answers agree to 1e-8 (results/bench/settings.md, bench/backend.py).
     "ipopt.mumps_permuting_scaling": 0,
 })
+
+
+# CPU seconds an Ipopt iteration may take per knot of its NLP before the CPU limit is raised
+# above ipopt.max_cpu_time (IpoptSettings.for_segments): an iteration of Chelsea Piers' joint
+# NLP among traffic (1,691 knots) took 0.30 s, 1.8e-4 s a knot, so the 60 s ran out at 200 of
+# its 400 iterations; the limit is then the iterations, as on a small map, not the clock.
+CPU_S_PER_KNOT_ITERATION = 2.0e-4
 
 
 WARM_START: Mapping[str, Option] = MappingProxyType({
@@ -75,9 +82,19 @@ class IpoptSettings:
         clearance rows it holds (the Imazu cases: about a third of the iterations)."""
         return replace(self, options={**self.options, **WARM_START})
 
-    def for_segments(self, segments: int) -> dict[str, Option]:
+    def for_segments(self, segments: int, knots: int = 0) -> dict[str, Option]:
+        """The options of an NLP of ``segments`` segments and ``knots`` knots: its iteration
+        limit, and a CPU (and wall-clock) limit raised to what that many iterations cost at
+        :data:`CPU_S_PER_KNOT_ITERATION` where that is more than the options' own."""
         max_iter = self.max_iter_single if segments == 1 else self.max_iter_multi
-        return {**self.options, "ipopt.max_iter": max_iter}
+        out = {**self.options, "ipopt.max_iter": max_iter}
+        cpu, wall = out.get("ipopt.max_cpu_time"), out.get("ipopt.max_wall_time")
+        need = max_iter * knots * CPU_S_PER_KNOT_ITERATION
+        if isinstance(cpu, int | float) and need > cpu:
+            out["ipopt.max_cpu_time"] = need
+            if isinstance(wall, int | float):
+                out["ipopt.max_wall_time"] = max(float(wall), need * float(wall) / cpu)
+        return out
 
 
 DEFAULT_SETTINGS = IpoptSettings()
@@ -113,7 +130,8 @@ def solver(nlp: Nlp, settings: IpoptSettings = DEFAULT_SETTINGS) -> ca.Function:
     key = settings.key()
     if key not in nlp.solvers:
         nlp.solvers[key] = ca.nlpsol("segments", "ipopt", nlp.problem,
-                                     settings.for_segments(nlp.shape.segments))
+                                     settings.for_segments(nlp.shape.segments,
+                                                           nlp.knots))
     return nlp.solvers[key]
 
 
