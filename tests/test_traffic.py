@@ -533,22 +533,66 @@ def test_a_vessel_s_stadium_turns_with_its_track_continuously_and_conservatively
     assert np.abs(np.diff(got)).max() < 0.2  # the row does not
 
 
+CHELSEA = ROOT / "scenarios" / "chelsea_traffic.yaml"
+
+
+def test_a_harbour_timing_waits_for_each_vessel_not_the_whole_way() -> None:
+    """scenarios/chelsea_traffic.yaml's front-end: at the cruise speed the route meets the
+    tug at the slip's mouth and, 200 m on, the ferry crossing the river to its slip. Its
+    timing slows for the tug and cruises on (the ferry is then past), arriving within a
+    quarter of the nominal passage's time; one slowing over the whole stretch from the tug to
+    the ferry sailed 800 s slowly and took 55 % longer, a guess the joint NLP ran out of time
+    from (issue 36's domains)."""
+    from asvtraj.frontend.spacetime import TrafficSpace
+    from asvtraj.frontend.stages import front_end
+    from asvtraj.geometry.shapes import arc_lengths
+
+    scenario = load_scenario(CHELSEA)
+    front = front_end(scenario, build_world(scenario))
+    plan_ = front.traffic
+    assert plan_ is not None and plan_.schedule is not None and plan_.nominal_route is not None
+    schedule = plan_.schedule
+    cruise = scenario.optimizer.cruise(scenario.vessel)
+    nominal = float(arc_lengths(plan_.nominal_route)[-1]) / cruise
+    assert schedule.times[-1] - schedule.times[0] < 1.25 * nominal
+    legs = np.diff(arc_lengths(schedule.points))
+    speeds = legs / np.diff(schedule.times)
+    assert legs[speeds < 0.9 * cruise].sum() < 0.3 * legs.sum()
+    traffic = TrafficSpace(scenario.traffic, front.route_radius, plan_.zones, plan_.domains)
+    assert traffic.schedule_conflict(schedule) is None
+
+
 @pytest.mark.slow
 def test_a_real_harbour_with_a_ferry_and_a_tug_keeps_clear_and_the_rules() -> None:
     """scenarios/chelsea_traffic.yaml (the bench's harbour case): a harbour route among a
     ferry crossing it and a tug coming down the river, both real encounters in the water;
-    the plan keeps the safety distance from both, measured hull to hull, and gives way to
-    both by the rules."""
-    scenario = load_scenario(ROOT / "scenarios" / "chelsea_traffic.yaml")
+    the plan keeps out of both vessels' domains (issue 36: the ferry's reaches 94 m ahead,
+    the tug's 64 m), measured hull to domain on the dense trajectory, and gives way to both
+    by the rules. The joint NLP (233 segments, 1,690 intervals) converges on its own, well
+    within its iteration limit: with a junction's longer interval as a maximum, a turning
+    tug's stadium that jumped and one slowing from the tug to the ferry it ran out of its
+    CPU minute at 200 iterations (and sailed segment by segment it was infeasible)."""
+    from asvtraj.backend.solve import DEFAULT_SETTINGS
+    from asvtraj.traffic.clearance import hull_to_domain
+
+    scenario = load_scenario(CHELSEA)
     (r,) = plan(scenario)
     assert r.ok, r.reason
-    d = scenario.colregs.distance(scenario.vessel.length)
+    assert r.back.mode == "joint" and r.back.fallback is None
+    first = r.back.solves[0]
+    assert first.iterations < 0.75 * DEFAULT_SETTINGS.max_iter_multi
     passages = {p.vessel.name: p for p in r.traffic.passages}
     assert {p.encounter.kind for p in passages.values()} == {"crossing_give_way"}
     assert all(p.verdict.broken is None for p in passages.values())
-    for vessel in scenario.traffic:
-        assert _dense_clearance(r, vessel) >= d - 1e-3
-    assert r.traffic.min_clearance < 3 * d  # the tug's passage is close: a real encounter
+    t, x, _, _ = r.back.trajectory.dense(20)
+    least = []
+    for vessel, domain in zip(scenario.traffic, r.front.traffic.domains, strict=True):
+        assert domain.model == "auto" and domain.ahead > 60.0
+        gap = hull_to_domain(x[:, :3], t, scenario.vessel.length, scenario.vessel.width,
+                             vessel, domain)
+        assert gap.min() >= -1e-3
+        least.append(gap.min())
+    assert min(least) < 1.0  # a domain binds: real encounters
 
 
 def test_the_search_s_check_agrees_with_each_footprint_and_zone_checked_alone() -> None:
