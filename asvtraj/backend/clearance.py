@@ -112,14 +112,15 @@ def turned_clearance(term: TrafficTerm, x: ca.SX, y: ca.SX, px: ca.SX, py: ca.SX
     (the verification's model, :mod:`asvtraj.scenario.tracks`): a long domain's stadium
     then jumps, its ends by tens of metres (a 25 m tug's, turning 22 deg, by 20 m), and a
     row that jumps with the knot's time leaves Ipopt wandering about a knot that sits at
-    the jump (Chelsea Piers: hundreds of iterations at an inf_pr of 1e-4). So the row is
-    the least of the distances to each leg's stadium (its direction's), each raised by
-    ``M`` times how far, in :data:`TURN_BLEND_S`, the knot's time lies outside its leg
-    (``M`` more than any two of them differ by: twice the farthest the stadium's centre
-    line reaches from the vessel's centre). At a leg's own times that is its distance
-    exactly, as before; within :data:`TURN_BLEND_S` of a course change it keeps out of the
-    stadium the vessel turns from and the one it turns to (both, at the knot itself): never
-    less than what the verification measures, and continuous."""
+    the jump (Chelsea Piers: 515 iterations of its joint NLP with the jump, 208 without).
+    So the row is the least of the distances to each leg's stadium (its direction's), each
+    raised by ``M`` times how far, in :data:`TURN_BLEND_S`, the knot's time lies outside
+    its leg (``M`` more than any two of them differ by: twice the farthest the stadium's
+    centre line reaches from the vessel's centre). At a leg's own times, more than
+    :data:`TURN_BLEND_S` from a course change, that is its distance exactly, as before;
+    nearer, it keeps out of the stadium the vessel turns from and the one it turns to
+    (both, at the knot itself). It is never more than the distance to the stadium of the
+    leg in force (what the verification measures), and it is continuous."""
     knots = np.asarray(term.knots, dtype=float)[:, 0]
     ox, oy = term.offset
     big = 2.0 * math.hypot(abs(ox) + term.half_length, abs(oy)) + 1.0
