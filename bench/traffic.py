@@ -60,7 +60,8 @@ def main() -> None:
     lines = header("Planning among other vessels", "The Kingfisher (its real drag), min_control "
                    "unless stated, one process a plan. Clearance is hull to hull, measured on "
                    "the dense trajectory against each vessel's predicted hull at the same "
-                   "instant; the safety distance is the default, own length + 1 m = 2.35 m.")
+                   "instant; each vessel's ship domain is kept, the default "
+                   "(colregs.safety_distance: auto, at least own length + 1 m = 2.35 m).")
     (base,), base_s = _timed(parse_scenario(imazu(None, 0.0)))
     cruise = base.problem.cruise_speed
     base_time, base_path = base.verification.total_time, _path_length(base)
