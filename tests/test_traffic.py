@@ -467,35 +467,137 @@ def test_the_clearance_rows_are_measured_at_the_knots_own_times() -> None:
     term, vessel = problem.traffic_terms[0], problem.traffic[0]
     values = problem.traffic_values[0]
     first = np.cumsum([0] + [len(s.t) - 1 for s in segs])
-    step = np.append(h, h[-1])  # each knot's longer neighbouring interval
-    for k in first[1:-1]:
-        step[k] = max(h[k - 1], h[k])
+    # Each knot's row holds the interval after it (the last knot's, the one before); a
+    # junction's second row, after the knots' rows, the interval before it.
+    after = np.append(h, h[-1])
+    seen: set[int] = set()
+    step = []
+    for k in knots:
+        step.append(h[k - 1] if k in seen else after[k])
+        seen.add(int(k))
+    step = np.array(step)
+    held, counts = np.unique(knots, return_counts=True)
+    assert list(held[counts == 2]) == list(first[1:-1]) and counts.max() == 2
     (c, s) = values[5:7]  # constant velocity: its direction is a parameter
     ox, oy = term.offset  # the domain's stadium: ahead of and to port of the vessel
     rel = X[knots, :2] - positions(vessel, t[knots]) - [ox * c - oy * s, ox * s + oy * c]
     along = np.clip(rel @ [c, s], -term.half_length, term.half_length)
-    expected = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach - \
-        0.5 * step[knots] * (problem.own_speed_max + values[7])
+    distance = np.hypot(*(rel - along[:, None] * [c, s]).T) - term.reach
+    expected = distance - 0.5 * step * (problem.own_speed_max + values[7])
     assert np.allclose(g[rows.start:rows.stop], expected, atol=1e-5)
     assert expected.min() > -1e-5  # and the solution keeps them
+    # Together a junction's two rows hold the longer of its two intervals.
+    got = g[rows.start:rows.stop]
+    for k in first[1:-1]:
+        pair = np.nonzero(knots == k)[0]
+        longer = distance[pair[0]] - 0.5 * max(h[k - 1], h[k]) * (problem.own_speed_max
+                                                                   + values[7])
+        assert min(got[pair]) == pytest.approx(longer, abs=1e-5)
+
+
+def test_a_vessel_s_stadium_turns_with_its_track_continuously_and_conservatively() -> None:
+    """A vessel on a timed track turns at a knot of it, and its domain's stadium with it (the
+    verification's model). The NLP's row (asvtraj.backend.clearance.turned_clearance) is the
+    distance to the stadium of the leg in force, exactly, more than TURN_BLEND_S from the
+    turn; never more than that distance (so never more lenient than the verification);
+    and continuous in time across the turn, where the leg's distance jumps by metres."""
+    import casadi as ca
+
+    from asvtraj.backend.clearance import TURN_BLEND_S, turned_clearance
+    from asvtraj.backend.problem import RouteProblem
+    from asvtraj.traffic.domains import ShipDomain
+
+    # Chelsea Piers' tug and its domain there
+    tug = TrafficVessel("tug", 25.0, 8.0, ((0.0, 170.0, 620.0), (250.0, 170.0, 245.0),
+                                           (322.0, 130.0, 145.0)))
+    domain = ShipDomain(64.3, 39.5, 21.9, 17.2, "auto")
+    s = _scenario([])
+    problem = RouteProblem(start=s.start, goal=s.goal, segments=(), area=s.area,
+                           limits=s.limits, vessel=s.vessel, traffic=(tug,),
+                           domains=(domain,))
+    (term,) = problem.traffic_terms
+    assert len(set(term.directions)) == 2
+    x, y, tk, px, py = (ca.SX.sym(name) for name in ("x", "y", "t", "px", "py"))
+    row = ca.Function("row", [x, y, px, py, tk], [turned_clearance(term, x, y, px, py, tk)])
+    here = np.array([203.3, 286.8])  # where the Chelsea plan passes the tug's stern
+    ts = np.linspace(250.0 - 2.0 * TURN_BLEND_S, 250.0 + 2.0 * TURN_BLEND_S, 4001)
+    centre = positions(tug, ts)
+    got = np.array([float(row(*here, *c, t)) for c, t in zip(centre, ts, strict=True)])
+    # the distance to the stadium of the leg in force (the verification's), by numpy
+    ox, oy = term.offset
+    legs = np.where(ts < 250.0, 0, 1)
+    d = np.array(term.directions)[legs]
+    mid = centre + np.column_stack([ox * d[:, 0] - oy * d[:, 1], ox * d[:, 1] + oy * d[:, 0]])
+    rel = here - mid
+    along = np.clip((rel * d).sum(axis=1), -term.half_length, term.half_length)
+    exact = np.hypot(*(rel - along[:, None] * d).T)
+    far = np.abs(ts - 250.0) > TURN_BLEND_S
+    assert np.allclose(got[far], exact[far], atol=1e-3)
+    assert np.all(got <= exact + 1e-3)
+    assert np.abs(np.diff(exact)).max() > 5.0  # the leg's distance jumps at the turn
+    assert np.abs(np.diff(got)).max() < 0.2  # the row does not
+
+
+CHELSEA = ROOT / "scenarios" / "chelsea_traffic.yaml"
+
+
+def test_a_harbour_timing_waits_for_each_vessel_not_the_whole_way() -> None:
+    """scenarios/chelsea_traffic.yaml's front-end: at the cruise speed the route meets the
+    tug at the slip's mouth and, 200 m on, the ferry crossing the river to its slip. Its
+    timing slows for the tug and cruises on (the ferry is then past), arriving within a
+    quarter of the nominal passage's time; one slowing over the whole stretch from the tug to
+    the ferry sailed 800 s slowly and took 55 % longer, a guess the joint NLP ran out of time
+    from (issue 36's domains)."""
+    from asvtraj.frontend.spacetime import TrafficSpace
+    from asvtraj.frontend.stages import front_end
+    from asvtraj.geometry.shapes import arc_lengths
+
+    scenario = load_scenario(CHELSEA)
+    front = front_end(scenario, build_world(scenario))
+    plan_ = front.traffic
+    assert plan_ is not None and plan_.schedule is not None and plan_.nominal_route is not None
+    schedule = plan_.schedule
+    cruise = scenario.optimizer.cruise(scenario.vessel)
+    nominal = float(arc_lengths(plan_.nominal_route)[-1]) / cruise
+    assert schedule.times[-1] - schedule.times[0] < 1.25 * nominal
+    legs = np.diff(arc_lengths(schedule.points))
+    speeds = legs / np.diff(schedule.times)
+    assert legs[speeds < 0.9 * cruise].sum() < 0.3 * legs.sum()
+    traffic = TrafficSpace(scenario.traffic, front.route_radius, plan_.zones, plan_.domains)
+    assert traffic.schedule_conflict(schedule) is None
 
 
 @pytest.mark.slow
 def test_a_real_harbour_with_a_ferry_and_a_tug_keeps_clear_and_the_rules() -> None:
     """scenarios/chelsea_traffic.yaml (the bench's harbour case): a harbour route among a
     ferry crossing it and a tug coming down the river, both real encounters in the water;
-    the plan keeps the safety distance from both, measured hull to hull, and gives way to
-    both by the rules."""
-    scenario = load_scenario(ROOT / "scenarios" / "chelsea_traffic.yaml")
+    the plan keeps out of both vessels' domains (issue 36: the ferry's reaches 94 m ahead,
+    the tug's 64 m), measured hull to domain on the dense trajectory, and gives way to both
+    by the rules. The joint NLP (233 segments, 1,690 intervals) converges on its own, well
+    within its iteration limit: with a junction's longer interval as a maximum, a turning
+    tug's stadium that jumped and one slowing from the tug to the ferry it ran out of its
+    CPU minute at 200 iterations (and sailed segment by segment it was infeasible)."""
+    from asvtraj.backend.solve import DEFAULT_SETTINGS
+    from asvtraj.traffic.clearance import hull_to_domain
+
+    scenario = load_scenario(CHELSEA)
     (r,) = plan(scenario)
     assert r.ok, r.reason
-    d = scenario.colregs.distance(scenario.vessel.length)
+    assert r.back.mode == "joint" and r.back.fallback is None
+    first = r.back.solves[0]
+    assert first.iterations < 0.75 * DEFAULT_SETTINGS.max_iter_multi
     passages = {p.vessel.name: p for p in r.traffic.passages}
     assert {p.encounter.kind for p in passages.values()} == {"crossing_give_way"}
     assert all(p.verdict.broken is None for p in passages.values())
-    for vessel in scenario.traffic:
-        assert _dense_clearance(r, vessel) >= d - 1e-3
-    assert r.traffic.min_clearance < 3 * d  # the tug's passage is close: a real encounter
+    t, x, _, _ = r.back.trajectory.dense(20)
+    least = []
+    for vessel, domain in zip(scenario.traffic, r.front.traffic.domains, strict=True):
+        assert domain.model == "auto" and domain.ahead > 60.0
+        gap = hull_to_domain(x[:, :3], t, scenario.vessel.length, scenario.vessel.width,
+                             vessel, domain)
+        assert gap.min() >= -1e-3
+        least.append(gap.min())
+    assert min(least) < 1.0  # a domain binds: real encounters
 
 
 def test_the_search_s_check_agrees_with_each_footprint_and_zone_checked_alone() -> None:
