@@ -1,15 +1,22 @@
 """The simple passages tried before the search in space and time
 (asvtraj.frontend.sidesteps): their shape, and a slow vessel ahead overtaken rather than
-followed, the time lost small against the same map without it."""
+followed, the time lost small against the same map without it; in a narrow channel, the
+same overtaking for every seed (a lane held abeam of the vessel's domain)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
-from asvtraj.frontend.sidesteps import sidestepped
+from asvtraj.frontend.sidesteps import ABEAM_MARGIN, passed_abeam, sidestepped
 from asvtraj.pipeline import plan
-from asvtraj.scenario.loader import parse_scenario
-from asvtraj.traffic.clearance import hull_to_hull
+from asvtraj.scenario.loader import load_scenario, parse_scenario
+from asvtraj.scenario.records import TrafficVessel
+from asvtraj.traffic.clearance import hull_to_hull, in_vessel_frame
+from asvtraj.traffic.domains import ShipDomain
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def test_a_sidestep_leaves_before_the_stretch_and_rejoins_after_it() -> None:
@@ -99,3 +106,54 @@ def test_two_vessels_met_far_apart_are_each_slowed_for_on_their_own() -> None:
                      share, cruise, 0.0) for share in SLOW_SHARES for lead in SLOW_LEADS]
     free = [s.times[-1] for s in single if traffic.schedule_conflict(s) is None]
     assert free and staged.times[-1] < min(free)
+
+
+def test_a_pass_abeam_holds_a_lane_beside_the_vessel_not_beside_the_route() -> None:
+    """A route that climbs diagonally across a slow vessel's track: while own ship is
+    abeam of the vessel's domain it keeps the domain's port distance (and the disc) from the
+    footprint's side, however near the route itself runs; where the route is already that
+    far out it is not moved; and a route clear of the vessel gives no pass at all."""
+    vessel = TrafficVessel("workboat", 6.0, 2.5, ((0.0, 16.0, 10.0), (300.0, 106.0, 10.0)))
+    domain = ShipDomain(9.9, 6.7, 2.35, 2.35)
+    radius, cruise = 0.9, 0.74
+    route = np.array([[4.0, 10.0], [72.0, 17.0], [110.0, 27.0]])
+    reach = 1.25 + 2.35 + radius + ABEAM_MARGIN
+    passed = passed_abeam(route, (1.0, 40.0), vessel, domain, radius, 1.0, cruise,
+                          0.33 * cruise, 0.0)
+    assert passed is not None
+    assert np.allclose(passed.points[[0, -1]], route[[0, -1]])  # the ends do not move
+    s = np.linspace(0.0, 1.0, 50)
+    pts = np.vstack([a + s[:, None] * (b - a) for a, b in
+                     zip(passed.points[:-1], passed.points[1:], strict=True)])
+    ts = np.concatenate([ta + s * (tb - ta) for ta, tb in
+                         zip(passed.times[:-1], passed.times[1:], strict=True)])
+    local = in_vessel_frame(pts, ts, vessel)
+    abeam = np.abs(local[:, 0]) <= 3.0  # alongside the hull itself
+    assert abeam.any() and np.all(local[abeam, 1] >= reach - 0.06)  # (the kept shape's 5 cm)
+    # slowly on the way out, at the given speed once out
+    speeds = np.hypot(*np.diff(passed.points, axis=0).T) / np.diff(passed.times)
+    assert np.isclose(speeds[0], 0.33 * cruise) and np.isclose(speeds[-1], cruise)
+    # the route's last leg, already 6 m and more to port, is not moved
+    assert np.allclose(passed.points[-2:], route[-2:])
+    far = np.array([[4.0, 30.0], [110.0, 30.0]])
+    assert passed_abeam(far, (1.0, 40.0), vessel, domain, radius, 1.0, cruise, cruise,
+                        0.0) is None
+
+
+def test_overtaking_in_a_narrow_channel_does_not_depend_on_the_seed() -> None:
+    """scenarios/channel.yaml: a slow workboat just ahead in a 14 m channel. Every seed
+    overtakes it on the same side, at the same time within 0.5 %, keeping its domain, and
+    sooner than following it would (229 s, the front-end's search without the pass abeam):
+    the decision is the timing's, not the RRT*'s."""
+    scenario = load_scenario(SCENARIOS / "channel.yaml")
+    runs = [plan(scenario, seed=seed)[0] for seed in (0, 1, 2)]
+    for r in runs:
+        assert r.ok, r.reason
+        (passage,) = r.traffic.passages
+        assert passage.encounter.kind == "overtaking"
+        assert passage.domain_clearance >= -1e-3  # outside the workboat's domain
+        assert passage.action is not None and passage.action.apparent
+        assert r.verification.total_time < 200.0
+    assert len({r.traffic.passages[0].verdict.passed for r in runs}) == 1
+    totals = [r.verification.total_time for r in runs]
+    assert max(totals) <= 1.005 * min(totals)

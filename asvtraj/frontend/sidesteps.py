@@ -20,7 +20,11 @@ candidates are checked cheapest first, by the search's own cost
 vessel and zone in space and time (:class:`~asvtraj.frontend.spacetime.TrafficSpace`); the
 first that is free is the answer. A slow vessel ahead is then overtaken at a little over
 the cruise speed rather than followed, which the tree search, growing from the start with
-moves of a few metres, seldom finds.
+moves of a few metres, seldom finds. Beside the fixed sidesteps, each vessel gets a pass
+abeam to either side (:func:`passed_abeam`): a lane beside its track that keeps its
+domain, which holds in a narrow channel where a sidestep from a diagonal route runs into
+the bank; so the choice between overtaking and following is the cost's, on the route, not
+the RRT*'s seed.
 """
 
 from __future__ import annotations
@@ -31,8 +35,13 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from asvtraj.frontend.spacetime import Schedule, TrafficSpace, edge_cost
+from asvtraj.frontend.spacetime import TIMING_SLACK_S, Schedule, TrafficSpace, edge_cost
 from asvtraj.geometry.shapes import arc_lengths
+from asvtraj.scenario.records import TrafficVessel
+from asvtraj.scenario.tracks import axes
+from asvtraj.scenario.tracks import speed as speed_of
+from asvtraj.traffic.clearance import in_vessel_frame
+from asvtraj.traffic.domains import ShipDomain
 from asvtraj.world.space import DiscSpace
 
 Array = NDArray[np.float64]
@@ -46,6 +55,14 @@ SLOW_STAGES = 4  # vessels met one after the other that each get a slowing of th
 RAMP_SLOPE = 1.5  # m along the route per metre aside, on the way out and back
 LONGER = (0.0, 1.0, 2.0)  # ramps' lengths the sidestep also covers either side of the stretch
 SAMPLE_S = 0.25  # s between the samples that find the stretch a route meets the vessels
+# A pass abeam (passed_abeam): the route's samples it is shaped on (m apart), what it keeps
+# beyond the vessel's domain on its side (m, for the checks' sampling), the shares of the
+# cruise speed it sails the way out at, and how far (m) its shape may stray from the kept
+# vertices.
+ABEAM_SPACING = 0.5
+ABEAM_MARGIN = 0.25
+ABEAM_LEADS = (1.0, 0.5, 0.33)
+ABEAM_TOLERANCE = 0.05
 
 
 def met_stretch(route: Array, speed: float, t0: float, traffic: TrafficSpace
@@ -93,6 +110,94 @@ def sidestepped(route: Array, stretch: tuple[float, float], offset: float,
                             np.interp(arcs, cum, route[:, 1])])
     shifted: Array = base + shift[:, None] * np.column_stack([-d[:, 1], d[:, 0]])
     return shifted
+
+
+def passed_abeam(route: Array, stretch: tuple[float, float], vessel: TrafficVessel,
+                 domain: ShipDomain, radius: float, side: float, speed: float,
+                 lead_speed: float, t0: float) -> Schedule | None:
+    """``route`` pushed out to ``side`` of ``vessel`` (+1: its port, -1: its starboard)
+    wherever own ship, abeam of the vessel's domain (its length, and the timing's slack of
+    :data:`~asvtraj.frontend.spacetime.TIMING_SLACK_S`), would come nearer its hull than the
+    domain's distance on that side and the planner's disc of ``radius``; ramping out and
+    back at :data:`RAMP_SLOPE` (steeper where the route's ends leave no room). Sailed at
+    ``lead_speed`` on the way out (at least up to ``stretch``, the arc lengths where the
+    route meets the vessels) and at ``speed`` from there. None where the route keeps that
+    far already.
+
+    Unlike :func:`sidestepped`, which moves the route a fixed distance from itself, this
+    holds a lane beside the vessel's track: a route that runs diagonally up a channel
+    while it overtakes a slow vessel keeps clear of it without being pushed into the far
+    bank where it is already clear. Where the boat begins near the vessel, the slower
+    ``lead_speed`` lets it move out before it closes."""
+    cum = arc_lengths(route)
+    arcs = np.union1d(cum, np.arange(0.0, cum[-1], ABEAM_SPACING))
+    pts = np.column_stack([np.interp(arcs, cum, route[:, 0]), np.interp(arcs, cum, route[:, 1])])
+    reach = 0.5 * vessel.width + (domain.port if side > 0 else domain.starboard) + radius + \
+        ABEAM_MARGIN
+    beyond = 0.5 * vessel.width + (domain.starboard if side > 0 else domain.port) + radius + \
+        ABEAM_MARGIN  # the domain's far side: a boat beyond it is not pushed across
+    slack = speed_of(vessel) * TIMING_SLACK_S + radius + ABEAM_MARGIN
+    along = (-0.5 * vessel.length - domain.astern - slack,
+             0.5 * vessel.length + domain.ahead + slack)
+    ends = np.minimum(arcs, cum[-1] - arcs) / RAMP_SLOPE
+    lead = arcs <= stretch[0]
+    for _ in range(2):  # the way out sailed slowly moves the vessel on: shaped again after it
+        t = t0 + np.concatenate([[0.0], np.cumsum(np.diff(arcs) / np.where(
+            lead[1:], lead_speed, speed))])
+        local = in_vessel_frame(pts, t, vessel)
+        # abeam of the domain (its length, and the timing's slack): the lane is held there
+        inside = np.nonzero((local[:, 0] >= along[0]) & (local[:, 0] <= along[1]) &
+                            (side * local[:, 1] > -beyond))[0]
+        if inside.size == 0:
+            return None
+        need = np.maximum(reach - side * local[inside, 1], 0.0)
+        if not need.any():
+            return None
+        # The push at every sample: the most any sample of the stretch needs, less a ramp's
+        # worth of its distance along the route (a cone), and no more than the ends allow.
+        span = float(need.max()) * RAMP_SLOPE
+        near = np.nonzero((arcs >= arcs[inside[0]] - span) &
+                          (arcs <= arcs[inside[-1]] + span))[0]
+        shift = np.zeros(len(arcs))
+        shift[near] = np.max(need[None, :] - np.abs(arcs[near, None] - arcs[None, inside])
+                             / RAMP_SLOPE, axis=1)
+        shift = np.clip(shift, 0.0, ends)
+        # the way out: up to where the push first stops growing
+        rising = np.diff(shift) > 1e-9
+        out = int(np.argmax(rising))
+        out += int(np.argmin(rising[out:])) if not rising[out:].all() else len(rising) - out
+        lead = arcs <= max(arcs[out], stretch[0])
+    _, c, s = axes(vessel, t[np.clip(np.arange(len(arcs)), inside[0], inside[-1])])
+    pushed = pts + side * shift[:, None] * np.column_stack([-s, c])
+    keep = _kept_vertices(pushed)
+    pushed, lead = pushed[keep], lead[keep]
+    legs = np.hypot(*np.diff(pushed, axis=0).T)
+    times = t0 + np.concatenate([[0.0], np.cumsum(legs / np.where(lead[1:], lead_speed,
+                                                                   speed))])
+    return Schedule(pushed, times)
+
+
+def _kept_vertices(points: Array) -> NDArray[np.intp]:
+    """Indices of the vertices of the polyline ``points`` that hold its shape within
+    :data:`ABEAM_TOLERANCE` (Douglas-Peucker: the first, the last and, recursively, the
+    farthest from the chord between them where it strays more than that)."""
+    keep = np.zeros(len(points), dtype=bool)
+    keep[[0, -1]] = True
+    spans = [(0, len(points) - 1)]
+    while spans:
+        a, b = spans.pop()
+        if b - a < 2:
+            continue
+        chord = points[b] - points[a]
+        rel = points[a + 1:b] - points[a]
+        length = float(np.hypot(*chord))
+        off = np.abs(chord[0] * rel[:, 1] - chord[1] * rel[:, 0]) / length if length > 0 \
+            else np.hypot(rel[:, 0], rel[:, 1])
+        k = int(np.argmax(off))
+        if off[k] > ABEAM_TOLERANCE:
+            keep[a + 1 + k] = True
+            spans += [(a, a + 1 + k), (a + 1 + k, b)]
+    return np.nonzero(keep)[0]
 
 
 def slowed(route: Array, stretch: tuple[float, float], lead: float, share: float,
@@ -226,6 +331,15 @@ def first_free(route: Array, t0: float, speeds: tuple[float, ...], cruise: float
                 length = float(arc_lengths(path)[-1])
                 options.append((edge_cost(length, speed, cruise, drag), len(options),
                                 Schedule(path, t0 + arc_lengths(path) / speed)))
+        if stretch is not None:  # or a lane abeam of each vessel met, out of its domain
+            for v, domain in zip(traffic.vessels, traffic.vessel_domains, strict=True):
+                for side in (1.0, -1.0):
+                    for share in ABEAM_LEADS:
+                        passed = passed_abeam(route, stretch, v, domain, traffic.radius, side,
+                                              speed, min(speed, share * cruise), t0)
+                        if passed is not None:
+                            options.append((_cost(passed, cruise, drag), len(options),
+                                            passed))
     stretch = met_stretch(route, cruise, t0, traffic)
     if stretch is not None:  # slowing down, readily apparent, over the stretch
         for share in SLOW_SHARES:

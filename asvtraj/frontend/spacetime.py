@@ -61,14 +61,15 @@ class TrafficSpace:
     domains: tuple[ShipDomain, ...] = ()
 
     @cached_property
-    def _domains(self) -> tuple[ShipDomain, ...]:
+    def vessel_domains(self) -> tuple[ShipDomain, ...]:
+        """Each vessel's domain (its bare footprint's where none is given)."""
         return self.domains or tuple(ShipDomain.round(0.0) for _ in self.vessels)
 
     @property
     def clearance(self) -> float:
         """m from a vessel's footprint abeam that the disc's centre keeps, at the most: how
         far aside a passage steps (:mod:`asvtraj.frontend.sidesteps`)."""
-        return self.radius + max((max(d.port, d.starboard) for d in self._domains),
+        return self.radius + max((max(d.port, d.starboard) for d in self.vessel_domains),
                                  default=0.0)
 
     @cached_property
@@ -94,7 +95,7 @@ class TrafficSpace:
         the stretched footprint, or inside the zone. Each vessel's frame is computed once, for
         its footprint and its rules alike."""
         frames: dict[int, Array] = {}
-        for v, u, dom in zip(self.vessels, self._speeds, self._domains, strict=True):
+        for v, u, dom in zip(self.vessels, self._speeds, self.vessel_domains, strict=True):
             frames[id(v)] = local = in_vessel_frame(pts, ts, v)
             yield v.name, dom.distance(local, v.length, v.width, u * TIMING_SLACK_S) < \
                 self.radius + dom.least
