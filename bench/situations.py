@@ -89,8 +89,11 @@ ABBREVIATIONS = {"HO": "head-on", "OT-GW": "overtaking-give-way",
 CASE_TIMEOUT_S = 600.0  # a case still planning after this is stopped and said so
 
 
-def imazu(case: int | None, cruise: float) -> dict:
-    """The scenario of an Imazu case (None: the same map without traffic)."""
+def imazu(case: int | None, cruise: float, under_way: bool = False) -> dict:
+    """The scenario of an Imazu case (None: the same map without traffic); ``under_way``:
+    own ship starts at ``cruise`` (``start.surge``), as in Imazu's problems, where it is
+    already making its way, rather than from rest: a slowing is then a change of speed the
+    other vessels can see (Rule 8)."""
     traffic = []
     for i, code in enumerate(IMAZU.get(case, [])):
         slow = code.endswith("s")
@@ -104,7 +107,8 @@ def imazu(case: int | None, cruise: float) -> dict:
                         "length": SIZE[0], "width": SIZE[1]})
     return {"name": f"imazu{case:02d}" if case else "imazu_no_traffic",
             "area": {"x": [-R - 15, R + 15], "y": [-R - 5, R + 5]},
-            "start": {"x": -R, "y": 0, "heading_deg": 0},
+            "start": {"x": -R, "y": 0, "heading_deg": 0,
+                      **({"surge": round(cruise, 6)} if under_way and cruise > 0 else {})},
             "goal": {"x": R, "y": 0, "heading_deg": 0}, "traffic": traffic}
 
 

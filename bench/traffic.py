@@ -23,12 +23,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 from _common import ROOT, header, write
-from situations import IMAZU, R, imazu
+from situations import IMAZU, R, default_cruise, imazu
 
 from asvtraj.pipeline import plan
 from asvtraj.scenario.loader import load_scenario, parse_scenario
 
 SPEED_CASE = 12  # the three-vessel case timed against the map without traffic
+UNDER_WAY = True  # own ship starts at its cruise speed, as in Imazu's problems
 REPEATS = 5
 HARBOUR_TIMEOUT_S = 900.0  # a harbour case still planning after this is stopped and said so
 DATA = ROOT.parent / "shared" / "data"
@@ -56,43 +57,66 @@ def _verdicts(r) -> str:
     return "; ".join(out)
 
 
+def _actions(r) -> tuple[int, int, str]:
+    """Own ship's give-way actions (Rules 8 and 16) as sailed: how many were readily
+    apparent, of how many, and the table's cell (the vessels whose action was not, and
+    why)."""
+    acts = [(p.vessel.name, p.action) for p in r.traffic.passages if p.action is not None]
+    apparent = sum(a.apparent for _, a in acts)
+    if not acts:
+        return 0, 0, "-"
+    missed = [f"{name}: {a.course_change_deg:.0f} deg, speed {a.speed_change:+.0%}"
+              for name, a in acts if not a.apparent]
+    return apparent, len(acts), f"{apparent} of {len(acts)}" + (
+        f" ({'; '.join(missed)})" if missed else "")
+
+
 def main() -> None:
     lines = header("Planning among other vessels", "The Kingfisher (its real drag), min_control "
                    "unless stated, one process a plan. Clearance is hull to hull, measured on "
                    "the dense trajectory against each vessel's predicted hull at the same "
                    "instant; each vessel's ship domain is kept, the default "
                    "(colregs.safety_distance: auto, at least own length + 1 m = 2.35 m).")
-    (base,), base_s = _timed(parse_scenario(imazu(None, 0.0)))
-    cruise = base.problem.cruise_speed
+    cruise = default_cruise()
+    (base,), base_s = _timed(parse_scenario(imazu(None, cruise, UNDER_WAY)))
     base_time, base_path = base.verification.total_time, _path_length(base)
     lines += [f"## The 22 Imazu cases (R = {R:g} m, cruise {cruise:.2f} m/s)", "",
               f"Without traffic the same map plans in {base_s:.1f} s: {base_time:.1f} s, "
               f"{base_path:.1f} m.", "",
               "| case | vessels | status | least clearance m | rules (encounter: side passed) "
-              "| time lost | path lost | planning s |", "|" + "---|" * 8]
+              "| give-way actions apparent | time lost | path lost | planning s |",
+              "|" + "---|" * 9]
     single_ok, single_lost = [], []
     three = []
+    actions = [0, 0]  # apparent, of all own ship's give-way actions
     for case in IMAZU:
-        scenario = parse_scenario(imazu(case, cruise))
+        scenario = parse_scenario(imazu(case, cruise, UNDER_WAY))
         (r,), wall = _timed(scenario)
         n = len(scenario.traffic)
         if not r.ok:
-            lines.append(f"| {case} | {n} | {r.status} | - | {r.reason} | - | - | {wall:.1f} |")
+            lines.append(f"| {case} | {n} | {r.status} | - | {r.reason} | - | - | - | "
+                         f"{wall:.1f} |")
             write("traffic.md", lines)
             continue
         lost_t = r.verification.total_time / base_time - 1.0
         lost_p = _path_length(r) / base_path - 1.0
         clearance = r.traffic.min_clearance
+        apparent, acted, cell = _actions(r)
+        actions[0] += apparent
+        actions[1] += acted
         lines.append(f"| {case} | {n} | {r.status} | {clearance:.2f} | {_verdicts(r)} | "
-                     f"{lost_t:+.0%} | {lost_p:+.0%} | {wall:.1f} |")
+                     f"{cell} | {lost_t:+.0%} | {lost_p:+.0%} | {wall:.1f} |")
         if n == 1:
             single_ok.append(lost_t <= 0.15)
             single_lost.append(lost_t)
         if n == 3:
             three.append((case, wall))
         write("traffic.md", lines)
+    lines += ["", f"Own ship's give-way actions, as sailed: {actions[0]} of {actions[1]} "
+              "readily apparent (at least 30 deg of course or half its speed, Woerner et al. "
+              "2018; summary.json traffic[i].action)."]
     if single_lost:
-        lines += ["", f"Single-vessel cases: time lost {min(single_lost):+.0%} to "
+        lines += [f"Single-vessel cases: time lost {min(single_lost):+.0%} to "
                   f"{max(single_lost):+.0%} ({sum(single_ok)} of {len(single_ok)} within "
                   "15 %)."]
     if three:
@@ -110,8 +134,8 @@ def _speed(cases: list[int], cruise: float) -> list[str]:
     already built: medians of :data:`REPEATS` runs, each case interleaved with the map
     without traffic), for every three-vessel case; and the command as a user runs it (a fresh
     process: imports, NLP build, figures) for :data:`SPEED_CASE`."""
-    without = parse_scenario(imazu(None, cruise))
-    scenarios = {case: parse_scenario(imazu(case, cruise)) for case in cases}
+    without = parse_scenario(imazu(None, cruise, UNDER_WAY))
+    scenarios = {case: parse_scenario(imazu(case, cruise, UNDER_WAY)) for case in cases}
     for scenario in [without, *scenarios.values()]:
         _timed(scenario)  # build every NLP first
     walls: dict[int | None, list[float]] = {case: [] for case in [None, *cases]}
@@ -137,7 +161,7 @@ def _speed(cases: list[int], cruise: float) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         files = {case: Path(tmp) / f"case{case or 0}.yaml" for case in cli}
         for case, path in files.items():
-            path.write_text(yaml.safe_dump(imazu(case, cruise), sort_keys=False))
+            path.write_text(yaml.safe_dump(imazu(case, cruise, UNDER_WAY), sort_keys=False))
         for _ in range(REPEATS):
             for case, path in files.items():
                 cli[case].append(_command("plan", str(path), "--out", str(Path(tmp) / "o")))

@@ -66,3 +66,29 @@ def test_check_corridor_finds_problems() -> None:
                                                          0.5, limits)
     assert any("meets obstacles [0]" in p for p in check_corridor(Box(1, 5, 1, 5), (1, 1),
                                                                   (2, 2), w, 0.5, limits))
+
+
+def test_a_slow_stretch_of_a_timing_is_cut_into_more_segments() -> None:
+    """chain_segments' split by a traffic timing: 100 m at 0.74 m/s but 0.33 m/s from 40 to
+    60 m. The fewest equal pieces that each pass within 28 s by that timing: more than the
+    cruise speed alone needs, and one fewer would not do."""
+    from asvtraj.frontend.route import split_evenly
+    from asvtraj.frontend.segments import _split_scheduled
+
+    def passed(a: float, b: float) -> float:
+        def t(s: float) -> float:
+            return min(s, 40.0) / 0.74 + max(min(s, 60.0) - 40.0, 0.0) / 0.33 + \
+                max(s - 60.0, 0.0) / 0.74
+        return t(b) - t(a)
+
+    cruising = split_evenly(100.0, lambda d: d / 0.74, 17.5)
+    pieces = _split_scheduled(0.0, 100.0, cruising, passed, 28.0)
+    assert pieces > cruising
+
+    def longest(n: int) -> float:
+        cuts = np.linspace(0.0, 100.0, n + 1)
+        return max(passed(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+
+    assert longest(pieces) <= 28.0 < longest(pieces - 1)
+    assert _split_scheduled(0.0, 100.0, cruising, lambda a, b: (b - a) / 0.74, 28.0) == \
+        cruising  # a timing at cruise cuts nothing more

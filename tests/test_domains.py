@@ -12,6 +12,8 @@ import shapely
 import shapely.affinity
 
 import asvtraj
+from asvtraj.pipeline import plan
+from asvtraj.scenario.loader import parse_scenario
 from asvtraj.scenario.records import ColregsSettings, TrafficVessel
 from asvtraj.scenario.tracks import poses
 from asvtraj.traffic.domains import auto_domain, domain_for
@@ -145,3 +147,32 @@ def test_the_domain_drawn_at_a_pose_is_its_boundary() -> None:
     assert local[:, 0].min() == pytest.approx(-0.5 * length - d.astern, abs=1e-6)
     assert local[:, 1].min() == pytest.approx(-0.5 * width - d.starboard, abs=1e-6)
     assert local[:, 1].max() == pytest.approx(0.5 * width + d.port, abs=1e-6)
+
+
+def test_a_slowing_to_give_way_is_apparent_and_held_over_its_leg() -> None:
+    """Imazu's case 10, own ship under way at its cruise speed: a vessel crossing from
+    starboard (own ship gives way) and one from port (it stands on). The front-end slows to
+    0.45 of the cruise speed for the give-way vessel; the back-end holds that slowing over
+    most of its leg, not at one knot, so the boat sails it: slowed to half its speed or less,
+    begun early (a plan that eased off gently and slowed for a moment after the closest
+    approach was 'not readily apparent'). The slowed stretch is cut into segments short
+    enough for it within the segment time limit."""
+    cruise = 0.7387899950348116
+    data = {"name": "imazu10", "area": {"x": [-55.0, 55.0], "y": [-45.0, 45.0]},
+            "start": {"x": -40.0, "y": 0.0, "heading_deg": 0.0, "surge": cruise},
+            "goal": {"x": 40.0, "y": 0.0, "heading_deg": 0.0},
+            "traffic": [{"name": "target1", "x": 0.0, "y": -40.0, "heading_deg": 90.0,
+                         "speed": cruise, "length": 4.0, "width": 1.6},
+                        {"name": "target2", "x": -38.63703305156273, "y": 10.35276180410083,
+                         "heading_deg": -15.0, "speed": cruise, "length": 4.0, "width": 1.6}]}
+    (r,) = plan(parse_scenario(data))
+    assert r.ok, r.reason
+    give_way = {p.vessel.name: p for p in r.traffic.passages}["target1"]
+    assert give_way.encounter.kind == "crossing_give_way" and give_way.verdict.compliant
+    (planned,) = [a for a in r.front.traffic.actions if a.vessel == "target1"]
+    assert planned.speed is not None and planned.speed <= 0.47 * cruise  # a slowing
+    action = give_way.action
+    assert action is not None and action.apparent and action.early
+    assert action.slowest_speed_share <= 0.5
+    assert all(s.t[-1] - s.t[0] <= r.scenario.limits.segment_time_max + 1e-6
+               for s in r.back.trajectory.segments)

@@ -20,7 +20,7 @@ from asvtraj.backend.guesses import unwrap_near
 from asvtraj.frontend.spacetime import Schedule
 from asvtraj.geometry.shapes import arc_lengths
 from asvtraj.scenario.tracks import positions
-from asvtraj.traffic.actions import HELD_DEG
+from asvtraj.traffic.actions import HELD_DEG, PlannedAction
 from asvtraj.traffic.fairways import FairwayRow, fairway_rows, frames
 from asvtraj.traffic.rules import nearest_leg
 from asvtraj.traffic.sides import RuleRow, rule_rows
@@ -120,25 +120,51 @@ def window_actions(problem: RouteProblem, first: int, take: int
     headings = path_headings(problem)
     path = problem.path
     held: dict[tuple[int, int], tuple[float, float]] = {}
+    def hold(key: tuple[int, int], bounds: tuple[float, float]) -> None:
+        if key in held:
+            bounds = (max(bounds[0], held[key][0]), min(bounds[1], held[key][1]))
+        held[key] = bounds
+
     for action in problem.actions:
+        if action.speed is not None:  # a slowing: the surge, over the leg's middle half
+            for k in _slowed_knots(points, action):
+                hold((3, k), (-math.inf, action.speed))
+            continue
         k = int(np.argmin(np.hypot(*(points - np.asarray(action.middle)).T)))
         if float(np.hypot(*(points[k] - np.asarray(action.middle)))) > \
                 0.5 * float(np.hypot(*np.subtract(action.end, action.start))):
             continue  # the knot is not on the alteration: the window does not hold it
-        if action.speed is not None:
-            key, bounds = (3, k), (-math.inf, action.speed)
-        else:
-            leg, _, _, _ = nearest_leg(points[k:k + 1], path)
-            course = unwrap_near(action.course, headings[int(leg[0])])
-            turn = math.radians(HELD_DEG)
-            key = (2, k)
-            bounds = (course + turn, math.inf) if action.side > 0 else \
-                (-math.inf, course - turn)
-        if key in held:
-            bounds = (max(bounds[0], held[key][0]), min(bounds[1], held[key][1]))
-        held[key] = bounds
+        leg, _, _, _ = nearest_leg(points[k:k + 1], path)
+        course = unwrap_near(action.course, headings[int(leg[0])])
+        turn = math.radians(HELD_DEG)
+        hold((2, k), (course + turn, math.inf) if action.side > 0 else
+             (-math.inf, course - turn))
     return tuple((state, k, lo, hi) for (state, k), (lo, hi) in sorted(held.items(),
                                                                        key=lambda i: i[0][1]))
+
+
+SLOWED_SPAN = (0.1, 0.75)  # of a slowing's leg: the part whose knots hold the slow surge
+
+
+def _slowed_knots(points: Array, action: PlannedAction) -> list[int]:
+    """The window's knots (their guesses ``points``) on the middle half of a slowing's leg
+    (:data:`SLOWED_SPAN`; the nearest knot to its middle where none is): the slowing held
+    there, not at one knot, so that the boat does not slow for a moment after a long gentle
+    easing that was never apparent (Imazu case 6: to 0.74 of its speed for 40 s before the
+    closest approach, then to 0.45 at one knot after it)."""
+    a, b = np.asarray(action.start, dtype=float), np.asarray(action.end, dtype=float)
+    d = b - a
+    length = float(np.hypot(*d))
+    if length < 1e-9:
+        return []
+    rel = points - a
+    along = (rel @ d) / length ** 2
+    off = np.abs(rel[:, 0] * d[1] - rel[:, 1] * d[0]) / length
+    on = (along >= SLOWED_SPAN[0]) & (along <= SLOWED_SPAN[1]) & (off <= 0.25 * length)
+    if on.any():
+        return [int(k) for k in np.nonzero(on)[0]]
+    k = int(np.argmin(np.hypot(*(points - 0.5 * (a + b)).T)))
+    return [k] if float(np.hypot(*(points[k] - 0.5 * (a + b)))) <= 0.5 * length else []
 
 
 def path_headings(problem: RouteProblem) -> list[float]:

@@ -269,6 +269,8 @@ class Layout:
         if e.durations is not None:
             lo_t = hi_t = np.asarray(e.durations, dtype=float)
         for state, knot, lo, hi in e.held:  # a readily apparent action (Rule 8)
+            if lo_x[knot, state] == hi_x[knot, state]:
+                continue  # a fixed state (the start, or where a window ends): as it is
             lo_x[knot, state] = max(lo_x[knot, state], lo)
             hi_x[knot, state] = min(hi_x[knot, state], hi)
         return self.pack(lo_x, lo_f, lo_t), self.pack(hi_x, hi_f, hi_t)

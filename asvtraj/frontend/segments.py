@@ -100,10 +100,15 @@ def intervals_for(length: float, cap: int, duration: float = 0.0) -> int:
 
 
 def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[float], float],
-                   time_max: float, cap: int, last_fixed: bool) -> list[SegmentPlan]:
+                   time_max: float, cap: int, last_fixed: bool,
+                   scheduled: tuple[Callable[[float, float], float], float] | None = None
+                   ) -> list[SegmentPlan]:
     """The segments of a corridor chain along ``route``: one per box, or several in a row
     where a box holds more route than the boat sails within ``time_max`` (``leg_time(d)`` is
-    the time it takes to sail d m). Each
+    the time it takes to sail d m) or, with ``scheduled`` (``(time, most)``: ``time(a, b)``
+    the s a timing among traffic takes from arc length a to b), than that timing passes in
+    ``most`` s: a slowing for another vessel is then cut as finely as its speed needs, so the
+    back-end can hold it within the segments' time limit. Each
     junction is free, placed in the middle of the overlap; the last segment ends at the
     route's end (fixed when ``last_fixed``)."""
     line = Polyline(route)
@@ -114,6 +119,8 @@ def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[floa
         begin = 0.0 if i == 0 else 0.5 * (link.start + links[i - 1].end)
         finish = line.length if i == len(links) - 1 else 0.5 * (links[i + 1].start + link.end)
         pieces = split_evenly(finish - begin, leg_time, time_max)
+        if scheduled is not None:
+            pieces = _split_scheduled(begin, finish, pieces, *scheduled)
         for k in range(1, pieces + 1):
             s = begin + (finish - begin) * k / pieces
             last = i == len(links) - 1 and k == pieces
@@ -121,6 +128,19 @@ def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[floa
                                    gate=_gate(line, s) if k < pieces else None,
                                    intervals=intervals_for((finish - begin) / pieces, cap)))
     return out
+
+
+def _split_scheduled(begin: float, finish: float, pieces: int,
+                     time: Callable[[float, float], float], most: float) -> int:
+    """At least ``pieces`` equal pieces of the route from arc length ``begin`` to ``finish``,
+    and as many more as it takes for each to be passed within ``most`` s by ``time``."""
+    def longest(n: int) -> float:
+        cuts = np.linspace(begin, finish, n + 1)
+        return max(time(float(a), float(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+
+    while pieces < 10_000 and longest(pieces) > most:
+        pieces += 1
+    return pieces
 
 
 def _gate(line: Polyline, s: float) -> int:

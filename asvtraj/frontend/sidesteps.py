@@ -1,7 +1,7 @@
 """Simple passages tried before the search in space and time: the static route sailed at the
 cruise speed or faster (one of the search's speeds), straight or with one sidestep round
 the stretch where it meets the other vessels, to either side; or at the cruise speed but
-slowed to half of it or a third over that stretch (a readily apparent slowing, Rule 8),
+slowed to 0.45 of it or a third over that stretch (a readily apparent slowing, Rule 8),
 from a little before it; where it meets vessels far apart, a slowing for each in turn
 (:func:`staged_slowing`). A whole route sailed slowly is left to the search, which slows
 where it must: a whole harbour route sailed at half speed to let one ferry by was the
@@ -46,10 +46,11 @@ from asvtraj.world.space import DiscSpace
 
 Array = NDArray[np.float64]
 OFFSET_SHARES = (1.0, 1.5, 2.0, 3.0)  # of the clearance: how far aside a sidestep goes
-# A slowing: the route sailed at these shares of the cruise speed (half or less: readily
-# apparent, Rule 8) over the stretch it meets the vessels, from this many clearances before
-# it, at the cruise speed elsewhere.
-SLOW_SHARES = (0.5, 0.33)
+# A slowing: the route sailed at these shares of the cruise speed (under half: readily
+# apparent, Rule 8, with room for the back-end's hold, asvtraj.traffic.actions.SPEED_HELD)
+# over the stretch it meets the vessels, from this many clearances before it, at the cruise
+# speed elsewhere.
+SLOW_SHARES = (0.45, 0.33)
 SLOW_LEADS = (0.0, 1.0, 2.0, 4.0)
 SLOW_STAGES = 4  # vessels met one after the other that each get a slowing of their own
 RAMP_SLOPE = 1.5  # m along the route per metre aside, on the way out and back
@@ -61,7 +62,7 @@ SAMPLE_S = 0.25  # s between the samples that find the stretch a route meets the
 # vertices.
 ABEAM_SPACING = 0.5
 ABEAM_MARGIN = 0.25
-ABEAM_LEADS = (1.0, 0.5, 0.33)
+ABEAM_LEADS = (1.0, 0.45, 0.33)
 ABEAM_TOLERANCE = 0.05
 
 

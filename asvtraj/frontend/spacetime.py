@@ -40,7 +40,7 @@ from asvtraj.traffic.rules import Zone
 from asvtraj.world.space import DiscSpace
 
 Array = NDArray[np.float64]
-SPEED_SHARES = (1.25, 1.0, 0.75, 0.5, 0.33)  # of the cruise speed: the moves' speeds
+SPEED_SHARES = (1.25, 1.0, 0.75, 0.45, 0.33)  # of the cruise speed: the moves' speeds
 SAMPLE_GAP = 0.25  # m of relative motion (own and the vessel's) between two checks of a move
 TIMING_SLACK_S = 2.0  # s: each footprint is also held where it will be, and was, this long
 GOAL_TRIES = 0.1  # share of the samples drawn at the goal

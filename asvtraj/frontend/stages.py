@@ -56,6 +56,7 @@ from asvtraj.frontend.segments import (
     given_segments,
     with_pivots,
 )
+from asvtraj.frontend.spacetime import Schedule
 from asvtraj.frontend.timing import TrafficPlan, plan_traffic
 from asvtraj.frontend.water import CHANNEL_SHARE, find_water, mostly_obstacles
 from asvtraj.geometry.shapes import Box, polyline_length
@@ -257,7 +258,8 @@ def _front_end(scenario: Scenario, true_world: World, seed: int | None, margins:
     if traffic.searched:
         assert traffic.schedule is not None  # a search gives a schedule
         info = replace(info, points=traffic.schedule.points)
-    route, segments = _route_segments(stage, ends, info.points)
+    route, segments = _route_segments(stage, ends, info.points,
+                                      traffic.schedule if traffic.searched else None)
     return stage.front(route, segments, started, rrt=rrt, route_info=info,
                        departure=ends.departure, arrival=ends.arrival, traffic=traffic,
                        fallback=fallback, fairways=fairway_notes)
@@ -389,12 +391,16 @@ def _searched(stage: _Stage, ends: _Ends, settings: PlannerSettings
     return rrt, info, ends, fallback
 
 
-def _route_segments(stage: _Stage, ends: _Ends, points: Array
-                    ) -> tuple[Array, list[SegmentPlan]]:
+def _route_segments(stage: _Stage, ends: _Ends, points: Array,
+                    schedule: Schedule | None = None) -> tuple[Array, list[SegmentPlan]]:
     """The whole route (start to goal, the end legs included) and its segments: corridor
-    chains over the searched route, a berth leg's or approach's segments at its ends."""
+    chains over the searched route, a berth leg's or approach's segments at its ends. With
+    the traffic stage's ``schedule`` along ``points``, a stretch it passes slowly is cut
+    into more segments (:func:`~asvtraj.frontend.segments.chain_segments`)."""
     scenario, radius, cap = stage.scenario, stage.radius, stage.cap
+    lead = 0.0
     if ends.lead is not None:  # the moving start's straight first move
+        lead = float(np.hypot(*(points[0] - np.asarray(scenario.start.xy))))
         points = np.vstack([scenario.start.xy, points])
     links = corridor_chain(points, stage.world, radius, stage.limits)
     if links is None:
@@ -403,10 +409,17 @@ def _route_segments(stage: _Stage, ends: _Ends, points: Array
                              "obstacle")
     # The route ends at the goal, or joins a berth's leg or an approach anywhere in the
     # overlap of their corridors.
-    segments = with_pivots(chain_segments(links, points, stage.ahead, stage.cruise_max, cap,
-                                           ends.arrival is None), points, scenario, cap)
-    route = points
     time_max = LEG_TIME_SHARE * scenario.limits.segment_time_max
+    scheduled = None
+    if schedule is not None:
+        def passed(a: float, b: float) -> float:  # (the lead is sailed as the boat is moving)
+            ta, tb = schedule.time_at(np.array([max(a - lead, 0.0), max(b - lead, 0.0)]))
+            return float(tb - ta)
+        scheduled = (passed, time_max)
+    segments = with_pivots(chain_segments(links, points, stage.ahead, stage.cruise_max, cap,
+                                           ends.arrival is None, scheduled),
+                           points, scenario, cap)
+    route = points
     if ends.departure is not None:
         b = ends.departure
         segments = berth_segments(b, _leg_time(scenario, b.astern), time_max, cap) + segments

@@ -10,8 +10,9 @@ straight legs; for each vessel own ship must keep out of the way of (its rule's
 ``own_ship_acts``: head-on, giving way, overtaking), the first leg begun before the closest
 approach whose course differs from own ship's nominal route by at least the apparent angle is
 its action. The back-end then holds the heading at the knot in the middle of that leg at least
-that far to that side (:mod:`asvtraj.backend.families`, *apparent action*), so the optimiser
-cannot smooth the alteration away into a series of small ones.
+that far to that side, or a slowing's surge over most of its leg
+(:func:`asvtraj.backend.colregs.window_actions`), so the optimiser cannot smooth the
+alteration away into a series of small ones.
 
 **As sailed** (:class:`SailedAction`, from :func:`asvtraj.traffic.rules.judge`'s verdict):
 when the alteration began, how large it was in course and speed, whether it was apparent
