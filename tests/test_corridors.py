@@ -73,7 +73,7 @@ def test_a_slow_stretch_of_a_timing_is_cut_into_more_segments() -> None:
     60 m. The fewest equal pieces that each pass within 28 s by that timing: more than the
     cruise speed alone needs, and one fewer would not do."""
     from asvtraj.frontend.route import split_evenly
-    from asvtraj.frontend.segments import _split_scheduled
+    from asvtraj.frontend.segments import split_scheduled
 
     def passed(a: float, b: float) -> float:
         def t(s: float) -> float:
@@ -82,7 +82,7 @@ def test_a_slow_stretch_of_a_timing_is_cut_into_more_segments() -> None:
         return t(b) - t(a)
 
     cruising = split_evenly(100.0, lambda d: d / 0.74, 17.5)
-    pieces = _split_scheduled(0.0, 100.0, cruising, passed, 28.0)
+    pieces = split_scheduled(0.0, 100.0, cruising, passed, 28.0)
     assert pieces > cruising
 
     def longest(n: int) -> float:
@@ -90,5 +90,5 @@ def test_a_slow_stretch_of_a_timing_is_cut_into_more_segments() -> None:
         return max(passed(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
 
     assert longest(pieces) <= 28.0 < longest(pieces - 1)
-    assert _split_scheduled(0.0, 100.0, cruising, lambda a, b: (b - a) / 0.74, 28.0) == \
+    assert split_scheduled(0.0, 100.0, cruising, lambda a, b: (b - a) / 0.74, 28.0) == \
         cruising  # a timing at cruise cuts nothing more

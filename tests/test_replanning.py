@@ -15,8 +15,15 @@ import pytest
 
 import asvtraj
 from asvtraj.pipeline import PlanResult, plan
-from asvtraj.replanning.closed_loop import ReplanSettings, Target, sail_replanning, stop_plan
+from asvtraj.replanning.closed_loop import (
+    ReplanSettings,
+    Target,
+    sail_replanning,
+    still_clear,
+    stop_plan,
+)
 from asvtraj.replanning.replan import committed_sides, replan
+from asvtraj.scenario.records import TrafficVessel
 from asvtraj.scenario.tracks import positions
 from asvtraj.simulate.replans import REPLANS_HEADER
 from asvtraj.simulate.sailing import unsafe
@@ -148,7 +155,8 @@ def test_simulate_replan_writes_the_replans(replanned: asvtraj.Result, tmp_path)
     assert replans["count"] == len(rows)
     assert replans["max_s"] == pytest.approx(solves[-1], abs=1e-3)
     assert replans["median_s"] == pytest.approx(float(np.median(solves)), abs=1e-3)
-    assert replans["failed"] == sum(r["status"] != "ok" for r in rows)
+    assert replans["failed"] == sum(r["status"] != "ok" and r["basis"] != "kept" for r in rows)
+    assert replans["kept"] == sum(r["basis"] == "kept" for r in rows)
     assert math.isfinite(replans["p95_s"])
 
 
@@ -174,3 +182,21 @@ def test_the_map_draws_each_plan_as_re_made_from_when_it_was_followed(
     assert e.plan_at(e.plans_from_s[0]) is e.plans[0]
     assert e.plan_at(e.plans_from_s[2] + 1e-6) is e.plans[2]
     assert e.plan_at(e.plans_from_s[2] - 1e-6) is e.plans[1]
+
+
+def test_a_failed_replan_keeps_a_plan_that_is_still_clear() -> None:
+    """A re-plan can fail for the solver's sake in open water; the loop then keeps the plan
+    it follows where that plan still keeps every vessel as observed outside its domain
+    (still_clear), and stops only where it does not: the planned route is clear of the
+    vessels it was planned for, and not of a barge moored on it."""
+    scenario = asvtraj.load(TWO_VESSELS)
+    (run,) = plan(scenario)
+    assert run.ok, run.reason
+    trajectory = run.back.trajectory
+    assert still_clear(trajectory, 0.0, scenario.traffic, run)
+    t, x, _, _ = trajectory.dense(4)
+    middle = x[len(x) // 2]
+    barge = TrafficVessel("barge", 5.0, 2.0, ((0.0, float(middle[0]), float(middle[1])),
+                                               (1e4, float(middle[0]), float(middle[1]))))
+    assert not still_clear(trajectory, 0.0, (*scenario.traffic, barge), run)
+    assert still_clear(trajectory, float(t[-1]) + 1.0, (barge,), run)  # nothing left ahead

@@ -89,7 +89,10 @@ def window_rules(problem: RouteProblem, first: int, take: int) -> tuple[RuleRow,
     times, points = window_knots(problem, first, take, clock, segment_arcs(problem))
     if problem.start_time:  # the clock runs from the start: the vessels', from the departure
         times = times + problem.start_time
-    return rule_rows(problem.zones, times, points, problem.safety_distance)
+    rows = rule_rows(problem.zones, times, points, problem.safety_distance)
+    # A moving start is where the boat is (as sailed, a few centimetres off its plan): its
+    # knot is fixed, so a side it already breaks there is no row (it would be infeasible).
+    return tuple(r for r in rows if r.knot > 0) if problem.moving else rows
 
 
 def window_fairways(problem: RouteProblem, first: int, take: int) -> tuple[FairwayRow, ...]:
@@ -107,12 +110,12 @@ def window_fairways(problem: RouteProblem, first: int, take: int) -> tuple[Fairw
 
 def window_actions(problem: RouteProblem, first: int, take: int
                    ) -> tuple[tuple[int, int, float, float], ...]:
-    """The states the window holds for the problem's apparent actions
+    """The headings the window holds for the problem's apparent course alterations
     (:mod:`asvtraj.traffic.actions`), at the knot whose guess lies nearest the middle of the
-    alteration's leg: the heading at least :data:`~asvtraj.traffic.actions.HELD_DEG` round
-    from the nominal course to the alteration's side (the course unwrapped as the guess's
-    heading there is), or the surge at most the slowing's speed. None without actions or a
-    schedule; a knot held twice keeps the stricter bounds."""
+    alteration's leg: at least :data:`~asvtraj.traffic.actions.HELD_DEG` round from the
+    nominal course to the alteration's side (the course unwrapped as the guess's heading
+    there is). None without actions or a schedule; a knot held twice keeps the stricter
+    bounds. A slowing is held by rows instead (:func:`slowing_values`)."""
     clock = schedule_clock(problem) if problem.actions else None
     if clock is None:
         return ()
@@ -120,15 +123,8 @@ def window_actions(problem: RouteProblem, first: int, take: int
     headings = path_headings(problem)
     path = problem.path
     held: dict[tuple[int, int], tuple[float, float]] = {}
-    def hold(key: tuple[int, int], bounds: tuple[float, float]) -> None:
-        if key in held:
-            bounds = (max(bounds[0], held[key][0]), min(bounds[1], held[key][1]))
-        held[key] = bounds
-
     for action in problem.actions:
-        if action.speed is not None:  # a slowing: the surge, over the leg's middle half
-            for k in _slowed_knots(points, action):
-                hold((3, k), (-math.inf, action.speed))
+        if action.speed is not None:
             continue
         k = int(np.argmin(np.hypot(*(points - np.asarray(action.middle)).T)))
         if float(np.hypot(*(points[k] - np.asarray(action.middle)))) > \
@@ -137,34 +133,49 @@ def window_actions(problem: RouteProblem, first: int, take: int
         leg, _, _, _ = nearest_leg(points[k:k + 1], path)
         course = unwrap_near(action.course, headings[int(leg[0])])
         turn = math.radians(HELD_DEG)
-        hold((2, k), (course + turn, math.inf) if action.side > 0 else
-             (-math.inf, course - turn))
+        bounds = (course + turn, math.inf) if action.side > 0 else (-math.inf, course - turn)
+        if (2, k) in held:
+            bounds = (max(bounds[0], held[2, k][0]), min(bounds[1], held[2, k][1]))
+        held[2, k] = bounds
     return tuple((state, k, lo, hi) for (state, k), (lo, hi) in sorted(held.items(),
                                                                        key=lambda i: i[0][1]))
 
 
-SLOWED_SPAN = (0.1, 0.75)  # of a slowing's leg: the part whose knots hold the slow surge
+# Of a slowing's stretch (asvtraj.traffic.actions.PlannedAction, start to end): the part held
+# slow, from a share of it in (at most SLOWED_IN m: the boat's way off) to a share of it, and
+# how far either side of it (a share of its length, at least own length).
+SLOWED_SPAN = (0.1, 0.75)
+SLOWED_IN = 1.0
+SLOWED_SIDE = 0.25
 
 
-def _slowed_knots(points: Array, action: PlannedAction) -> list[int]:
-    """The window's knots (their guesses ``points``) on the middle half of a slowing's leg
-    (:data:`SLOWED_SPAN`; the nearest knot to its middle where none is): the slowing held
-    there, not at one knot, so that the boat does not slow for a moment after a long gentle
-    easing that was never apparent (Imazu case 6: to 0.74 of its speed for 40 s before the
-    closest approach, then to 0.45 at one knot after it)."""
-    a, b = np.asarray(action.start, dtype=float), np.asarray(action.end, dtype=float)
-    d = b - a
-    length = float(np.hypot(*d))
-    if length < 1e-9:
-        return []
-    rel = points - a
-    along = (rel @ d) / length ** 2
-    off = np.abs(rel[:, 0] * d[1] - rel[:, 1] * d[0]) / length
-    on = (along >= SLOWED_SPAN[0]) & (along <= SLOWED_SPAN[1]) & (off <= 0.25 * length)
-    if on.any():
-        return [int(k) for k in np.nonzero(on)[0]]
-    k = int(np.argmin(np.hypot(*(points - 0.5 * (a + b)).T)))
-    return [k] if float(np.hypot(*(points[k] - 0.5 * (a + b)))) <= 0.5 * length else []
+def slowings(problem: RouteProblem) -> tuple[PlannedAction, ...]:
+    """The problem's planned slowings (its actions with a speed): each held by the
+    *apparent slowing* rows (:mod:`asvtraj.backend.families`)."""
+    return tuple(a for a in problem.actions if a.speed is not None)
+
+
+def slowing_values(problem: RouteProblem) -> tuple[float, ...]:
+    """The *apparent slowing* rows' numbers (:data:`~asvtraj.backend.families.SLOWING_NUMBERS`
+    per slowing): where the slowed stretch begins (x, y), its unit direction, the arc
+    lengths along it between which the surge is held at most the slowing's speed, how far
+    to either side of it, and that speed. Held where the boat is, not at given knots: with
+    free segment times and junctions, knots held by index are moved together into a few
+    metres and the boat slows for a moment (``scenarios/quickstart.yaml``: knots 69-86, meant
+    for 10 m, sailed within 2 m)."""
+    out: list[float] = []
+    for action in slowings(problem):
+        assert action.speed is not None  # (a slowing)
+        a, b = np.asarray(action.start, dtype=float), np.asarray(action.end, dtype=float)
+        length = max(float(np.hypot(*(b - a))), 1e-9)
+        d = (b - a) / length
+        # A plan that starts on the stretch (a re-plan, under way) is given its way off too.
+        begun = float((np.asarray(problem.start.xy) - a) @ d) if problem.moving else -np.inf
+        out += [float(a[0]), float(a[1]), float(d[0]), float(d[1]),
+                max(min(SLOWED_SPAN[0] * length, SLOWED_IN), begun + SLOWED_IN),
+                SLOWED_SPAN[1] * length, max(SLOWED_SIDE * length, problem.vessel.length),
+                action.speed]
+    return tuple(out)
 
 
 def path_headings(problem: RouteProblem) -> list[float]:
@@ -281,5 +292,6 @@ def replan_rules(problem: RouteProblem, first: int, take: int) -> dict[str, tupl
             for row in rule_rows((zone,), times, points, problem.safety_distance):
                 values[z, row.knot] = (*row.normal, *row.q, *row.w, row.t_ref)
                 bounds[z, row.knot] = row.bound
+        bounds[:, 0] = np.inf  # the boat's state as observed: fixed (see window_rules)
     return {"rule_values": tuple(values.ravel().tolist()),
             "rule_bounds": tuple(bounds.ravel().tolist())}

@@ -19,6 +19,9 @@ named rows (:class:`~asvtraj.backend.layout.Rows`), registered in one list,
 * *COLREGs side*: the side of each vessel the front-end's timing kept
   (:mod:`asvtraj.backend.colregs`); a re-plan's, every zone at every knot, their numbers
   parameters, so re-plans share one NLP;
+* *apparent slowing* (Rule 8): the surge at most a planned slowing's speed wherever the
+  boat is on the slowed stretch, a row at every knot, the stretch's numbers parameters
+  (:func:`asvtraj.backend.colregs.slowing_values`);
 * *fairway starboard side* and *fairway crossing* (Rule 9): the knots whose guess lies in a
   fairway's starboard half held there by the hull's half beam, and those whose guess crosses
   a fairway square held near the guess along its axis (:mod:`asvtraj.traffic.fairways`).
@@ -321,6 +324,42 @@ def _replan_sides(nlp: Transcript) -> Sequence[Rows]:
                  tuple(k for _ in range(zones) for k in range(K))),)
 
 
+SLOWING_NUMBERS = 8  # per slowing: start (2), direction (2), from, to, aside, speed
+SLOWING_GRADE = 1.0  # m/s more surge a knot may have per metre it lies outside a slowing
+
+
+def _slowing_parameters(shape: Shape) -> Sequence[Parameter]:
+    if not shape.apparent_slowings:
+        return ()
+    return (Parameter("slowings", shape.apparent_slowings * SLOWING_NUMBERS,
+                      lambda window, weights: window.slowing_values),)
+
+
+def _apparent_slowings(nlp: Transcript) -> Sequence[Rows]:
+    """A readily apparent slowing (Rule 8, :mod:`asvtraj.traffic.actions`): at every knot but
+    the first (fixed), surge - speed - G * (how far the centre lies outside the slowed stretch, along it and
+    aside) <= 0, the stretch and the speed parameters
+    (:func:`asvtraj.backend.colregs.slowing_values`). Wherever the boat is on the stretch it
+    sails it slowly; elsewhere the row is slack."""
+    n = nlp.shape.apparent_slowings
+    if not n:
+        return ()
+    K, X = nlp.knots, nlp.X  # noqa: N806
+    v = ca.reshape(nlp.p["slowings"], SLOWING_NUMBERS, n)
+    rows = []
+    for j in range(n):
+        ax, ay, dx, dy, s0, s1, aside, speed = (v[i, j] for i in range(SLOWING_NUMBERS))
+        rx, ry = X[0, 1:] - ax, X[1, 1:] - ay
+        along, off = rx * dx + ry * dy, ry * dx - rx * dy
+        outside = ca.fmax(s0 - along, 0.0) + ca.fmax(along - s1, 0.0) + \
+            ca.fmax(ca.fabs(off) - aside, 0.0)
+        rows.append(X[3, 1:] - speed - SLOWING_GRADE * outside)
+    m = n * (K - 1)
+    return (Rows("apparent slowing", ca.horzcat(*rows), 1,
+                 lambda e, lim, area: (np.full(m, -np.inf), np.zeros(m)),
+                 tuple(k for _ in range(n) for k in range(1, K))),)
+
+
 def hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:
     """(8, n): the hull's four corners (x, y in turn) at each column of states ``x``."""
     length, width = hull
@@ -344,6 +383,7 @@ CONSTRAINT_FAMILIES: tuple[Family, ...] = (
     Family("traffic clearance", _traffic, _traffic_parameters),
     Family("COLREGs side", _colregs_side),
     Family("COLREGs side (re-plan)", _replan_sides, _rule_parameters),
+    Family("apparent slowing", _apparent_slowings, _slowing_parameters),
     Family("fairway starboard side", _fairway_rows("fairway starboard side", "starboard")),
     Family("fairway crossing", _fairway_rows("fairway crossing", "square")),
 )

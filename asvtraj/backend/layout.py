@@ -88,6 +88,9 @@ class Shape:
     # A re-plan's COLREGs rows: this many zones, each a row at every knot whose numbers are
     # parameters (asvtraj.backend.families), so that re-plans share one NLP.
     rule_zones: int = 0
+    # Readily apparent slowings (Rule 8): this many, each a row at every knot whose numbers
+    # are parameters (asvtraj.backend.families, *apparent slowing*).
+    apparent_slowings: int = 0
     # Constraint families beyond the built-in ones (asvtraj.backend.families), transcribed
     # after them: how a user adds a constraint without editing the package.
     extra_constraints: tuple[ConstraintFamily, ...] = ()
@@ -143,6 +146,9 @@ class Window:
     # knot the normal, q and w (2 each) and t_ref; and the bound (inf where none is held).
     rule_values: tuple[float, ...] = ()
     rule_bounds: tuple[float, ...] = ()
+    # The apparent slowings' numbers (Shape.apparent_slowings;
+    # asvtraj.backend.colregs.slowing_values).
+    slowing_values: tuple[float, ...] = ()
     # A re-plan's first seconds: per knot, how far (m) the traffic clearance may fall short
     # (the boat may already be nearer a vessel, as now observed, than its domain; empty: 0)
     traffic_slack: tuple[float, ...] = ()

@@ -17,6 +17,8 @@ from asvtraj.backend.colregs import (
     replan_rules,
     schedule_clock,
     segment_arcs,
+    slowing_values,
+    slowings,
     start_slack,
     window_actions,
     window_fairways,
@@ -75,6 +77,7 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   fairway_rows=window_fairways(problem, first, take),
                   rule_zones=len(problem.zones) if problem.replanning and problem.traffic
                   else 0,
+                  apparent_slowings=len(slowings(problem)),
                   traffic_knots=None if problem.replanning else
                   near_knots(problem, first, take),
                   extra_constraints=problem.extra_constraints)
@@ -227,6 +230,7 @@ def window_for(problem: RouteProblem, first: int, take: int, start: tuple[Array,
                   velocity, thrust, problem.environment, float(start[2]),
                   traffic_values=problem.traffic_values,
                   held=window_actions(problem, first, take),
+                  slowing_values=slowing_values(problem),
                   traffic_slack=start_slack(problem, first, take),
                   **replan_rules(problem, first, take))
 

@@ -120,7 +120,7 @@ def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[floa
         finish = line.length if i == len(links) - 1 else 0.5 * (links[i + 1].start + link.end)
         pieces = split_evenly(finish - begin, leg_time, time_max)
         if scheduled is not None:
-            pieces = _split_scheduled(begin, finish, pieces, *scheduled)
+            pieces = split_scheduled(begin, finish, pieces, *scheduled)
         for k in range(1, pieces + 1):
             s = begin + (finish - begin) * k / pieces
             last = i == len(links) - 1 and k == pieces
@@ -130,7 +130,7 @@ def chain_segments(links: Sequence[Link], route: Array, leg_time: Callable[[floa
     return out
 
 
-def _split_scheduled(begin: float, finish: float, pieces: int,
+def split_scheduled(begin: float, finish: float, pieces: int,
                      time: Callable[[float, float], float], most: float) -> int:
     """At least ``pieces`` equal pieces of the route from arc length ``begin`` to ``finish``,
     and as many more as it takes for each to be passed within ``most`` s by ``time``."""

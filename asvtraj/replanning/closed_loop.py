@@ -14,9 +14,12 @@ is predicted on at that constant velocity.
 boat sails the old plan meanwhile); none is started while one is pending, so a re-plan that
 takes longer than its period never blocks the boat.
 
-**No safe plan** (the re-plan ends in a failure): the boat does what a seaman would under
-Rules 8 and 17(b): it slows to a stop while turning to starboard (:func:`stop_plan`), reported
-as ``traffic_conflict`` with the time; it keeps re-planning, and sails on once a plan is found.
+**No safe plan** (the re-plan ends in a failure): where the plan being followed still keeps
+every vessel as observed outside its domain (:func:`still_clear`), the boat keeps it (the
+re-plan's status is the failure's, its basis ``kept``); otherwise it does what a seaman
+would under Rules 8 and 17(b): it slows to a stop while turning to starboard
+(:func:`stop_plan`), reported as ``traffic_conflict`` with the time; it keeps re-planning,
+and sails on once a plan is found.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from asvtraj.simulate.boat import SimBoat
 from asvtraj.simulate.replans import ReplanRecord
 from asvtraj.simulate.sailing import Run, sail
 from asvtraj.simulate.tracker import Tracker
+from asvtraj.traffic.clearance import hull_to_hull
 from asvtraj.traffic.domains import ShipDomain
 from asvtraj.world.collision import World
 
@@ -170,19 +174,22 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
         result, info = replan(current, t, state, traffic=seen, world=world, sides=sides,
                               trigger=trigger)
         ready = t + (info.solve_s if settings.realtime else 0.0)
+        note = info.note
         if result.ok and result.trajectory is not None:
             current, sides = result, dict(info.sides)
             pending.append((ready, result.trajectory))
-            basis = info.basis
+            basis, status = info.basis, "ok"
+        elif still_clear(followed[-1][1], t, seen, run):
+            # a solver's failure, not the water's: the plan followed is still clear
+            basis, status = "kept", str(result.status)
+            note = f"the plan followed is still clear of every vessel: {result.reason}"
         else:
             conflicts.append((t, result.reason or str(result.status)))
             pending.append((ready, stop_plan(state, ready)))
-            basis = "stop"
-        records.append(ReplanRecord(t, trigger, info.solve_s,
-                                    "ok" if result.ok else str(Status.TRAFFIC_CONFLICT),
-                                    info.sides, basis,
+            basis, status = "stop", str(Status.TRAFFIC_CONFLICT)
+        records.append(ReplanRecord(t, trigger, info.solve_s, status, info.sides, basis,
                                     tuple(f"{v}:{a}->{b}" for v, a, b, _ in info.switched),
-                                    info.note))
+                                    note))
 
     duration = run.trajectory.duration
     horizon = 3.0 * duration + 120.0
@@ -191,6 +198,26 @@ def sail_replanning(run: PlanResult, world: World, boat: SimBoat,
                   reference=lambda: followed_reference(followed))
     return ClosedLoop(sailed, tuple(records), tuple(p for _, p in followed), tuple(conflicts),
                       tuple(t for t, _ in followed))
+
+
+def still_clear(plan: Trajectory, t: float, seen: Sequence[TrafficVessel],
+                run: PlanResult) -> bool:
+    """Whether ``plan`` from ``t`` on keeps own hull, hull to hull, at least each vessel's
+    domain's least distance from every vessel ``seen`` (as observed and predicted): the
+    plan's own domain where the run knew the vessel, the scenario's distance otherwise."""
+    times, x, _, _ = plan.dense(4)
+    ahead = times >= t
+    if not ahead.any():
+        return True
+    own = run.scenario.vessel
+    known = dict(zip((v.name for v in run.scenario.traffic), _domains(run), strict=False))
+    for v in seen:
+        least = known[v.name].least if v.name in known else \
+            run.scenario.colregs.distance(own.length)
+        gap = hull_to_hull(x[ahead, :3], times[ahead], own.length, own.width, v)
+        if float(gap.min()) < least:
+            return False
+    return True
 
 
 def _domains(run: PlanResult) -> tuple[ShipDomain, ...]:

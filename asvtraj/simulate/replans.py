@@ -37,12 +37,14 @@ class ReplanRecord:
 
 def replan_summary(records: Sequence[ReplanRecord]) -> dict[str, object]:
     """``experiment.replans``: how many re-plans, their wall times (median, 95th percentile,
-    most) and how many found no safe plan (with when)."""
+    most), how many found no safe plan (with when), and how many failed while the plan
+    followed was still clear, which the boat kept (basis ``kept``)."""
     times = np.array([r.solve_s for r in records], dtype=float)
-    failed = [r.t for r in records if r.status != "ok"]
+    failed = [r.t for r in records if r.status != "ok" and r.basis != "kept"]
     return {"count": len(records),
             "median_s": float(np.median(times)) if times.size else None,
             "p95_s": float(np.percentile(times, 95)) if times.size else None,
             "max_s": float(times.max()) if times.size else None,
             "failed": len(failed), "failed_at_s": failed,
-            "switched_sides": sum(bool(r.switched) for r in records)}
+            "switched_sides": sum(bool(r.switched) for r in records),
+            "kept": sum(r.basis == "kept" for r in records)}

@@ -10,9 +10,10 @@ straight legs; for each vessel own ship must keep out of the way of (its rule's
 ``own_ship_acts``: head-on, giving way, overtaking), the first leg begun before the closest
 approach whose course differs from own ship's nominal route by at least the apparent angle is
 its action. The back-end then holds the heading at the knot in the middle of that leg at least
-that far to that side, or a slowing's surge over most of its leg
-(:func:`asvtraj.backend.colregs.window_actions`), so the optimiser cannot smooth the
-alteration away into a series of small ones.
+that far to that side (:func:`asvtraj.backend.colregs.window_actions`), or a slowing's
+surge wherever the boat is on most of its stretch (:mod:`asvtraj.backend.families`,
+*apparent slowing*), so the optimiser cannot smooth the alteration away into a series of
+small ones.
 
 **As sailed** (:class:`SailedAction`, from :func:`asvtraj.traffic.rules.judge`'s verdict):
 when the alteration began, how large it was in course and speed, whether it was apparent
@@ -48,6 +49,7 @@ EARLY_DOMAINS = 3.0  # the action begins before the vessel is within this many o
 # s: a vessel already within that range at the departure is acted for early if the action
 # begins this soon after it
 EARLY_START_S = 10.0
+LEG_LEAST = 1.0  # m: a schedule's leg shorter than this is no action of its own
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,8 @@ class PlannedAction:
     """The alteration the schedule makes for ``vessel``: the leg from ``start`` to ``end``
     (m), begun at ``t`` s, either a course ``change_deg`` from the nominal route's ``course``
     (rad) to starboard (``side`` -1) or port (+1), or (``speed`` not None, m/s) a slowing to
-    that speed (``side`` 0)."""
+    that speed (``side`` 0; from ``start`` to ``end`` over the schedule's slow legs in a
+    row)."""
 
     vessel: str
     start: tuple[float, float]
@@ -96,8 +99,8 @@ def planned_actions(points: Array, times: Array, nominal_route: Array,
                 break
             d = p[i + 1] - p[i]
             length = float(np.hypot(*d))
-            if length < 1e-6:
-                continue
+            if length < LEG_LEAST:
+                continue  # (a vertex's few centimetres, not an alteration of its own)
             _, _, leg, _ = nearest_leg(p[i:i + 1], nominal_route)
             course = math.atan2(leg[0, 1], leg[0, 0])
             change = float(wrap_angle(math.atan2(d[1], d[0]) - course))
@@ -107,8 +110,14 @@ def planned_actions(points: Array, times: Array, nominal_route: Array,
                 out.append(PlannedAction(v.name, *ends, float(times[i]), course,
                                          1 if change > 0 else -1, abs(math.degrees(change))))
                 break
-            if speed <= (APPARENT_SPEED - SPEED_HELD) * cruise:
-                out.append(PlannedAction(v.name, *ends, float(times[i]), course, 0,
+            slow = (APPARENT_SPEED - SPEED_HELD) * cruise
+            if speed <= slow:  # the slowing: this leg and the slow ones that follow it
+                j = i + 1
+                while j < len(p) - 1 and float(np.hypot(*(p[j + 1] - p[j]))) <= \
+                        slow * max(float(times[j + 1] - times[j]), 1e-9):
+                    j += 1
+                out.append(PlannedAction(v.name, ends[0], (float(p[j, 0]), float(p[j, 1])),
+                                         float(times[i]), course, 0,
                                          abs(math.degrees(change)), speed))
                 break
     return tuple(out)
