@@ -155,6 +155,31 @@ def slowings(problem: RouteProblem) -> tuple[PlannedAction, ...]:
     return tuple(a for a in problem.actions if a.speed is not None)
 
 
+def slowing_knots(problem: RouteProblem, first: int, take: int
+                  ) -> tuple[tuple[int, ...], ...] | None:
+    """Per slowing, the window's knots (but its first) whose segment's corridor meets the
+    slowed stretch's box (its span along, and aside): the only knots its row can bind at, as
+    a corridor bounds where its knots may be. None for a re-plan (every knot: its slowings'
+    numbers change, the NLP is shared)."""
+    if problem.replanning:
+        return None
+    values = np.asarray(slowing_values(problem), dtype=float).reshape(-1, 8)
+    out = []
+    for ax, ay, dx, dy, s0, s1, aside, _ in values:
+        ends = np.array([[ax + dx * s0, ay + dy * s0], [ax + dx * s1, ay + dy * s1]])
+        lo, hi = ends.min(axis=0) - aside, ends.max(axis=0) + aside
+        knots: list[int] = []
+        start = 0
+        for s in range(first, first + take):
+            n = problem.intervals_of(s)
+            c = problem.segments[s].corridor
+            if c.x_min <= hi[0] and c.x_max >= lo[0] and c.y_min <= hi[1] and c.y_max >= lo[1]:
+                knots += range(max(start, 1), start + n + 1)
+            start += n
+        out.append(tuple(sorted(set(knots))))
+    return tuple(out)
+
+
 def slowing_values(problem: RouteProblem) -> tuple[float, ...]:
     """The *apparent slowing* rows' numbers (:data:`~asvtraj.backend.families.SLOWING_NUMBERS`
     per slowing): where the slowed stretch begins (x, y), its unit direction, the arc

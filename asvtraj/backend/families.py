@@ -346,18 +346,24 @@ def _apparent_slowings(nlp: Transcript) -> Sequence[Rows]:
         return ()
     K, X = nlp.knots, nlp.X  # noqa: N806
     v = ca.reshape(nlp.p["slowings"], SLOWING_NUMBERS, n)
-    rows = []
+    every = tuple(range(1, K))
+    rows, at = [], []
     for j in range(n):
+        near = list(every if nlp.shape.slowing_knots is None else nlp.shape.slowing_knots[j])
+        if not near:
+            continue
         ax, ay, dx, dy, s0, s1, aside, speed = (v[i, j] for i in range(SLOWING_NUMBERS))
-        rx, ry = X[0, 1:] - ax, X[1, 1:] - ay
+        rx, ry = X[0, near] - ax, X[1, near] - ay
         along, off = rx * dx + ry * dy, ry * dx - rx * dy
         outside = ca.fmax(s0 - along, 0.0) + ca.fmax(along - s1, 0.0) + \
             ca.fmax(ca.fabs(off) - aside, 0.0)
-        rows.append(X[3, 1:] - speed - SLOWING_GRADE * outside)
-    m = n * (K - 1)
+        rows.append(X[3, near] - speed - SLOWING_GRADE * outside)
+        at += near
+    if not rows:
+        return ()
+    m = len(at)
     return (Rows("apparent slowing", ca.horzcat(*rows), 1,
-                 lambda e, lim, area: (np.full(m, -np.inf), np.zeros(m)),
-                 tuple(k for _ in range(n) for k in range(1, K))),)
+                 lambda e, lim, area: (np.full(m, -np.inf), np.zeros(m)), tuple(at)),)
 
 
 def hull_corners(x: ca.SX, hull: tuple[float, float]) -> ca.SX:

@@ -91,6 +91,9 @@ class Shape:
     # Readily apparent slowings (Rule 8): this many, each a row at every knot whose numbers
     # are parameters (asvtraj.backend.families, *apparent slowing*).
     apparent_slowings: int = 0
+    # Per slowing, the knots that get its row (asvtraj.backend.colregs.slowing_knots); None:
+    # every knot but the first.
+    slowing_knots: tuple[tuple[int, ...], ...] | None = None
     # Constraint families beyond the built-in ones (asvtraj.backend.families), transcribed
     # after them: how a user adds a constraint without editing the package.
     extra_constraints: tuple[ConstraintFamily, ...] = ()

@@ -17,6 +17,7 @@ from asvtraj.backend.colregs import (
     replan_rules,
     schedule_clock,
     segment_arcs,
+    slowing_knots,
     slowing_values,
     slowings,
     start_slack,
@@ -78,6 +79,7 @@ def nlp_for(problem: RouteProblem, first: int, take: int,
                   rule_zones=len(problem.zones) if problem.replanning and problem.traffic
                   else 0,
                   apparent_slowings=len(slowings(problem)),
+                  slowing_knots=slowing_knots(problem, first, take),
                   traffic_knots=None if problem.replanning else
                   near_knots(problem, first, take),
                   extra_constraints=problem.extra_constraints)
