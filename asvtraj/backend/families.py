@@ -20,7 +20,8 @@ named rows (:class:`~asvtraj.backend.layout.Rows`), registered in one list,
   (:mod:`asvtraj.backend.colregs`); a re-plan's, every zone at every knot, their numbers
   parameters, so re-plans share one NLP;
 * *apparent slowing* (Rule 8): the surge at most a planned slowing's speed wherever the
-  boat is on the slowed stretch, a row at every knot, the stretch's numbers parameters
+  boat is on the slowed stretch, a row at each knot whose corridor meets it (a re-plan's:
+  every knot), the stretch's numbers parameters
   (:func:`asvtraj.backend.colregs.slowing_values`);
 * *fairway starboard side* and *fairway crossing* (Rule 9): the knots whose guess lies in a
   fairway's starboard half held there by the hull's half beam, and those whose guess crosses
@@ -336,8 +337,8 @@ def _slowing_parameters(shape: Shape) -> Sequence[Parameter]:
 
 
 def _apparent_slowings(nlp: Transcript) -> Sequence[Rows]:
-    """A readily apparent slowing (Rule 8, :mod:`asvtraj.traffic.actions`): at every knot but
-    the first (fixed), surge - speed - G * (how far the centre lies outside the slowed
+    """A readily apparent slowing (Rule 8, :mod:`asvtraj.traffic.actions`): at each of its
+    knots (``Shape.slowing_knots``; every knot but the first, fixed, for a re-plan), surge - speed - G * (how far the centre lies outside the slowed
     stretch, along it and aside) <= 0, the stretch and the speed parameters
     (:func:`asvtraj.backend.colregs.slowing_values`). Wherever the boat is on the stretch it
     sails it slowly; elsewhere the row is slack."""

@@ -88,8 +88,8 @@ class Shape:
     # A re-plan's COLREGs rows: this many zones, each a row at every knot whose numbers are
     # parameters (asvtraj.backend.families), so that re-plans share one NLP.
     rule_zones: int = 0
-    # Readily apparent slowings (Rule 8): this many, each a row at every knot whose numbers
-    # are parameters (asvtraj.backend.families, *apparent slowing*).
+    # Readily apparent slowings (Rule 8): this many, each a row at its knots (slowing_knots)
+    # whose numbers are parameters (asvtraj.backend.families, *apparent slowing*).
     apparent_slowings: int = 0
     # Per slowing, the knots that get its row (asvtraj.backend.colregs.slowing_knots); None:
     # every knot but the first.
