@@ -338,8 +338,9 @@ def _slowing_parameters(shape: Shape) -> Sequence[Parameter]:
 
 def _apparent_slowings(nlp: Transcript) -> Sequence[Rows]:
     """A readily apparent slowing (Rule 8, :mod:`asvtraj.traffic.actions`): at each of its
-    knots (``Shape.slowing_knots``; every knot but the first, fixed, for a re-plan), surge - speed - G * (how far the centre lies outside the slowed
-    stretch, along it and aside) <= 0, the stretch and the speed parameters
+    knots (``Shape.slowing_knots``; every knot but the first, fixed, for a re-plan),
+    surge - speed - G * (how far the centre lies outside the slowed stretch, along it and
+    aside) <= 0, the stretch and the speed parameters
     (:func:`asvtraj.backend.colregs.slowing_values`). Wherever the boat is on the stretch it
     sails it slowly; elsewhere the row is slack."""
     n = nlp.shape.apparent_slowings
