@@ -2,8 +2,8 @@
 # 12 m ahead of own ship in a 14 m wide channel, so close that own ship, sailing off at its
 # cruise speed, would be inside the workboat's ship domain (9.9 m ahead of its bow, 6.7 m
 # astern, 2.35 m abeam) within seconds. The plan eases off, moves out to the workboat's port
-# side and passes it abeam at its domain's distance, for every planner seed; following it
-# up the channel to where it turns north would take 100 s longer.
+# side and passes it abeam at its domain's distance, for every planner seed (161.4 s);
+# following it up the channel schedules 229 s.
 #   asvtraj plan scenarios/channel.yaml
 name: channel
 area: {x: [0, 120], y: [0, 40]}
