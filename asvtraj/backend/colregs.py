@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from asvtraj.backend.guesses import unwrap_near
 from asvtraj.frontend.spacetime import Schedule
-from asvtraj.geometry.shapes import arc_lengths
+from asvtraj.geometry.shapes import Box, arc_lengths
 from asvtraj.scenario.tracks import positions
 from asvtraj.traffic.actions import HELD_DEG, PlannedAction
 from asvtraj.traffic.fairways import FairwayRow, fairway_rows, frames
@@ -163,17 +163,16 @@ def slowing_knots(problem: RouteProblem, first: int, take: int
     numbers change, the NLP is shared)."""
     if problem.replanning:
         return None
-    values = np.asarray(slowing_values(problem), dtype=float).reshape(-1, 8)
     out = []
-    for ax, ay, dx, dy, s0, s1, aside, _ in values:
-        ends = np.array([[ax + dx * s0, ay + dy * s0], [ax + dx * s1, ay + dy * s1]])
-        lo, hi = ends.min(axis=0) - aside, ends.max(axis=0) + aside
+    for action in slowings(problem):
+        ax, ay, dx, dy, s0, s1, aside, _ = _slowed_stretch(problem, action)
+        region = Box.around([[ax + dx * s0, ay + dy * s0],
+                             [ax + dx * s1, ay + dy * s1]]).shrunk(-aside)
         knots: list[int] = []
         start = 0
         for s in range(first, first + take):
             n = problem.intervals_of(s)
-            c = problem.segments[s].corridor
-            if c.x_min <= hi[0] and c.x_max >= lo[0] and c.y_min <= hi[1] and c.y_max >= lo[1]:
+            if not problem.segments[s].corridor.intersect(region).is_empty:
                 knots += range(max(start, 1), start + n + 1)
             start += n
         out.append(tuple(sorted(set(knots))))
@@ -182,25 +181,27 @@ def slowing_knots(problem: RouteProblem, first: int, take: int
 
 def slowing_values(problem: RouteProblem) -> tuple[float, ...]:
     """The *apparent slowing* rows' numbers (:data:`~asvtraj.backend.families.SLOWING_NUMBERS`
-    per slowing): where the slowed stretch begins (x, y), its unit direction, the arc
+    per slowing, :func:`_slowed_stretch`), one slowing after another. Held where the boat
+    is, not at given knots: with free segment times and junctions, knots held by index are
+    moved together into a few metres and the boat slows for a moment
+    (``scenarios/quickstart.yaml``: knots 69-86, meant for 10 m, sailed within 2 m)."""
+    return tuple(x for action in slowings(problem) for x in _slowed_stretch(problem, action))
+
+
+def _slowed_stretch(problem: RouteProblem, action: PlannedAction) -> tuple[float, ...]:
+    """A slowing's numbers: where its stretch begins (x, y), its unit direction, the arc
     lengths along it between which the surge is held at most the slowing's speed, how far
-    to either side of it, and that speed. Held where the boat is, not at given knots: with
-    free segment times and junctions, knots held by index are moved together into a few
-    metres and the boat slows for a moment (``scenarios/quickstart.yaml``: knots 69-86, meant
-    for 10 m, sailed within 2 m)."""
-    out: list[float] = []
-    for action in slowings(problem):
-        assert action.speed is not None  # (a slowing)
-        a, b = np.asarray(action.start, dtype=float), np.asarray(action.end, dtype=float)
-        length = max(float(np.hypot(*(b - a))), 1e-9)
-        d = (b - a) / length
-        # A plan that starts on the stretch (a re-plan, under way) is given its way off too.
-        begun = float((np.asarray(problem.start.xy) - a) @ d) if problem.moving else -np.inf
-        out += [float(a[0]), float(a[1]), float(d[0]), float(d[1]),
-                max(min(SLOWED_SPAN[0] * length, SLOWED_IN), begun + SLOWED_IN),
-                SLOWED_SPAN[1] * length, max(SLOWED_SIDE * length, problem.vessel.length),
-                action.speed]
-    return tuple(out)
+    to either side of it, and that speed."""
+    assert action.speed is not None  # (a slowing)
+    a, b = np.asarray(action.start, dtype=float), np.asarray(action.end, dtype=float)
+    length = max(float(np.hypot(*(b - a))), 1e-9)
+    d = (b - a) / length
+    # A plan that starts on the stretch (a re-plan, under way) is given its way off too.
+    begun = float((np.asarray(problem.start.xy) - a) @ d) if problem.moving else -np.inf
+    return (float(a[0]), float(a[1]), float(d[0]), float(d[1]),
+            max(min(SLOWED_SPAN[0] * length, SLOWED_IN), begun + SLOWED_IN),
+            SLOWED_SPAN[1] * length, max(SLOWED_SIDE * length, problem.vessel.length),
+            action.speed)
 
 
 def path_headings(problem: RouteProblem) -> list[float]:
