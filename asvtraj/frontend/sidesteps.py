@@ -33,6 +33,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 
 from asvtraj.frontend.spacetime import TIMING_SLACK_S, Schedule, TrafficSpace, edge_cost
@@ -180,25 +181,12 @@ def passed_abeam(route: Array, stretch: tuple[float, float], vessel: TrafficVess
 
 def _kept_vertices(points: Array) -> NDArray[np.intp]:
     """Indices of the vertices of the polyline ``points`` that hold its shape within
-    :data:`ABEAM_TOLERANCE` (Douglas-Peucker: the first, the last and, recursively, the
-    farthest from the chord between them where it strays more than that)."""
-    keep = np.zeros(len(points), dtype=bool)
-    keep[[0, -1]] = True
-    spans = [(0, len(points) - 1)]
-    while spans:
-        a, b = spans.pop()
-        if b - a < 2:
-            continue
-        chord = points[b] - points[a]
-        rel = points[a + 1:b] - points[a]
-        length = float(np.hypot(*chord))
-        off = np.abs(chord[0] * rel[:, 1] - chord[1] * rel[:, 0]) / length if length > 0 \
-            else np.hypot(rel[:, 0], rel[:, 1])
-        k = int(np.argmax(off))
-        if off[k] > ABEAM_TOLERANCE:
-            keep[a + 1 + k] = True
-            spans += [(a, a + 1 + k), (a + 1 + k, b)]
-    return np.nonzero(keep)[0]
+    :data:`ABEAM_TOLERANCE` (Douglas-Peucker, shapely's: a subset of the vertices)."""
+    kept = shapely.simplify(shapely.LineString(points), ABEAM_TOLERANCE,
+                            preserve_topology=False)
+    index = {(float(x), float(y)): i for i, (x, y) in enumerate(points)}
+    return np.array(sorted({index[(float(x), float(y))]
+                            for x, y in shapely.get_coordinates(kept)}), dtype=np.intp)
 
 
 def slowed(route: Array, stretch: tuple[float, float], lead: float, share: float,
